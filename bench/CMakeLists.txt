@@ -1,0 +1,1 @@
+# Benchmarks: wall time and memory, never asserted in tests.

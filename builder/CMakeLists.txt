@@ -1,0 +1,17 @@
+# Scan import (assimp), cleaning and reconstruction (CGAL), sphere filling (OpenVDB), mass properties.
+# Heavy headers stay inside scan_io.cpp, clean.cpp and sphere_fill.cpp; each heavy dependency sits in
+# its own small library so a change to one does not rebuild the others.
+add_library(plantdem_geom_clean scan_io.cpp clean.cpp)
+target_link_libraries(plantdem_geom_clean
+  PUBLIC plantdem_solver
+  PRIVATE assimp::assimp CGAL::CGAL TBB::tbb plantdem_warnings)
+
+add_library(plantdem_geom_fill mass_properties.cpp sphere_fill.cpp)
+target_link_libraries(plantdem_geom_fill
+  PUBLIC plantdem_solver
+  PRIVATE OpenVDB::openvdb TBB::tbb OpenMP::OpenMP_CXX plantdem_warnings)
+
+add_library(plantdem_builder mesh_to_model.cpp)
+target_link_libraries(plantdem_builder
+  PUBLIC plantdem_geom_clean plantdem_geom_fill plantdem_solver
+  PRIVATE plantdem_warnings)

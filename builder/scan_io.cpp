@@ -1,0 +1,395 @@
+// Scan import and mesh export.
+//
+// Rationale: every scan enters the project here, so this is where bad input is caught and where the
+// file's unit becomes metres (STYLE.md: SI inside, units converted at the door). assimp parses the
+// mesh formats (STL ascii/binary, OBJ, PLY, OFF); it also returns PLY files without faces (e.g. the
+// Stanford `range_grid` scans) as a point mesh, which we keep as a point cloud. Two checks are done
+// before assimp sees the file because assimp's own messages do not name the problem: a binary STL's
+// triangle count against the file size (a truncated download otherwise loads as a partial mesh), and
+// the format from the extension. The .xyz reader is ours (assimp has none).
+//
+// The geometric sanity checks follow the order a user would fix them: non-finite coordinates, too
+// few points, a flat patch (PCA: smallest over largest singular value of the centred points), then the
+// unit check of DESIGN.md (a corm is 5-500 mm in its largest extent).
+#include "builder/scan_io.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <Eigen/SVD>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
+
+namespace plantdem::builder {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Corm sizes the unit check accepts (DESIGN.md "Units"), mm.
+constexpr double kMinExtentMm = 5.0;
+constexpr double kMaxExtentMm = 500.0;
+/// A cloud whose smallest principal spread is below this fraction of its largest is a flat patch: a
+/// slab thinner than about 0.1 % of its span cannot be a corm (non-dimensional).
+constexpr double kFlatRatio = 1e-3;
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string fmt_g(double v, int digits = 4) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+// ---- STL pre-check ------------------------------------------------------------------------------
+
+/// Decides ascii vs binary and checks a binary STL's length: 80-byte header, uint32 triangle count,
+/// then 50 bytes per triangle (12 floats + uint16 attribute).
+void check_stl(const fs::path& file, std::uintmax_t size) {
+  std::ifstream in(file, std::ios::binary);
+  std::array<char, 1024> head{};
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  const auto got = static_cast<std::size_t>(in.gcount());
+  const std::string text(head.data(), got);
+  std::uint64_t expected = 0;
+  if (got >= 84) {
+    std::uint32_t n = 0;
+    std::memcpy(&n, head.data() + 80, 4);
+    if constexpr (std::endian::native == std::endian::big) n = __builtin_bswap32(n);
+    expected = 84 + 50ULL * n;
+    if (size == expected) return;  // binary with the right length
+  }
+  // An ascii STL starts with "solid" and has facets; a binary header may also start with "solid",
+  // which is why the word "facet" (or an empty "endsolid") is required as well.
+  const auto first = text.find_first_not_of(" \t\r\n");
+  const bool solid = first != std::string::npos && lower(text.substr(first, 5)) == "solid";
+  if (solid && (lower(text).find("facet") != std::string::npos || lower(text).find("endsolid") != std::string::npos))
+    return;
+  if (got < 84) {
+    throw InputError(file.string(), "binary STL truncated: " + std::to_string(size) + " bytes, less than the 84-byte header",
+                     "re-export or re-download the scan");
+  }
+  if (size < expected) {
+    throw InputError(file.string(),
+                     "binary STL truncated: " + std::to_string(size) + " bytes of " + std::to_string(expected) +
+                         " for the " + std::to_string((expected - 84) / 50) + " triangles its header announces",
+                     "re-export or re-download the scan");
+  }
+  // Longer than announced: some exporters pad; assimp reads the announced triangles.
+}
+
+// ---- .xyz point clouds --------------------------------------------------------------------------
+
+/// One point per line: "x y z" or "x y z nx ny nz", separated by blanks or commas; '#' starts a comment.
+void read_xyz(const fs::path& file, std::vector<Eigen::Vector3d>& pts, std::vector<Eigen::Vector3d>& nrm) {
+  std::ifstream in(file);
+  std::string line;
+  long lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    std::vector<double> vals;
+    std::string tok;
+    while (ls >> tok) {
+      char* end = nullptr;
+      const double v = std::strtod(tok.c_str(), &end);  // strtod also reads "nan"/"inf": checked later
+      if (end == tok.c_str() || *end != '\0') {
+        throw InputError(file.string() + ":" + std::to_string(lineno), "'" + tok + "' is not a number",
+                         "an .xyz line holds x y z [nx ny nz]");
+      }
+      vals.push_back(v);
+    }
+    if (vals.empty()) continue;
+    if (vals.size() != 3 && vals.size() != 6) {
+      throw InputError(file.string() + ":" + std::to_string(lineno),
+                       std::to_string(vals.size()) + " numbers on the line", "an .xyz line holds x y z [nx ny nz]");
+    }
+    pts.emplace_back(vals[0], vals[1], vals[2]);
+    if (vals.size() == 6) nrm.emplace_back(vals[3], vals[4], vals[5]);
+  }
+  if (!nrm.empty() && nrm.size() != pts.size()) {
+    throw InputError(file.string(), "normals on " + std::to_string(nrm.size()) + " of " + std::to_string(pts.size()) + " lines",
+                     "give normals on every line or on none");
+  }
+}
+
+// ---- assimp -------------------------------------------------------------------------------------
+
+struct Collected {
+  std::vector<Eigen::Vector3d> pts, nrm;
+  std::vector<Eigen::Vector3i> tris;
+};
+
+/// Walks the node tree so that meshes placed by a node transform (OBJ groups, STL solids) land where
+/// the file puts them.
+void collect_node(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, Collected& out) {
+  const aiMatrix4x4 xf = parent * node->mTransformation;
+  aiMatrix3x3 nxf(xf);
+  nxf.Inverse().Transpose();
+  for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+    const aiMesh* m = scene->mMeshes[node->mMeshes[k]];
+    const auto base = static_cast<int>(out.pts.size());
+    for (unsigned i = 0; i < m->mNumVertices; ++i) {
+      const aiVector3D p = xf * m->mVertices[i];
+      out.pts.emplace_back(p.x, p.y, p.z);
+      if (m->HasNormals()) {
+        const aiVector3D n = nxf * m->mNormals[i];
+        out.nrm.emplace_back(n.x, n.y, n.z);
+      }
+    }
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices == 3) {
+        out.tris.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                              base + static_cast<int>(face.mIndices[2]));
+      }
+      // Point and line primitives carry no surface; their vertices stay as points.
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) collect_node(scene, node->mChildren[c], xf, out);
+}
+
+void read_with_assimp(const fs::path& file, const std::string& format, Collected& out) {
+  Assimp::Importer importer;
+  // Triangulate polygons (OBJ/PLY/OFF quads); nothing else: merging and degeneracy removal are the
+  // cleaning stage's job, where they are counted.
+  const aiScene* scene = importer.ReadFile(file.string(), aiProcess_Triangulate);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw InputError(file.string(), "cannot read as " + format + ": " + importer.GetErrorString(),
+                     "check the file is a valid " + format + " (re-export the scan)");
+  }
+  collect_node(scene, scene->mRootNode, aiMatrix4x4(), out);
+  // Per-vertex normals of a mesh are re-derived later; only a point cloud's normals are worth keeping.
+  if (!out.tris.empty() || out.nrm.size() != out.pts.size()) out.nrm.clear();
+}
+
+// ---- checks -------------------------------------------------------------------------------------
+
+void check_geometry(const fs::path& file, const std::vector<Eigen::Vector3d>& pts,
+                    const std::vector<Eigen::Vector3i>& tris) {
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!pts[i].allFinite()) {
+      throw InputError(file.string(), "vertex " + std::to_string(i) + " has a NaN or infinite coordinate",
+                       "repair or re-export the scan");
+    }
+  }
+  for (const auto& t : tris) {
+    for (int k = 0; k < 3; ++k) {
+      if (t[k] < 0 || t[k] >= static_cast<int>(pts.size())) {
+        throw InputError(file.string(), "a face refers to vertex " + std::to_string(t[k]) + " of " + std::to_string(pts.size()),
+                         "repair or re-export the scan");
+      }
+    }
+  }
+  // Distinct positions: an STL repeats each vertex once per face, so raw counts say little.
+  std::vector<std::array<double, 3>> uniq(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) uniq[i] = {pts[i].x(), pts[i].y(), pts[i].z()};
+  std::sort(uniq.begin(), uniq.end());
+  const auto distinct = static_cast<std::size_t>(std::unique(uniq.begin(), uniq.end()) - uniq.begin());
+  if (distinct < 4) {
+    throw InputError(file.string(), "only " + std::to_string(distinct) + " distinct points (at least 4 span a volume)",
+                     "check that the file holds the whole scan");
+  }
+  // PCA: singular values of the centred point matrix are proportional to the spreads along the
+  // principal axes; a flat patch has a vanishing third one.
+  Eigen::MatrixX3d X(static_cast<Eigen::Index>(pts.size()), 3);
+  for (std::size_t i = 0; i < pts.size(); ++i) X.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  const Eigen::RowVector3d mean = X.colwise().mean();
+  X.rowwise() -= mean;
+  const Eigen::Matrix3d C = X.transpose() * X;  // 3x3 scatter: cheap even for millions of points
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C);
+  const Eigen::Vector3d s = svd.singularValues().cwiseSqrt();  // singular values of X, descending
+  if (!(s(0) > 0.0) || s(2) < kFlatRatio * s(0)) {
+    throw InputError(file.string(),
+                     "all points lie on a plane (flat patch: thickness/span " + fmt_g(s(0) > 0 ? s(2) / s(0) : 0.0, 3) + ")",
+                     "scan the whole organ, not one side of it");
+  }
+}
+
+/// DESIGN.md "Units": a corm outside 5-500 mm in its largest extent suggests a unit mistake.
+void check_units(const fs::path& file, double raw_extent, LengthUnit unit, bool unit_given, std::string* warning) {
+  const double mm = raw_extent * metres_per(unit) * 1000.0;
+  if (mm >= kMinExtentMm && mm <= kMaxExtentMm) return;
+  std::string likely;
+  std::string flag;
+  for (const auto& [u, name] : {std::pair{LengthUnit::m, "m"}, std::pair{LengthUnit::cm, "cm"}, std::pair{LengthUnit::mm, "mm"}}) {
+    const double as = raw_extent * metres_per(u) * 1000.0;
+    if (u != unit && as >= kMinExtentMm && as <= kMaxExtentMm) {
+      likely = u == LengthUnit::m ? "metres" : u == LengthUnit::cm ? "centimetres" : "millimetres";
+      flag = name;
+      break;
+    }
+  }
+  const std::string problem = "largest extent " + fmt_g(mm) + " mm" +
+                              (likely.empty() ? std::string(": no unit makes it 5-500 mm") : ": looks like " + likely);
+  const std::string fix = flag.empty() ? "check the scan's scale" : "pass --units " + flag;
+  if (!unit_given) throw InputError(file.string(), problem, fix);
+  if (warning != nullptr) *warning = file.string() + ": " + problem + " (outside 5-500 mm); " + fix + " if that is wrong";
+}
+
+// ---- writers ------------------------------------------------------------------------------------
+
+template <class T>
+void put(std::ostream& os, T v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1) {
+    auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(v);
+    std::reverse(bytes.begin(), bytes.end());
+    os.write(bytes.data(), sizeof(T));
+  } else {
+    os.write(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+}
+
+void write_stl_binary(const fs::path& tmp, const fs::path& target, const TriMesh& mesh, double scale) {
+  std::ofstream os(tmp, std::ios::binary);
+  std::array<char, 80> header{};
+  const std::string title = "plantdem binary STL, millimetres";
+  std::memcpy(header.data(), title.data(), std::min(title.size(), header.size()));
+  os.write(header.data(), header.size());
+  put(os, static_cast<std::uint32_t>(mesh.F.rows()));
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)).transpose() * scale;
+    const Eigen::Vector3d b = mesh.V.row(mesh.F(f, 1)).transpose() * scale;
+    const Eigen::Vector3d c = mesh.V.row(mesh.F(f, 2)).transpose() * scale;
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() > 0) n.normalize();
+    for (const Eigen::Vector3d& p : {n, a, b, c})
+      for (int k = 0; k < 3; ++k) put(os, static_cast<float>(p[k]));
+    put(os, std::uint16_t{0});
+  }
+  os.close();
+  if (!os) throw InputError(target.string(), "write failed", "check free disk space and permissions");
+}
+
+void write_ply_binary(const fs::path& tmp, const fs::path& target, const TriMesh& mesh, double scale) {
+  std::ofstream os(tmp, std::ios::binary);
+  os << "ply\nformat binary_little_endian 1.0\ncomment plantdem, millimetres\n"
+     << "element vertex " << mesh.V.rows() << "\nproperty float x\nproperty float y\nproperty float z\n"
+     << "element face " << mesh.F.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+    for (int k = 0; k < 3; ++k) put(os, static_cast<float>(mesh.V(v, k) * scale));
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    put(os, std::uint8_t{3});
+    for (int k = 0; k < 3; ++k) put(os, static_cast<std::int32_t>(mesh.F(f, k)));
+  }
+  os.close();
+  if (!os) throw InputError(target.string(), "write failed", "check free disk space and permissions");
+}
+
+}  // namespace
+
+double metres_per(LengthUnit u) {
+  switch (u) {
+    case LengthUnit::mm: return 1e-3;
+    case LengthUnit::cm: return 1e-2;
+    case LengthUnit::m: return 1.0;
+  }
+  return 1e-3;
+}
+
+LengthUnit parse_length_unit(const std::string& text, const std::string& option) {
+  const std::string t = lower(text);
+  if (t == "mm") return LengthUnit::mm;
+  if (t == "cm") return LengthUnit::cm;
+  if (t == "m") return LengthUnit::m;
+  throw InputError(option, "unknown length unit '" + text + "'", "use mm, cm or m");
+}
+
+ImportedScan import_scan(const fs::path& file, LengthUnit unit, bool unit_given, std::string* warning) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw InputError(file.string(), "file does not exist", "check the path");
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string(), "not a regular file", "give the scan file itself");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec) throw InputError(file.string(), "cannot read the file size", "check the file's permissions");
+  if (size == 0) throw InputError(file.string(), "file is empty (0 bytes)", "re-export the scan");
+
+  std::string ext = lower(file.extension().string());
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  if (ext != "stl" && ext != "obj" && ext != "ply" && ext != "off" && ext != "xyz") {
+    throw InputError(file.string(), "unknown scan format '" + (ext.empty() ? std::string("(no extension)") : "." + ext) + "'",
+                     "give a .stl, .obj, .ply, .off or .xyz file");
+  }
+  {
+    std::ifstream probe(file, std::ios::binary);
+    if (!probe) throw InputError(file.string(), "cannot open the file", "check the file's permissions");
+  }
+
+  Collected c;
+  if (ext == "xyz") {
+    read_xyz(file, c.pts, c.nrm);
+  } else {
+    if (ext == "stl") check_stl(file, size);
+    read_with_assimp(file, ext, c);
+  }
+  if (c.pts.empty()) throw InputError(file.string(), "no vertices in the file", "re-export the scan");
+
+  ImportedScan out;
+  out.format = ext;
+  out.raw_vertex_count = c.pts.size();
+  out.raw_face_count = c.tris.size();
+  check_geometry(file, c.pts, c.tris);
+
+  Eigen::Vector3d lo = c.pts[0], hi = c.pts[0];
+  for (const auto& p : c.pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  check_units(file, (hi - lo).maxCoeff(), unit, unit_given, warning);
+
+  const double s = metres_per(unit);
+  out.mesh.V.resize(static_cast<Eigen::Index>(c.pts.size()), 3);
+  for (std::size_t i = 0; i < c.pts.size(); ++i) out.mesh.V.row(static_cast<Eigen::Index>(i)) = s * c.pts[i].transpose();
+  out.mesh.F.resize(static_cast<Eigen::Index>(c.tris.size()), 3);
+  for (std::size_t i = 0; i < c.tris.size(); ++i) out.mesh.F.row(static_cast<Eigen::Index>(i)) = c.tris[i].transpose();
+  if (!c.nrm.empty() && c.nrm.size() == c.pts.size()) {
+    out.normals.resize(static_cast<Eigen::Index>(c.nrm.size()), 3);
+    for (std::size_t i = 0; i < c.nrm.size(); ++i) {
+      Eigen::Vector3d n = c.nrm[i];
+      if (n.allFinite() && n.norm() > 0) n.normalize();
+      out.normals.row(static_cast<Eigen::Index>(i)) = n.transpose();
+    }
+  }
+  return out;
+}
+
+void write_mesh(const fs::path& file, const TriMesh& mesh, double file_units_per_metre) {
+  const std::string ext = lower(file.extension().string());
+  if (ext != ".stl" && ext != ".ply") {
+    throw InputError(file.string(), "cannot write mesh format '" + (ext.empty() ? std::string("(no extension)") : ext) + "'",
+                     "name the output .stl or .ply");
+  }
+  if (mesh.F.rows() == 0) throw InputError(file.string(), "the mesh has no faces to write", "write a surface, not a point cloud");
+  if (!(file_units_per_metre > 0) || !std::isfinite(file_units_per_metre)) {
+    throw InputError(file.string(), "file units per metre must be positive, got " + fmt_g(file_units_per_metre), "");
+  }
+  if (!mesh.V.allFinite()) throw InputError(file.string(), "the mesh has a NaN or infinite coordinate", "clean the mesh first");
+  if (mesh.F.size() > 0 && (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= mesh.V.rows())) {
+    throw InputError(file.string(), "a face refers to a vertex that does not exist", "");
+  }
+  write_atomically(file, [&](const fs::path& tmp) {
+    if (ext == ".stl")
+      write_stl_binary(tmp, file, mesh, file_units_per_metre);
+    else
+      write_ply_binary(tmp, file, mesh, file_units_per_metre);
+  });
+}
+
+}  // namespace plantdem::builder

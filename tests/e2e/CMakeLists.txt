@@ -1,0 +1,3 @@
+plantdem_add_test(NAME test_sample_scans LABELS e2e SOURCES test_sample_scans.cpp LIBS plantdem_tools)
+plantdem_add_test(NAME test_mesh_to_model_cli LABELS e2e SOURCES test_mesh_to_model_cli.cpp LIBS plantdem_tools)
+add_dependencies(test_mesh_to_model_cli plantdem)

@@ -1,0 +1,138 @@
+// The model file round-trips exactly, refuses other schema versions, and a failed write leaves any
+// earlier file untouched.
+#include <gtest/gtest.h>
+
+#include <H5Cpp.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "solver/error.hpp"
+#include "solver/io/model_file.hpp"
+#include "solver/io/sha256.hpp"
+#include "solver/io/sphere_export.hpp"
+
+namespace fs = std::filesystem;
+using namespace plantdem;
+
+namespace {
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("plantdem_model_file_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+Model sample_model() {
+  Model m;
+  m.materials.push_back({"corm", 1540.0, 5.3e6, 0.25});
+  m.materials.push_back({"petiole", 1130.0, 1.67e8, 0.4});
+  ClumpTemplate t;
+  t.name = "mother_corm";
+  t.material = "corm";
+  t.spheres = {{Eigen::Vector3d(0.001, -0.002, 0.003), 0.01}, {Eigen::Vector3d(0, 0, -0.02), 0.0125}};
+  t.volume = 1.8e-4;
+  t.mass = 0.2772;
+  t.inertia << 1e-4, 1e-9, 0, 1e-9, 1.1e-4, 0, 0, 0, 0.9e-4;
+  t.sphere_volume_sum = 1.2e-5;
+  t.sphere_density = t.volume * 1540.0 / t.sphere_volume_sum;
+  m.templates.push_back(t);
+  ClumpTemplate s = t;
+  s.name = "a_sister_corm";  // sorts before "mother": order must come from creation, not names
+  m.templates.push_back(s);
+  m.provenance = {"scans/x.stl", "abc123", "0.1.0", "mesh-to-model", "2026-01-01T00:00:00Z",
+                  {{"spheres", "58"}, {"density_kg_m3", "1540"}}};
+  return m;
+}
+
+}  // namespace
+
+TEST(ModelFile, RoundTripIsExact) {
+  const fs::path f = temp_dir() / "m.h5";
+  const Model m = sample_model();
+  io::write_model(f, m);
+  const Model r = io::read_model(f);
+  ASSERT_EQ(r.materials.size(), 2u);
+  EXPECT_EQ(r.materials[1].name, "petiole");
+  EXPECT_EQ(r.materials[1].youngs_modulus, 1.67e8);  // doubles stored as IEEE doubles: bit-exact
+  ASSERT_EQ(r.templates.size(), 2u);
+  EXPECT_EQ(r.templates[0].name, "mother_corm");  // creation order kept
+  EXPECT_EQ(r.templates[1].name, "a_sister_corm");
+  const auto& t = r.templates[0];
+  ASSERT_EQ(t.spheres.size(), 2u);
+  EXPECT_EQ(t.spheres[0].center, m.templates[0].spheres[0].center);
+  EXPECT_EQ(t.spheres[1].radius, 0.0125);
+  EXPECT_EQ(t.inertia, m.templates[0].inertia);
+  EXPECT_EQ(t.mass, m.templates[0].mass);
+  EXPECT_EQ(t.sphere_density, m.templates[0].sphere_density);
+  EXPECT_EQ(r.provenance.source_sha256, "abc123");
+  EXPECT_EQ(r.provenance.parameters.at("spheres"), "58");
+  EXPECT_EQ(r.provenance.parameters.size(), 2u);
+}
+
+TEST(ModelFile, OtherSchemaVersionIsRefusedNamingTheField) {
+  const fs::path f = temp_dir() / "old.h5";
+  io::write_model(f, sample_model());
+  {
+    H5::H5File h(f.string(), H5F_ACC_RDWR);
+    H5::Attribute a = h.openGroup("/").openAttribute("schema_version");
+    const int v = 99;
+    a.write(H5::PredType::NATIVE_INT, &v);
+  }
+  try {
+    io::read_model(f);
+    FAIL() << "a schema 99 file was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("schema_version"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(f.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelFile, NonHdf5FileIsRefused) {
+  const fs::path f = temp_dir() / "not.h5";
+  std::ofstream(f) << "hello";
+  EXPECT_THROW(io::read_model(f), InputError);
+}
+
+TEST(ModelFile, FailedWriteLeavesEarlierFileAndNoTemporary) {
+  const fs::path d = temp_dir() / "atomic";
+  fs::create_directories(d);
+  const fs::path f = d / "m.h5";
+  io::write_model(f, sample_model());
+  const std::string before = io::sha256_file(f);
+  Model bad = sample_model();
+  bad.materials.push_back(bad.materials[0]);  // duplicate group name: HDF5 refuses mid-write
+  EXPECT_THROW(io::write_model(f, bad), InputError);
+  EXPECT_EQ(io::sha256_file(f), before);  // the earlier model is untouched
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++files;
+  EXPECT_EQ(files, 1);  // no temporary left behind
+}
+
+TEST(ModelFile, Sha256OfKnownBytes) {
+  const fs::path f = temp_dir() / "abc.txt";
+  std::ofstream(f, std::ios::binary) << "abc";
+  // FIPS 180-2 test vector for "abc".
+  EXPECT_EQ(io::sha256_file(f), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+TEST(SphereExport, LiggghtsAndCsvListEverySphereInMetres) {
+  const fs::path d = temp_dir();
+  const Model m = sample_model();
+  io::write_liggghts_multisphere(d / "t.txt", m.templates[0]);
+  io::write_sphere_csv(d / "t.csv", m.templates[0]);
+  std::ifstream lig(d / "t.txt");
+  std::string line;
+  std::getline(lig, line);
+  EXPECT_EQ(line.rfind("#", 0), 0u);  // comment header
+  double x, y, z, r;
+  lig >> x >> y >> z >> r;
+  EXPECT_DOUBLE_EQ(x, 0.001);
+  EXPECT_DOUBLE_EQ(r, 0.01);
+  std::ifstream csv(d / "t.csv");
+  std::getline(csv, line);
+  EXPECT_EQ(line, "x_m,y_m,z_m,r_m");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+}

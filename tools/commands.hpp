@@ -1,0 +1,20 @@
+#pragma once
+// The verb table: adding a verb is one cmd_*.cpp file and one row here.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <vector>
+
+namespace plantdem::tools {
+
+void register_mesh_to_model(CLI::App& app);
+void register_synth_scan(CLI::App& app);
+
+inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
+  static const std::vector<std::function<void(CLI::App&)>> table = {
+      register_mesh_to_model,
+      register_synth_scan,
+  };
+  return table;
+}
+
+}  // namespace plantdem::tools
