@@ -44,6 +44,7 @@ configure_file(solver/version.hpp.in ${CMAKE_BINARY_DIR}/generated/plantdem/vers
 
 add_subdirectory(solver)
 add_subdirectory(builder)
+add_subdirectory(analysis)
 add_subdirectory(tools)
 
 if(PLANTDEM_BUILD_TESTS)

@@ -1,0 +1,28 @@
+#pragma once
+// Numeric CSV tables in the measured-data format of DESIGN.md: `# key = value` header lines carry
+// conditions, other `#` lines are comments, then one header row of column names (units in the names)
+// and one row of numbers per sample. The only place that knows this format.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace plantdem::analysis {
+
+struct CsvTable {
+  std::string source;                              ///< file path, for error messages
+  std::map<std::string, std::string> conditions;   ///< from `# key = value` lines
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;           ///< rows[i][j]: sample i, column j
+  std::vector<int> row_lines;                      ///< file line number of each row (1-based)
+
+  /// Index of a column; throws InputError naming the file and the missing column.
+  std::size_t column(const std::string& name) const;
+  std::vector<double> values(const std::string& name) const;
+};
+
+/// Throws InputError naming the file and line for a ragged row, a non-numeric or NaN cell, an empty
+/// table, or a duplicated column name.
+CsvTable read_csv_table(const std::filesystem::path& file);
+
+}  // namespace plantdem::analysis
