@@ -1,6 +1,7 @@
 # Comparison with measurements, diagnosis and calibration analysis: depends on solver/ only.
 add_library(plantdem_analysis
   csv_table.cpp
+  modulus.cpp
   steepest_ascent.cpp
 )
 target_link_libraries(plantdem_analysis PUBLIC plantdem_solver PRIVATE plantdem_warnings)

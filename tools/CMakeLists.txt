@@ -4,6 +4,7 @@ add_library(plantdem_tools
   cmd_mesh_to_model.cpp
   cmd_synth_scan.cpp
   cmd_calibrate.cpp
+  cmd_modulus.cpp
 )
 target_link_libraries(plantdem_tools
   PUBLIC plantdem_builder plantdem_io plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -9,12 +9,14 @@ namespace plantdem::tools {
 void register_mesh_to_model(CLI::App& app);
 void register_synth_scan(CLI::App& app);
 void register_calibrate(CLI::App& app);
+void register_modulus(CLI::App& app);
 
 inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
   static const std::vector<std::function<void(CLI::App&)>> table = {
       register_mesh_to_model,
       register_synth_scan,
       register_calibrate,
+      register_modulus,
   };
   return table;
 }
