@@ -1,6 +1,7 @@
 # Comparison with measurements, diagnosis and calibration analysis: depends on solver/ only.
 add_library(plantdem_analysis
   csv_table.cpp
+  designs.cpp
   metrics.cpp
   modulus.cpp
   steepest_ascent.cpp

@@ -62,7 +62,11 @@ CsvTable read_csv_table(const std::filesystem::path& file) {
     if (s.empty()) continue;
     if (s[0] == '#') {
       const auto eq = s.find('=');
-      if (eq != std::string::npos) t.conditions[trim(s.substr(1, eq - 1))] = trim(s.substr(eq + 1));
+      if (eq != std::string::npos) {
+        const std::string key = trim(s.substr(1, eq - 1));
+        t.conditions[key] = trim(s.substr(eq + 1));
+        t.condition_lines[key] = lineno;
+      }
       continue;
     }
     const auto cells = split(s);
@@ -73,6 +77,7 @@ CsvTable read_csv_table(const std::filesystem::path& file) {
         if (!seen.insert(c).second)
           throw InputError(where, "column '" + c + "' appears twice in the header", "rename one of them");
       t.columns = cells;
+      t.header_line = lineno;
       continue;
     }
     if (cells.size() != t.columns.size())

@@ -12,6 +12,8 @@ namespace plantdem::analysis {
 struct CsvTable {
   std::string source;                              ///< file path, for error messages
   std::map<std::string, std::string> conditions;   ///< from `# key = value` lines
+  std::map<std::string, int> condition_lines;      ///< file line of each condition (1-based)
+  int header_line = 0;                             ///< file line of the column-name row (1-based)
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;           ///< rows[i][j]: sample i, column j
   std::vector<int> row_lines;                      ///< file line number of each row (1-based)

@@ -7,3 +7,4 @@ plantdem_add_test(NAME test_model_file LABELS unit SOURCES test_model_file.cpp L
 plantdem_add_test(NAME test_steepest_ascent LABELS unit SOURCES test_steepest_ascent.cpp LIBS plantdem_analysis)
 plantdem_add_test(NAME test_modulus LABELS unit SOURCES test_modulus.cpp LIBS plantdem_analysis)
 plantdem_add_test(NAME test_metrics LABELS unit SOURCES test_metrics.cpp LIBS plantdem_analysis)
+plantdem_add_test(NAME test_designs LABELS unit SOURCES test_designs.cpp LIBS plantdem_analysis)
