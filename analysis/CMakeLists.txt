@@ -1,9 +1,12 @@
 # Comparison with measurements, diagnosis and calibration analysis: depends on solver/ only.
 add_library(plantdem_analysis
+  compare.cpp
   csv_table.cpp
   designs.cpp
   metrics.cpp
   modulus.cpp
+  phases.cpp
+  root_data.cpp
   steepest_ascent.cpp
 )
 target_link_libraries(plantdem_analysis PUBLIC plantdem_solver PRIVATE plantdem_warnings)

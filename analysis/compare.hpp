@@ -88,6 +88,7 @@ struct CompareOptions {
                                  ///< (the zero offset of the load cell is their median difference)
   PhaseOptions phases{};
   double noise_factor = 2.0;     ///< a phase fails only where its RMSE exceeds this many noise sigmas
+  double min_score = 0.005;      ///< and exceeds this fraction of the channel's scale (noise-free data)
   std::vector<std::string> channels = {"F_L", "F_C"};  ///< compared where both recordings have them
 };
 

@@ -8,3 +8,4 @@ plantdem_add_test(NAME test_steepest_ascent LABELS unit SOURCES test_steepest_as
 plantdem_add_test(NAME test_modulus LABELS unit SOURCES test_modulus.cpp LIBS plantdem_analysis)
 plantdem_add_test(NAME test_metrics LABELS unit SOURCES test_metrics.cpp LIBS plantdem_analysis)
 plantdem_add_test(NAME test_designs LABELS unit SOURCES test_designs.cpp LIBS plantdem_analysis)
+plantdem_add_test(NAME test_root_data LABELS unit SOURCES test_root_data.cpp LIBS plantdem_analysis)
