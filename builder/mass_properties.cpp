@@ -21,6 +21,7 @@
 #include "builder/mass_properties.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 
