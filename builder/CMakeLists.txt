@@ -4,7 +4,7 @@
 add_library(plantdem_geom_clean scan_io.cpp clean.cpp)
 target_link_libraries(plantdem_geom_clean
   PUBLIC plantdem_solver
-  PRIVATE assimp::assimp CGAL::CGAL TBB::tbb plantdem_warnings)
+  PRIVATE assimp::assimp CGAL::CGAL CGAL::Eigen3_support TBB::tbb plantdem_warnings)  # Eigen: hole fairing
 
 add_library(plantdem_geom_fill mass_properties.cpp sphere_fill.cpp)
 target_link_libraries(plantdem_geom_fill
@@ -15,3 +15,18 @@ add_library(plantdem_builder mesh_to_model.cpp)
 target_link_libraries(plantdem_builder
   PUBLIC plantdem_geom_clean plantdem_geom_fill plantdem_solver
   PRIVATE plantdem_warnings)
+
+# Plant assembly (issue 4): recipe (TOML), petiole bundles, bond formation, the whole plant, exports.
+# toml++ stays inside recipe.cpp.
+add_library(plantdem_plant
+  recipe.cpp
+  corm_template.cpp
+  corm_source.cpp
+  petiole_bundle.cpp
+  bonds.cpp
+  plant.cpp
+  plant_export.cpp
+)
+target_link_libraries(plantdem_plant
+  PUBLIC plantdem_builder plantdem_io plantdem_solver
+  PRIVATE tomlplusplus::tomlplusplus plantdem_warnings)

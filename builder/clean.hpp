@@ -28,6 +28,7 @@ struct CleanReport {
                                         ///< "islands_removed", "spikes_removed", "non_manifold_repaired",
                                         ///< "holes_filled", "self_intersections_removed",
                                         ///< "faces_reoriented", "remesh_iterations"
+  std::map<std::string, double> seconds;  ///< wall time per step, s (e.g. "fill_holes", "remesh")
   bool closed = false;
   bool manifold = false;
   bool outward = false;
@@ -38,13 +39,21 @@ struct CleanReport {
 /// guarantee (e.g. "fill holes: 2 holes remain").
 TriMesh clean_mesh(const TriMesh& raw, const CleanOptions& opt, CleanReport& report);
 
-/// Reconstructs a closed surface from a point cloud (metres). Normals are estimated and oriented when
-/// `normals` is empty. Throws StageError("reconstruct", ...) on failure.
+/// Reconstructs a closed surface from a point cloud (metres) by alpha wrapping (CGAL::alpha_wrap_3):
+/// watertight, 2-manifold and intersection-free by construction, lying a small offset (1/30 of alpha,
+/// alpha = 4 mean point spacings) outside the points. Wrapping needs no normals, so `normals` may be
+/// empty; a single-view scan becomes a thin closed shell around its sheet of points. Shells with fewer
+/// than `island_fraction` of the largest shell's faces (stray points) are dropped; separate pieces of
+/// the scan above that size are kept. Throws StageError("reconstruct", ...) on failure.
 TriMesh reconstruct_surface(const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& normals,
-                            CleanReport& report);
+                            CleanReport& report, double island_fraction = 0.005);
 
 /// Symmetric Hausdorff distance between two surfaces (or a point cloud and a surface), m.
 double hausdorff_distance(const TriMesh& a, const TriMesh& b);
+
+/// Distance from each point (#P by 3, m) to the surface, m: #P values. For gap statistics (e.g. the
+/// share of scan points within a tolerance of a reconstruction) where one maximum says too little.
+Eigen::VectorXd point_distances(const Eigen::MatrixX3d& points, const TriMesh& surface);
 
 /// Checks on a cleaned mesh, exposed for tests.
 bool is_closed(const TriMesh& m);

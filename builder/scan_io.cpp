@@ -23,7 +23,8 @@
 #include <sstream>
 #include <vector>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -214,8 +215,10 @@ void check_geometry(const fs::path& file, const std::vector<Eigen::Vector3d>& pt
   const Eigen::RowVector3d mean = X.colwise().mean();
   X.rowwise() -= mean;
   const Eigen::Matrix3d C = X.transpose() * X;  // 3x3 scatter: cheap even for millions of points
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C);
-  const Eigen::Vector3d s = svd.singularValues().cwiseSqrt();  // singular values of X, descending
+  // Eigenvalues of X^T X are the squared singular values of X (ascending from Eigen's solver).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d ev = eig.eigenvalues().cwiseMax(0.0);
+  const Eigen::Vector3d s(std::sqrt(ev(2)), std::sqrt(ev(1)), std::sqrt(ev(0)));  // descending
   if (!(s(0) > 0.0) || s(2) < kFlatRatio * s(0)) {
     throw InputError(file.string(),
                      "all points lie on a plane (flat patch: thickness/span " + fmt_g(s(0) > 0 ? s(2) / s(0) : 0.0, 3) + ")",

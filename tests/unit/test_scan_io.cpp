@@ -179,6 +179,12 @@ TEST_F(ScanIo, NanCoordinateInBinaryStlIsRejected) {
   expect_input_error(file("nan.stl"), "NaN");  // a NaN vertex poisons every later stage
 }
 
+TEST_F(ScanIo, NanCoordinateInObjIsRejected) {
+  // assimp parses "nan" in ascii files without complaint; the import must still refuse it.
+  write_text(file("nan.obj"), "v 0 0 0\nv 10 0 0\nv 0 10 0\nv nan 0 10\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n");
+  expect_input_error(file("nan.obj"), "NaN");
+}
+
 TEST_F(ScanIo, InfCoordinateInXyzIsRejected) {
   write_text(file("inf.xyz"), "0 0 0\n10 0 0\n0 10 0\ninf 0 10\n0 0 10\n");
   expect_input_error(file("inf.xyz"), "NaN or infinite");  // strtod reads "inf"; the check must catch it
