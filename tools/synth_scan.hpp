@@ -24,6 +24,8 @@ struct SynthScanOptions {
                                  ///< (x, y scaled by 1 - taper z / half-height), non-dimensional
   double noise_mm = 0.1;         ///< standard deviation of vertex noise along the normal, mm
   int holes = 3;                 ///< patches of faces removed (scanner shadows)
+  double hole_radius = 0.045;    ///< radius of each hole as a fraction of the mean dimension (3.2 mm on
+                                 ///< the mother corm), non-dimensional
   int spikes = 2;                ///< vertices pulled out along the normal (the paper's "nail")
   int islands = 2;               ///< small disconnected debris pieces (scanner table, dirt)
   int duplicate_faces = 30;
@@ -50,6 +52,10 @@ struct SynthScan {
   builder::TriMesh clean;         ///< the clean closed surface the truth was measured on, mm
   SynthArtefacts artefacts;
 };
+
+/// The paper's corm sizes as dims_mm (length >= width on x, height on z): "mother", "sister1",
+/// "sister2". Throws InputError("--preset", ...) for any other name.
+Eigen::Vector3d corm_preset_dims_mm(const std::string& name);
 
 /// Throws InputError(option, problem, fix) for options no corm can be built from (non-positive or
 /// non-finite dims, length < width, height not the largest, resolution outside 8-2000, negative counts).

@@ -77,17 +77,22 @@ struct UnionFind {
   void unite(int a, int b) { parent[static_cast<std::size_t>(find(a))] = find(b); }
 };
 
-/// Connected components of the faces (through shared vertices).
-int face_components(const TriMesh& m) {
+/// Faces in each connected component (components joined through shared vertices), largest first.
+std::vector<int> component_face_counts(const TriMesh& m) {
   UnionFind uf(m.V.rows());
   for (Index f = 0; f < m.F.rows(); ++f) {
     uf.unite(m.F(f, 0), m.F(f, 1));
     uf.unite(m.F(f, 1), m.F(f, 2));
   }
-  std::set<int> roots;
-  for (Index f = 0; f < m.F.rows(); ++f) roots.insert(uf.find(m.F(f, 0)));
-  return static_cast<int>(roots.size());
+  std::map<int, int> faces;
+  for (Index f = 0; f < m.F.rows(); ++f) ++faces[uf.find(m.F(f, 0))];
+  std::vector<int> counts;
+  for (const auto& [root, n] : faces) counts.push_back(n);
+  std::sort(counts.rbegin(), counts.rend());
+  return counts;
 }
+
+int face_components(const TriMesh& m) { return static_cast<int>(component_face_counts(m).size()); }
 
 /// Closed loops formed by the boundary edges (edges with one face): one per hole of a surface.
 int boundary_loops(const TriMesh& m) {
@@ -347,6 +352,12 @@ TEST(SynthScan, HolesLeaveOneBoundaryLoopEach) {
   EXPECT_GT(s.artefacts.hole_faces_removed, 3 * 5);
   EXPECT_LT(s.artefacts.hole_faces_removed, 3 * 200);
   EXPECT_EQ(edges_with_more_than_two(s.mesh), 0);
+  // Half the radius, about a quarter of the faces per hole (area ~ radius^2; 0.4 leaves room for the
+  // grid's granularity).
+  o.hole_radius /= 2.0;
+  const SynthScan small = make_synthetic_corm(o);
+  EXPECT_EQ(boundary_loops(small.mesh), 3);
+  EXPECT_LT(small.artefacts.hole_faces_removed, 0.4 * s.artefacts.hole_faces_removed);
 }
 
 TEST(SynthScan, SpikesPullSingleVerticesFarOut) {
@@ -366,11 +377,13 @@ TEST(SynthScan, IslandsAreSeparateSmallPiecesAwayFromTheCorm) {
   SynthScanOptions o = no_artefacts();
   o.islands = 3;
   const SynthScan s = make_synthetic_corm(o);
-  EXPECT_EQ(face_components(s.mesh), 1 + 3);
+  const std::vector<int> pieces = component_face_counts(s.mesh);
+  ASSERT_EQ(pieces.size(), 1u + 3u);
+  EXPECT_EQ(pieces[0], s.clean.F.rows()) << "the corm is the largest piece, whole";
   EXPECT_EQ(s.mesh.F.rows() - s.clean.F.rows(), s.artefacts.island_faces);
-  // Together under 1 % of the corm's faces, so a 5 % island threshold removes each of them.
-  EXPECT_LT(s.artefacts.island_faces, 0.01 * static_cast<double>(s.clean.F.rows()));
-  EXPECT_GT(s.artefacts.island_faces, 0);
+  // Each piece under 1 % of the corm's faces, so a 5 % island threshold (CleanOptions) removes it.
+  for (std::size_t k = 1; k < pieces.size(); ++k)
+    EXPECT_LT(pieces[k], 0.01 * static_cast<double>(s.clean.F.rows())) << "island " << k;
   // Every island vertex lies outside the corm's bounding box (they cannot touch the corm).
   const Vector3d lo = s.clean.V.colwise().minCoeff(), hi = s.clean.V.colwise().maxCoeff();
   for (Index v = s.clean.V.rows(); v < s.mesh.V.rows(); ++v) {
@@ -435,6 +448,7 @@ TEST(SynthScan, BadOptionsAreInputErrors) {
   fails([](SynthScanOptions& o) { o.dims_mm = {NAN, 40.0, 50.0}; });
   fails([](SynthScanOptions& o) { o.resolution = 4; });
   fails([](SynthScanOptions& o) { o.holes = -1; });
+  fails([](SynthScanOptions& o) { o.hole_radius = 0.5; });
   fails([](SynthScanOptions& o) { o.noise_mm = 5.0; });
   fails([](SynthScanOptions& o) { o.lobe_amplitude = -0.1; });
   fails([](SynthScanOptions& o) {  // more duplicates than faces
