@@ -386,6 +386,17 @@ CurveComparison compare_curve(const Recording& m, const Recording& s, const Comp
     ch.measured.t = t_ov;
     for (auto i : idx) ch.measured.y.push_back(m_corr.y[i]);
     ch.simulated = Series{t_ov, s_ov};
+    // Peaks from the curves smoothed as for the phases: the raw maximum of a noisy bench curve sits a few
+    // noise sigmas above the force it measures, which would read as a model that is low at its peak.
+    {
+      const auto ms = smooth(ch.measured, opt.phases.smoothing_s), ss = smooth(ch.simulated, opt.phases.smoothing_s);
+      const auto pm = static_cast<std::size_t>(std::max_element(ms.begin(), ms.end()) - ms.begin());
+      const auto ps = static_cast<std::size_t>(std::max_element(ss.begin(), ss.end()) - ss.begin());
+      auto& mt = ch.metrics;
+      mt.peak_measured = ms[pm], mt.peak_simulated = ss[ps];
+      mt.t_peak_measured = t_ov[pm], mt.t_peak_simulated = t_ov[ps];
+      mt.peak_error = mt.peak_measured != 0 ? (mt.peak_simulated - mt.peak_measured) / std::abs(mt.peak_measured) : 0.0;
+    }
     ch.noise = noise_sigma(m.channels.at(q));
     for (double v : ch.measured.y) ch.scale = std::max(ch.scale, std::abs(v));
     ch.phases = phase_errors(ch, c.phases, opt.phases.smoothing_s);

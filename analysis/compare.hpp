@@ -84,7 +84,7 @@ void check_consistent_units(const std::vector<const Recording*>& recordings);
 
 struct CompareOptions {
   AlignOptions align{};          ///< max_shift used; offsets are found as below, not by baseline_samples
-  double offset_window_s = 0.02; ///< s: start of the overlap where measured and simulated must agree
+  double offset_window_s = 0.05; ///< s: start of the overlap where measured and simulated must agree
                                  ///< (the zero offset of the load cell is their median difference)
   PhaseOptions phases{};
   double noise_factor = 2.0;     ///< a phase fails only where its RMSE exceeds this many noise sigmas
@@ -107,7 +107,7 @@ struct PhaseError {
 
 struct ChannelComparison {
   std::string quantity;          ///< "F_L", "F_C"
-  CurveMetrics metrics;          ///< times (t_peak_*) converted to the simulated-run clock
+  CurveMetrics metrics;          ///< times in the simulated-run clock; peaks of the smoothed curves
   /// Aligned curves on the measured sample times inside the overlap, in the simulated-run clock
   /// (measured time - shift), measured offset removed.
   Series measured, simulated;

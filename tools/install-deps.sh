@@ -16,6 +16,7 @@ PKGS=(
   libnlopt-cxx-dev libnlopt-dev
   libopenmpi-dev openmpi-bin
   gnuplot-nox
+  chromium
   liggghts
 )
 missing=()
