@@ -1,0 +1,64 @@
+// The pull of the compact test plant (pull/compact_plant.hpp), timed: the quick configuration by
+// default, the paper's trough with --paper. One pull per speed; the bed is settled once per cache
+// folder. Prints wall time, particles, steps, particle-steps per second and peak memory as a table;
+// with --max-time T the pull stops after T s simulated and the table extrapolates the wall time of the
+// paper's 3 s (the time per step is flat once the pull is under way).
+// Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [SPEED...]
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "pull/compact_plant.hpp"
+#include "pull/protocol.hpp"
+#include "pull/pull_output.hpp"
+#include "pull/soil_bed.hpp"
+
+int main(int argc, char** argv) {
+  using namespace plantdem::pull;
+  std::string cache = "/tmp/plantdem-bench-beds", run = "/tmp/plantdem-bench-pull";
+  bool paper = false;
+  double max_time = 0.0;
+  std::vector<double> speeds;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--paper") paper = true;
+    else if (a == "--max-time" && k + 1 < argc) max_time = std::atof(argv[++k]);
+    else if (a == "--cache" && k + 1 < argc) cache = argv[++k];
+    else if (a == "--out" && k + 1 < argc) run = argv[++k];
+    else speeds.push_back(std::atof(argv[k]));
+  }
+  if (speeds.empty()) speeds.push_back(0.3);
+  const plantdem::Model plant = compact_plant();
+  const BinConfig cfg = paper ? paper_bin() : quick_bin();
+  auto say = [](const std::string& s) { std::cerr << s << "\n"; };
+  const auto t0 = std::chrono::steady_clock::now();
+  const SettledBed bed = prepare_bed(plant, cfg, cache, "compact_plant", say, 0);  // threads: OMP_NUM_THREADS
+  const double settle_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("| config | speed m/s | particles | steps | simulated s | wall s | particle-steps/s | wall for 3 s simulated | F_L peak N | F_C N | out |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  for (double v : speeds) {
+    PullSpec spec;
+    spec.speed = v;
+    if (!paper) apply_quick(spec);
+    spec.max_time = max_time;
+    spec.threads = 0;  // OMP_NUM_THREADS
+    const PullResult r = run_pull(plant, bed, cfg, spec, "compact_plant", say);
+    write_run(run + "/" + cfg.name + "_v" + std::to_string(v), r, bed, cfg, {"compact_plant", "", "plantdem_pull_quick"});
+    const double sim = r.samples.back().t;
+    std::printf("| %s | %.2f | %d | %ld | %.3f | %.1f | %.3g | %.0f s | %.1f | %.1f | %s |\n", cfg.name.c_str(), v,
+                r.particles_start, r.steps, sim, r.wall_seconds,
+                static_cast<double>(r.particles_start) * static_cast<double>(r.steps) / r.wall_seconds, r.wall_seconds / sim * 3.0,
+                r.f_l_peak, r.f_c_slip_stop, r.detached ? "yes" : "no");
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf("bed: %s, %zu soil spheres, %s (settle wall %.1f s); peak memory %.0f MB\n", bed.key.c_str(),
+              bed.x.size(), bed.from_cache ? "from cache" : "settled now", settle_wall, ru.ru_maxrss / 1024.0);
+  return 0;
+}

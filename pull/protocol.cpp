@@ -1,0 +1,476 @@
+// The clamp-and-pull run; see protocol.hpp for the protocol, the sensors and the checks.
+#include "pull/protocol.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "pull/bond_ledger.hpp"
+#include "solver/error.hpp"
+
+namespace plantdem::pull {
+
+namespace {
+
+std::string num(double v, const char* f = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+constexpr double kReachOverlap = 0.10;  // overlap / radius at which the clamp force counts as unreachable
+
+// The petiole section the plates meet, in the plant frame (z = 0 the soil surface).
+struct ClampSite {
+  std::vector<int> band;  // model particles in the plate band, within the plate width
+  double xmin = 0.0, xmax = 0.0, yc = 0.0;
+  double reachable = 0.0;  // N, smaller side's Hertz force at kReachOverlap
+  double top = -1e300;     // m, highest plant point
+};
+
+ClampSite clamp_site(const Model& m, const PlateSpec& p) {
+  ClampSite s;
+  const auto& P = m.plant.particles;
+  const double z0 = p.bottom, z1 = p.bottom + p.height;
+  std::vector<int> in_band;
+  double ysum = 0.0;
+  for (int i = 0; i < static_cast<int>(P.size()); ++i) {
+    s.top = std::max(s.top, P[i].position.z() + P[i].radius);
+    if (P[i].position.z() + P[i].radius > z0 && P[i].position.z() - P[i].radius < z1) {
+      in_band.push_back(i);
+      ysum += P[i].position.y();
+    }
+  }
+  if (in_band.empty()) return s;
+  s.yc = ysum / static_cast<double>(in_band.size());
+  s.xmin = 1e300;
+  s.xmax = -1e300;
+  for (int i : in_band)
+    if (std::abs(P[i].position.y() - s.yc) < 0.5 * p.width + P[i].radius) {
+      s.band.push_back(i);
+      s.xmin = std::min(s.xmin, P[i].position.x() - P[i].radius);
+      s.xmax = std::max(s.xmax, P[i].position.x() + P[i].radius);
+    }
+  // Hertz force of the spheres facing each plate (within one radius of the outermost) at 10 % overlap.
+  const Material steel = base_material(m, "steel");
+  double left = 0.0, right = 0.0;
+  for (int i : s.band) {
+    const PlantParticle& q = P[i];
+    const Material mat = base_material(m, m.materials[q.material].name);
+    const double e_star = 1.0 / ((1 - mat.poisson_ratio * mat.poisson_ratio) / mat.youngs_modulus +
+                                 (1 - steel.poisson_ratio * steel.poisson_ratio) / steel.youngs_modulus);
+    const double f = 4.0 / 3.0 * e_star * std::sqrt(q.radius) * std::pow(kReachOverlap * q.radius, 1.5);
+    if (q.position.x() + q.radius >= s.xmax - q.radius) right += f;
+    if (q.position.x() - q.radius <= s.xmin + q.radius) left += f;
+  }
+  s.reachable = std::min(left, right);
+  return s;
+}
+
+double lowest_underground(const Model& m) {
+  double lo = 0.0;
+  for (const PlantParticle& q : m.plant.particles) lo = std::min(lo, q.position.z() - q.radius);
+  return lo;
+}
+
+}  // namespace
+
+void apply_quick(PullSpec& spec) { spec.plates.gap = 0.0005; }
+
+const char* clamp_mode_name(ClampMode m) { return m == ClampMode::fixed_force ? "fixed_force" : "until_no_slip"; }
+
+void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s, const std::string& model_where) {
+  if (!(s.speed > 0.0) || !std::isfinite(s.speed))
+    throw InputError("--speed", "pull speed " + num(s.speed) + " m/s; it must be positive",
+                     "give the platform's rise speed in m/s, e.g. --speed 0.3 (paper: 0.1-0.5)");
+  if (!(s.clamp_speed > 0.0)) throw InputError("clamp_speed", "must be positive", "paper: 0.012 m/s");
+  if (s.mode == ClampMode::fixed_force && !(s.clamp_force > 0.0 && std::isfinite(s.clamp_force)))
+    throw InputError("--clamp-force", "clamp force " + num(s.clamp_force) + " N; it must be positive",
+                     "give the force the plates hold in N, e.g. --clamp-force 300 (paper 3.3)");
+  if (!(s.sample_interval > 0.0)) throw InputError("--sample-rate", "must be positive", "e.g. 1000 Hz");
+  const PlateSpec& p = s.plates;
+  if (!(p.width > 0 && p.height > 0 && p.thickness > 0 && p.gap >= 0 && p.bottom > 0))
+    throw InputError("plates", "width, height and thickness must be positive, the gap not negative, the bottom above the soil",
+                     "paper: 100 x 50 mm plates 5 cm above the soil");
+  check_plant_model(plant, model_where);
+  check_plant_fits(plant, cfg, model_where);
+  const ClampSite site = clamp_site(plant, p);
+  if (site.band.empty())
+    throw InputError("--plate-height", "the plates (" + num(p.bottom * 1e2) + "-" + num((p.bottom + p.height) * 1e2) +
+                     " cm above the soil) are above the petioles, whose highest point is " + num(site.top * 1e2) +
+                     " cm above the soil", "lower the plates (paper: 5-10 cm) or pull a plant with longer petioles");
+  if (s.mode == ClampMode::fixed_force && s.clamp_force > site.reachable)
+    throw InputError("--clamp-force", "the plates cannot reach " + num(s.clamp_force) + " N on this plant: the " +
+                     "petiole spheres facing them would overlap the plates by more than " +
+                     num(kReachOverlap * 100) + " % of their radius (the Hertz law's range) at about " +
+                     num(site.reachable) + " N", "give at most " + num(std::floor(site.reachable)) +
+                     " N, or use the until-no-slip mode (leave out --clamp-force)");
+}
+
+PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, const PullSpec& spec,
+                    const std::string& model_where, const Progress& progress) {
+  validate_pull(plant, cfg, spec, model_where);
+  if (spec.threads > 0) omp_set_num_threads(spec.threads);
+  auto say = [&](const std::string& s) {
+    if (progress) progress(s);
+  };
+  PullResult res;
+  res.spec = spec;
+  res.config = cfg.name;
+  res.surface = bed.plant_offset.z();
+  const PlateSpec& ps = spec.plates;
+  const ClampSite site = clamp_site(plant, ps);
+  const Vec3 off = bed.plant_offset;
+  const double surface = off.z();
+
+  dem::WorldSettings ws;
+  ws.rayleigh_fraction = cfg.rayleigh_fraction;
+  dem::World w(ws);
+  const MaterialMap mats = setup_materials(w, plant, cfg.soil.contact, model_where);
+  res.notes = mats.notes;
+  {
+    const TroughSpec& t = cfg.trough;
+    auto plane = [&](const char* name, Vec3 point, Vec3 normal) {
+      dem::GeometryDef g;
+      g.name = name;
+      g.material = mats.steel;
+      g.point = point;
+      g.normal = normal;
+      w.add_geometry(g);
+    };
+    plane("floor", Vec3(0, 0, 0), Vec3::UnitZ());
+    plane("wall_x0", Vec3(0, 0, 0), Vec3::UnitX());
+    plane("wall_x1", Vec3(t.length, 0, 0), -Vec3::UnitX());
+    plane("wall_y0", Vec3(0, 0, 0), Vec3::UnitY());
+    plane("wall_y1", Vec3(0, t.width, 0), -Vec3::UnitY());
+  }
+  // Plates: box centres in the trough frame.
+  const double zc = surface + ps.bottom + 0.5 * ps.height;
+  const double yc = off.y() + site.yc;
+  const double x_left = off.x() + site.xmin - ps.gap - 0.5 * ps.thickness;
+  const double x_right = off.x() + site.xmax + ps.gap + 0.5 * ps.thickness;
+  const double gain = spec.servo_gain > 0.0 ? spec.servo_gain : spec.clamp_speed / (0.25 * spec.clamp_force);
+  int plate[2];
+  for (int side = 0; side < 2; ++side) {
+    dem::GeometryDef g;
+    g.name = side == 0 ? "plate_left" : "plate_right";
+    g.kind = dem::GeometryKind::box;
+    g.material = mats.steel;
+    g.point = Vec3(side == 0 ? x_left : x_right, yc, zc);
+    g.half_extents = Vec3(0.5 * ps.thickness, 0.5 * ps.width, 0.5 * ps.height);
+    const Vec3 inward = side == 0 ? Vec3(Vec3::UnitX()) : Vec3(-Vec3::UnitX());
+    if (spec.mode == ClampMode::fixed_force)
+      g.servo = dem::Servo{inward, spec.clamp_force, gain, spec.clamp_speed, 0.0, 1e300};
+    else
+      g.velocity_profile = {{0.0, spec.clamp_speed * inward}};
+    plate[side] = w.add_geometry(g);
+  }
+
+  // The plant, then the soil, then the soil-plant bonds (paper 2.3.1: formed once the bed has settled).
+  BondLedger ledger;
+  for (const BondKind& k : plant.plant.bond_kinds) ledger.add_kind(k.name);
+  const int soil_corm = ledger.add_kind("soil_corm");
+  const int soil_petiole = ledger.add_kind("soil_petiole");
+  const std::vector<int> pidx = add_plant(w, plant, mats, off, false, model_where);
+  for (const Bond& b : plant.plant.bonds) ledger.add(pidx[b.i], pidx[b.j], b.kind);
+  const int first_soil = w.particles().size();
+  for (size_t i = 0; i < bed.x.size(); ++i) {
+    dem::SphereDef d;
+    d.material = mats.soil;
+    d.radius = bed.r[i];
+    d.contact_radius = soil_contact_radius(plant, cfg.soil, bed.r[i]);
+    d.position = bed.x[i];
+    w.add_sphere(d);
+  }
+  const int nsoil = static_cast<int>(bed.x.size());
+  res.soil_particles = nsoil;
+  res.plant_particles = static_cast<int>(pidx.size());
+  {
+    const dem::Particles& p = w.particles();
+    std::vector<int> order(static_cast<size_t>(nsoil));
+    for (int k = 0; k < nsoil; ++k) order[static_cast<size_t>(k)] = first_soil + k;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return p.x[a].z() < p.x[b].z(); });
+    double rc_soil_max = 0.0;
+    for (int k : order) rc_soil_max = std::max(rc_soil_max, p.rc[k]);
+    for (size_t m = 0; m < pidx.size(); ++m) {
+      const int i = pidx[m];
+      const double reach = p.rc[i] + rc_soil_max;
+      auto it = std::lower_bound(order.begin(), order.end(), p.x[i].z() - reach,
+                                 [&](int a, double z) { return p.x[a].z() < z; });
+      for (; it != order.end() && p.x[*it].z() < p.x[i].z() + reach; ++it) {
+        const int s = *it;
+        const double d = (p.x[i] - p.x[s]).norm();
+        if (d >= p.rc[i] + p.rc[s]) continue;
+        w.add_bond(i, s);
+        ledger.add(i, s, mats.organ_kind[plant.plant.particles[m].organ] == OrganKind::corm ? soil_corm : soil_petiole);
+      }
+    }
+  }
+  w.initialize();
+  ledger.attach(w);
+  res.dt = w.dt();
+  res.rayleigh = w.rayleigh_step();
+
+  // Monitors.
+  const dem::Particles& P = w.particles();
+  std::vector<int> group;  // petiole particles between the plates (paper Figure 8's velocity monitors)
+  for (int m : site.band) group.push_back(pidx[m]);
+  std::vector<int> corm;
+  for (size_t m = 0; m < pidx.size(); ++m)
+    if (mats.organ_kind[plant.plant.particles[m].organ] == OrganKind::corm) corm.push_back(pidx[m]);
+  if (corm.empty()) corm = pidx;
+  double group_mass = 0.0;
+  for (int i : group) group_mass += P.m[i];
+  auto total_mass = [&]() {
+    double m = 0.0;
+    for (int i = 0; i < P.size(); ++i)
+      if (P.body[i] < 0) m += P.m[i];
+    for (int b = 0; b < w.bodies().size(); ++b) m += w.bodies().m[b];
+    return m;
+  };
+  res.particles_start = P.size();
+  res.mass_start = total_mass();
+  {
+    double m = 0.0;
+    for (int b = 0; b < w.bodies().size(); ++b) m += w.bodies().m[b];
+    for (int i : pidx)
+      if (P.body[i] < 0) m += P.m[i];
+    res.plant_mass = m;
+  }
+  auto corm_bottom = [&]() {
+    double lo = 1e300;
+    for (int i : corm) lo = std::min(lo, P.x[i].z() - P.r[i]);
+    return lo - surface;
+  };
+  auto soil_intact = [&]() { return ledger.intact(soil_corm) + ledger.intact(soil_petiole); };
+  // Intact soil-plant bonds whose soil sphere is still in the bed (centre below the surface): the plant is
+  // out when none is left. Bonded soil lifted with the corm is carried soil, not an anchor.
+  auto anchoring = [&]() {
+    int c = 0;
+    for (int b = 0; b < ledger.size(); ++b) {
+      const int k = ledger.bond_kind(b);
+      if ((k != soil_corm && k != soil_petiole) || ledger.is_broken(b)) continue;
+      const int s = std::max(ledger.bond_i(b), ledger.bond_j(b));  // soil spheres come after the plant
+      if (P.x[s].z() < surface) ++c;
+    }
+    return c;
+  };
+  auto plate_force = [&](int side) { return w.geometries()[plate[side]].force; };
+
+  const double depth = -lowest_underground(plant) + spec.clearance;
+  const double t_approach = ps.gap / spec.clamp_speed;
+  const double max_time = spec.max_time > 0.0 ? spec.max_time
+                                              : t_approach + 1.0 + 3.0 * depth / spec.speed + spec.hang_time;
+
+  enum class Phase { approach, slip, pulling, hanging };
+  Phase phase = Phase::approach;
+  const char* phase_name[] = {"approach", "slip", "pulling", "hanging"};
+  // Running window of the plate and plant speeds for eta.
+  const int window = std::max(1, static_cast<int>(std::lround(spec.eta_window / w.dt())));
+  std::vector<double> win_plate(static_cast<size_t>(window), 0.0), win_plant(static_cast<size_t>(window), 0.0);
+  double sum_plate = 0.0, sum_plant = 0.0;
+  int win_pos = 0, win_fill = 0;
+  double eta = 0.0;
+  // Sample accumulators.
+  double acc_fl1 = 0, acc_fl2 = 0, acc_fc = 0, acc_eta = 0, acc_vp = 0, acc_vq = 0;
+  int acc_n = 0;
+  double next_sample = spec.sample_interval;
+  const double z_plate0 = zc;
+  auto sample_now = [&](bool means) {
+    Sample s;
+    s.t = w.time();
+    const Vec3 fl = plate_force(0), fr = plate_force(1);
+    if (means && acc_n > 0) {
+      s.f_l1 = acc_fl1 / acc_n;
+      s.f_l2 = acc_fl2 / acc_n;
+      s.f_c = acc_fc / acc_n;
+      s.eta = acc_eta / acc_n;
+      s.v_plate = acc_vp / acc_n;
+      s.v_plant = acc_vq / acc_n;
+    } else {
+      s.f_l1 = -fl.z();
+      s.f_l2 = -fr.z();
+      s.f_c = 0.5 * (-fl.x() + fr.x());
+    }
+    const auto& g = w.geometries();
+    s.rise = g[plate[0]].position.z() - z_plate0;
+    s.gap = (g[plate[1]].position.x() - 0.5 * ps.thickness) - (g[plate[0]].position.x() + 0.5 * ps.thickness);
+    s.corm_bottom = corm_bottom();
+    s.soil_bonds = soil_intact();
+    s.anchoring_bonds = anchoring();
+    res.samples.push_back(s);
+    acc_fl1 = acc_fl2 = acc_fc = acc_eta = acc_vp = acc_vq = 0.0;
+    acc_n = 0;
+  };
+  sample_now(false);
+  const int bonds_soil = soil_intact();
+  say("pull " + num(spec.speed) + " m/s (" + clamp_mode_name(spec.mode) + "): " + std::to_string(P.size()) +
+      " particles (" + std::to_string(nsoil) + " soil), " + std::to_string(ledger.size()) + " bonds (" +
+      std::to_string(bonds_soil) + " soil-plant), dt " + num(w.dt()) + " s");
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto last_say = wall0;
+  auto set_plates = [&](double vx, double vz) {
+    for (int side = 0; side < 2; ++side) {
+      auto& g = w.geometries_mutable()[plate[side]];
+      const double sign = side == 0 ? 1.0 : -1.0;
+      g.def.velocity_profile = {{0.0, Vec3(sign * vx, 0.0, vz)}};
+    }
+  };
+  double t_hang_end = 0.0;
+  const double min_gap = 0.1 * (site.xmax - site.xmin);
+  while (true) {
+    ledger.before_step(w);
+    w.step();
+    ledger.after_step(w);
+    const double t = w.time();
+    const Vec3 fl = plate_force(0), fr = plate_force(1);
+    const double f_c = 0.5 * (-fl.x() + fr.x());
+    const double v_plate = w.geometries()[plate[0]].velocity.z();
+    double v_plant = 0.0;
+    for (int i : group) v_plant += P.m[i] * P.v[i].z();
+    v_plant /= group_mass;
+    sum_plate += v_plate - win_plate[static_cast<size_t>(win_pos)];
+    sum_plant += v_plant - win_plant[static_cast<size_t>(win_pos)];
+    win_plate[static_cast<size_t>(win_pos)] = v_plate;
+    win_plant[static_cast<size_t>(win_pos)] = v_plant;
+    win_pos = (win_pos + 1) % window;
+    win_fill = std::min(win_fill + 1, window);
+    const double mp = sum_plate / win_fill, mq = sum_plant / win_fill;
+    eta = mp > 0.0 ? mp / std::max(mq, 0.01 * mp) : 0.0;
+    acc_fl1 += -fl.z();
+    acc_fl2 += -fr.z();
+    acc_fc += f_c;
+    acc_eta += eta;
+    acc_vp += v_plate;
+    acc_vq += v_plant;
+    ++acc_n;
+
+    switch (phase) {
+      case Phase::approach: {
+        const bool touching = -fl.x() > spec.touch_force && fr.x() > spec.touch_force;
+        if (touching && res.t_touch < 0) res.t_touch = t;
+        const bool start = spec.mode == ClampMode::until_no_slip ? touching
+                                                                 : f_c >= 0.98 * spec.clamp_force && touching;
+        if (start) {
+          res.t_pull_start = t;
+          phase = spec.mode == ClampMode::until_no_slip ? Phase::slip : Phase::pulling;
+          if (spec.mode == ClampMode::fixed_force) res.f_c_slip_stop = spec.clamp_force;
+          set_plates(spec.mode == ClampMode::until_no_slip ? spec.clamp_speed : 0.0, spec.speed);
+          win_fill = 0;
+          sum_plate = sum_plant = 0.0;
+          std::fill(win_plate.begin(), win_plate.end(), 0.0);
+          std::fill(win_plant.begin(), win_plant.end(), 0.0);
+        }
+        const auto& g = w.geometries();
+        const double gap_now = (g[plate[1]].position.x() - g[plate[0]].position.x()) - ps.thickness;
+        if (gap_now < min_gap)
+          throw StageError("pull", "the plates closed to " + num(gap_now * 1e3) + " mm without both touching the petiole");
+        break;
+      }
+      case Phase::slip: {
+        const auto& g = w.geometries();
+        const double gap_now = (g[plate[1]].position.x() - g[plate[0]].position.x()) - ps.thickness;
+        if (gap_now < min_gap)
+          throw StageError("pull", "the plates closed to " + num(gap_now * 1e3) + " mm and the petiole still slips (eta " +
+                           num(eta) + ")");
+        if (win_fill == window && eta <= 1.0 + spec.eta_tolerance) {
+          res.t_slip_stop = t;
+          res.f_c_slip_stop = f_c;
+          set_plates(0.0, spec.speed);
+          phase = Phase::pulling;
+        }
+        break;
+      }
+      case Phase::pulling:
+      case Phase::hanging:
+        break;
+    }
+
+    if (t + 1e-12 >= next_sample) {
+      sample_now(true);
+      next_sample += spec.sample_interval;
+      const Sample& s = res.samples.back();
+      const double f_l = s.f_l1 + s.f_l2;
+      if (f_l > res.f_l_peak) {
+        res.f_l_peak = f_l;
+        res.t_peak = s.t;
+      }
+      if (phase == Phase::pulling && s.anchoring_bonds == 0 && s.corm_bottom > spec.clearance) {
+        res.t_detach = s.t;
+        res.detached = true;
+        phase = Phase::hanging;
+        t_hang_end = s.t + spec.hang_time;
+      }
+      if (phase == Phase::hanging && s.t >= t_hang_end) break;
+      if (t > max_time) {
+        res.notes.push_back("stopped at the time limit " + num(max_time) + " s before the plant was out (corm bottom " +
+                            num(s.corm_bottom * 1e3) + " mm from the surface, " + std::to_string(s.anchoring_bonds) +
+                            " soil bonds still reaching into the bed)");
+        break;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_say).count() > 2.0) {
+        last_say = now;
+        const double wall = std::chrono::duration<double>(now - wall0).count();
+        double left_sim;
+        if (phase == Phase::approach) left_sim = std::max(0.0, t_approach - t) + depth / spec.speed + spec.hang_time;
+        else if (phase == Phase::hanging) left_sim = t_hang_end - t;
+        else left_sim = std::max(0.0, spec.clearance - s.corm_bottom) / spec.speed + spec.hang_time;
+        const double eta_wall = left_sim * wall / t;
+        say("  [" + num(spec.speed) + " m/s] t = " + num(t, "%.3f") + " s " + phase_name[static_cast<int>(phase)] +
+            ": F_C " + num(s.f_c, "%.1f") + " N, F_L " + num(f_l, "%.1f") + " N, eta " + num(s.eta, "%.2f") +
+            ", corm bottom " + num(s.corm_bottom * 1e3, "%.0f") + " mm, soil bonds " + std::to_string(s.soil_bonds) +
+            "/" + std::to_string(bonds_soil) + " (" + std::to_string(s.anchoring_bonds) + " in the bed); about " + num(eta_wall, "%.0f") + " s left");
+      }
+    }
+  }
+  res.steps = w.step_count();
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.ledger_consistent = ledger.consistent();
+  if (!ledger.consistent())
+    res.notes.push_back("bond ledger differs from the engine's broken-bond total from t = " +
+                        num(ledger.mismatch_time()) + " s: per-kind counts are unreliable");
+  for (int k = 0; k < ledger.kinds(); ++k)
+    res.bonds.push_back({ledger.kind_name(k), ledger.intact(k) + ledger.broken(k), ledger.broken(k)});
+
+  // Hanging weight: the plant plus the soil rising with it at the end; F_L over the hang's last 40 %.
+  res.carried_soil_mass = 0.0;
+  for (int k = 0; k < nsoil; ++k) {
+    const int i = first_soil + k;
+    if (P.x[i].z() - P.r[i] > surface && P.v[i].z() > 0.5 * spec.speed) {
+      res.carried_soil_mass += P.m[i];
+      ++res.carried_soil;
+    }
+  }
+  res.hanging_weight = 9.81 * (res.plant_mass + res.carried_soil_mass);
+  if (res.detached) {
+    const double from = res.samples.back().t - 0.4 * spec.hang_time;
+    double sum = 0.0;
+    int n = 0;
+    for (const Sample& s : res.samples)
+      if (s.t >= from) {
+        sum += s.f_l1 + s.f_l2;
+        ++n;
+      }
+    res.f_l_hang = n > 0 ? sum / n : 0.0;
+  }
+  // Bookkeeping: nothing lost or created.
+  res.particles_end = P.size();
+  res.mass_end = total_mass();
+  const TroughSpec& t = cfg.trough;
+  for (int i = 0; i < P.size(); ++i) {
+    const Vec3& x = P.x[i];
+    if (!std::isfinite(x.squaredNorm()) || x.x() < -P.r[i] || x.x() > t.length + P.r[i] || x.y() < -P.r[i] ||
+        x.y() > t.width + P.r[i] || x.z() < -P.r[i])
+      ++res.particles_outside;
+  }
+  const dem::Energies e = w.energies();
+  res.energy_kinetic_end = e.kinetic();
+  res.energy_elastic_end = e.elastic();
+  return res;
+}
+
+}  // namespace plantdem::pull

@@ -1,0 +1,125 @@
+#pragma once
+// The clamp-and-pull protocol (paper 2.3.1, 3.2, 3.3) on a settled soil bed.
+//
+// Rationale.
+// - Plates: two steel boxes 100 x 50 mm (y x z; thickness along x an assumption), bottom edge 5 cm above
+//   the soil, centred on the petioles in y, starting `gap` clear of the outermost petiole particle on each
+//   side. They move only by prescribed velocities (and, in fixed-force mode, the engine's force servo).
+// - Phases. approach: the plates close along x at 12 mm/s. until_no_slip mode (paper 3.2): as soon as
+//   both plates touch (normal force above `touch_force`), plates and platform rise at the pull speed
+//   while the plates keep closing; when the slip ratio eta = V_plate / V_plant (paper eq 27) has fallen to
+//   1 (within `eta_tolerance`, over a running window of `eta_window`), the plates stop closing and F_C
+//   is the clamp force at that moment. fixed_force mode (paper 3.3): the servo closes the plates at up
+//   to 12 mm/s and then holds `clamp_force`; the rise starts once that force is reached. Both modes then
+//   pull until the plant is out: the lowest corm point `clearance` above the surface and no soil bond
+//   left in the bed (an intact soil-plant bond whose soil sphere is still below the surface); soil spheres
+//   still bonded to the lifted corm are carried soil, as the clod a harvested corm brings up. The pull
+//   then goes on for `hang_time` so the hanging weight can be read.
+// - Sensors, as on the bench (paper 2.2.1): F_L1, F_L2 the z force each plate carries (the two pull-out
+//   load cells; the platform's own weight is calibrated out, as the paper's sensors were), F_L their
+//   sum, F_C the mean normal (x) force of the two plates, V_plant the mass-weighted mean z velocity of
+//   the petiole particles between the plates at the start (the paper's local velocity monitors at the
+//   clamp), eta = V_plate / V_plant over the running window (0 before the plates rise; V_plant floored
+//   at V_plate / 100 while the plant is still, so eta is finite and at most 100). Forces and velocities
+//   are written as means over each sample interval (a load cell's anti-aliasing), positions as values
+//   at its end.
+// - Bad input is refused before anything runs (validate_pull): speed <= 0, plates above the petioles,
+//   a clamp force the plates cannot reach (Hertz force of the petiole spheres facing the plates at an
+//   overlap of 10 % of their radius, the law's small-strain range), a plant that does not fit the trough.
+#include <string>
+#include <vector>
+
+#include "pull/soil_bed.hpp"
+
+namespace plantdem::pull {
+
+enum class ClampMode { until_no_slip, fixed_force };
+const char* clamp_mode_name(ClampMode m);  ///< "until_no_slip", "fixed_force" (the measured-data names)
+
+struct PlateSpec {
+  double width = 0.100;      ///< m, along y (paper 2.3.1: 100 x 50 mm)
+  double height = 0.050;     ///< m, along z
+  double thickness = 0.010;  ///< m, along x (assumption: the paper does not give it)
+  double bottom = 0.050;     ///< m, bottom edge above the soil surface (paper: clamp at 5-10 cm)
+  double gap = 0.005;        ///< m, initial clearance to the petiole on each side (assumption)
+};
+
+struct PullSpec {
+  double speed = 0.3;             ///< m/s, pull speed (paper 0.1-0.5)
+  ClampMode mode = ClampMode::until_no_slip;
+  double clamp_force = 300.0;     ///< N, fixed_force mode (paper 3.3: 300 N)
+  double clamp_speed = 0.012;     ///< m/s, plate closing speed (paper 2.3.1: 12 mm/s)
+  PlateSpec plates;
+  double touch_force = 0.5;       ///< N, a plate touches once its normal force exceeds this
+  double eta_tolerance = 0.02;    ///< eta <= 1 + this counts as no slip
+  double eta_window = 0.005;      ///< s, running window of the slip ratio
+  double servo_gain = 0.0;        ///< m/s per N (0: clamp_speed / (0.25 clamp_force))
+  double clearance = 0.0;         ///< m, lowest corm point above the surface that counts as out
+  double hang_time = 0.1;         ///< s, pulling after detachment (hanging weight)
+  double max_time = 0.0;          ///< s, simulated; 0: derived from the depth and the speed
+  double sample_interval = 0.001; ///< s, CSV rows (1000 Hz)
+  int threads = 1;                ///< OpenMP threads of this run (0: leave the OpenMP default)
+};
+
+/// One CSV row.
+struct Sample {
+  double t = 0.0;          ///< s
+  double f_l1 = 0.0, f_l2 = 0.0;  ///< N, z force on the left and right plate (pull resistance positive)
+  double f_c = 0.0;        ///< N, mean normal force of the plates
+  double eta = 0.0;        ///< V_plate / V_plant
+  double v_plate = 0.0;    ///< m/s
+  double v_plant = 0.0;    ///< m/s
+  double rise = 0.0;       ///< m, plate rise since the start
+  double gap = 0.0;        ///< m, distance between the plates' inner faces
+  double corm_bottom = 0.0;  ///< m, lowest corm point above (+) or below (-) the soil surface
+  int soil_bonds = 0;      ///< intact soil-plant bonds
+  int anchoring_bonds = 0; ///< of those, the ones whose soil sphere is still below the surface
+};
+
+struct BondTally {
+  std::string kind;
+  int formed = 0, broken = 0;
+};
+
+struct PullResult {
+  PullSpec spec;
+  std::string config;             ///< "paper" or "quick"
+  std::vector<Sample> samples;
+  double t_touch = -1.0;          ///< s, both plates touching
+  double t_pull_start = -1.0;     ///< s, plates start to rise
+  double t_slip_stop = -1.0;      ///< s, eta reached 1 (until_no_slip)
+  double f_c_slip_stop = 0.0;     ///< N, F_C at that moment (until_no_slip) or the set force
+  double f_l_peak = 0.0, t_peak = 0.0;  ///< N, s: largest sampled F_L
+  double t_detach = -1.0;         ///< s, no soil bond left and the corm out (-1: never)
+  bool detached = false;
+  double f_l_hang = 0.0;          ///< N, mean F_L over the last quarter of the hang time
+  double plant_mass = 0.0;        ///< kg
+  double carried_soil_mass = 0.0; ///< kg, soil rising with the plant at the end
+  int carried_soil = 0;
+  double hanging_weight = 0.0;    ///< N, g (plant + carried soil)
+  std::vector<BondTally> bonds;
+  bool ledger_consistent = true;
+  int soil_particles = 0, plant_particles = 0;
+  int particles_start = 0, particles_end = 0, particles_outside = 0;  ///< outside: beyond the trough walls or NaN
+  double mass_start = 0.0, mass_end = 0.0;  ///< kg, all particles
+  double energy_kinetic_end = 0.0, energy_elastic_end = 0.0;  ///< J
+  long steps = 0;
+  double dt = 0.0, rayleigh = 0.0;  ///< s
+  double wall_seconds = 0.0;
+  double surface = 0.0;           ///< m, soil surface in the trough frame
+  std::vector<std::string> notes;
+};
+
+/// The quick configuration's protocol change: the plates start 0.5 mm (not 5 mm) from the petiole, so
+/// the approach takes 42 ms instead of 0.42 s; the plate speed and everything after are the paper's.
+void apply_quick(PullSpec& spec);
+
+/// Throws InputError (option names as `where`) for bad input; nothing runs. `model_where` names the
+/// plant file.
+void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& spec, const std::string& model_where);
+
+/// Runs one pull on the bed. Progress lines go to `progress` (with the estimated time left).
+PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, const PullSpec& spec,
+                    const std::string& model_where, const Progress& progress = {});
+
+}  // namespace plantdem::pull
