@@ -28,6 +28,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)   # before CGAL, or Eigen3::Eigen is
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CGAL REQUIRED)
+include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: sparse solvers for hole fairing and remeshing
 find_package(assimp REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
@@ -44,6 +45,7 @@ configure_file(solver/version.hpp.in ${CMAKE_BINARY_DIR}/generated/plantdem/vers
 
 add_subdirectory(solver)
 add_subdirectory(builder)
+add_subdirectory(pull)
 add_subdirectory(analysis)
 add_subdirectory(tools)
 

@@ -1,1 +1,15 @@
 # Benchmarks: wall time and memory, never asserted in tests.
+# plantdem_trough_bench: the peer benchmark's soil trough (bench/solver_vs_liggghts.sh).
+add_executable(plantdem_trough_bench trough_bench.cpp)
+target_link_libraries(plantdem_trough_bench PRIVATE plantdem_scenario OpenMP::OpenMP_CXX plantdem_warnings)
+
+# Google Benchmark micro-benchmarks of the contact kernels.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(plantdem_kernel_bench kernel_bench.cpp)
+  target_link_libraries(plantdem_kernel_bench PRIVATE plantdem_solver benchmark::benchmark_main plantdem_warnings)
+endif()
+
+# plantdem_pull_quick: the quick-configuration pull of the compact test plant, timed (issue 5).
+add_executable(plantdem_pull_quick pull_quick.cpp)
+target_link_libraries(plantdem_pull_quick PRIVATE plantdem_pull plantdem_warnings)

@@ -1,8 +1,21 @@
-# The DEM engine core and the model as plain structs: Eigen and the standard library only.
+# The DEM engine core and the model as plain structs: Eigen, OpenMP and the standard library only.
 add_library(plantdem_solver
   atomic_file.cpp
+  materials.cpp
+  neighbor.cpp
+  world.cpp
 )
 target_include_directories(plantdem_solver PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(plantdem_solver PUBLIC Eigen3::Eigen PRIVATE plantdem_warnings)
+target_link_libraries(plantdem_solver PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE plantdem_warnings)
 
 add_subdirectory(io)
+
+# Scenario files (TOML) -> World, and the run loop with its CSV/JSON outputs. A separate target so the
+# engine core stays free of file formats; the model-file reader comes from plantdem_io.
+add_library(plantdem_scenario
+  scenario/scenario_toml.cpp
+  scenario/scenario_run.cpp
+)
+target_link_libraries(plantdem_scenario
+  PUBLIC plantdem_solver
+  PRIVATE plantdem_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)

@@ -3,6 +3,7 @@
 // structs is solver/io/model_file.hpp (schema documented in docs/model-format.md). Later schema
 // versions add particles, bonds and interactions of a whole plant beside the clump templates.
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // Quaterniond of a placed clump (plant assembly)
 #include <map>
 #include <string>
 #include <vector>
@@ -49,10 +50,87 @@ struct Provenance {
   std::map<std::string, std::string> parameters;  ///< every parameter used, with its unit in the key
 };
 
+// ---- Plant assembly (model schema version 2) --------------------------------------------------------
+// A whole plant beside the clump templates: organs, every sphere of the assembled plant, the clump
+// instances its rigid parts belong to, bond kinds and bonds, and the per-pair contact parameters.
+// Written by `plantdem build` (builder/plant.hpp); a corm-only model leaves these vectors empty.
+
+/// Contact parameters of one pair of materials (paper Table 2), symmetric in the two materials.
+struct Interaction {
+  std::string material_a;          ///< key into Model::materials
+  std::string material_b;          ///< key into Model::materials (may equal material_a)
+  double restitution = 0.0;        ///< coefficient of restitution, non-dimensional, in (0, 1]
+  double static_friction = 0.0;    ///< coefficient of static friction, non-dimensional
+  double rolling_friction = 0.0;   ///< coefficient of rolling friction, non-dimensional
+};
+
+/// One organ of the plant (mother corm, a sister corm, the pseudostem, a petiole, a leaf): its real mass
+/// and the mass its particles carry after the density correction (paper eqs 9-11).
+struct Organ {
+  std::string name;                ///< unique key, e.g. "petiole_1"
+  std::string material;            ///< key into Model::materials
+  double volume = 0.0;             ///< m^3, of the real organ (mesh, tube or leaf volume)
+  double mass = 0.0;               ///< kg, volume times the material density
+  double particle_mass = 0.0;      ///< kg, sum over the organ's particles of density x sphere volume
+  double particle_density = 0.0;   ///< kg/m^3, corrected density of its particles (eq 11)
+  double moisture = 0.0;           ///< moisture content as a fraction (0.8834 = 88.34 %), sets R_B (eq 17)
+};
+
+/// One sphere of the assembled plant, in the plant frame (z up, z = 0 the soil surface).
+struct PlantParticle {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, centre
+  double radius = 0.0;             ///< m, physical radius
+  double contact_radius = 0.0;     ///< m, bond (contact) radius from moisture, paper eq 17
+  double density = 0.0;            ///< kg/m^3, corrected density (paper eqs 9-11)
+  int material = -1;               ///< index into Model::materials
+  int organ = -1;                  ///< index into Model::organs
+  int clump = -1;                  ///< index into Model::clumps, -1 for a free (bonded) sphere
+  int clump_sphere = -1;           ///< index of the sphere in the clump's template, -1 if free
+};
+
+/// A placed rigid multi-sphere body; its member spheres are the PlantParticles with clump == its index.
+struct ClumpInstance {
+  std::string template_name;       ///< key into Model::templates
+  std::string organ;               ///< key into Model::organs
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, centre of mass in the plant frame
+  /// Body (principal) frame to plant frame, unit quaternion.
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+/// Parameters of one kind of parallel bond (paper eqs 5-8): the paper's X1/X2 petiole-petiole bond,
+/// pseudostem-corm, petiole-leaf, sister-mother corm.
+struct BondKind {
+  std::string name;                ///< unique key, e.g. "petiole_petiole"
+  double normal_stiffness = 0.0;   ///< S_n, N/m^3 (stiffness per area)
+  double shear_stiffness = 0.0;    ///< S_t, N/m^3 (stiffness per area)
+  double normal_strength = 0.0;    ///< sigma_max, normal critical stress, Pa
+  double shear_strength = 0.0;     ///< tau_max, tangential critical stress, Pa
+};
+
+/// A parallel bond between two plant particles (i < j), intact at the start of a run.
+struct Bond {
+  int i = -1;                      ///< index into Model::particles
+  int j = -1;                      ///< index into Model::particles
+  double radius = 0.0;             ///< m, bond radius R_B (A = pi R_B^2, J = pi R_B^4 / 2)
+  int kind = -1;                   ///< index into Model::bond_kinds
+};
+
+/// The plant part of a Model (schema version 2); empty for a corm-only model.
+struct PlantData {
+  std::vector<Interaction> interactions;
+  std::vector<Organ> organs;
+  std::vector<PlantParticle> particles;
+  std::vector<ClumpInstance> clumps;
+  std::vector<BondKind> bond_kinds;
+  std::vector<Bond> bonds;
+};
+// ---- end of plant assembly ---------------------------------------------------------------------------
+
 struct Model {
   std::vector<Material> materials;
   std::vector<ClumpTemplate> templates;
   Provenance provenance;
+  PlantData plant;  ///< plant assembly (schema version 2); empty for a corm-only model
 
   const Material* find_material(const std::string& name) const {
     for (const auto& m : materials)

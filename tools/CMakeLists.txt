@@ -3,12 +3,26 @@ add_library(plantdem_tools
   synth_scan.cpp
   cmd_mesh_to_model.cpp
   cmd_synth_scan.cpp
+  cmd_run.cpp
   cmd_calibrate.cpp
   cmd_modulus.cpp
+  cmd_build.cpp
+  cmd_library.cpp
+  plant_job.cpp
+  cmd_compare.cpp
+  report_compare.cpp
+  cmd_pull.cpp
 )
 target_link_libraries(plantdem_tools
-  PUBLIC plantdem_builder plantdem_io plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE plantdem_warnings)
+# Plant builder and model library (issue 4); the library verb is an MPI task farm when MPI is found.
+target_link_libraries(plantdem_tools PUBLIC plantdem_plant)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_link_libraries(plantdem_tools PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(cmd_library.cpp PROPERTIES COMPILE_DEFINITIONS PLANTDEM_HAVE_MPI=1)
+endif()
 
 add_executable(plantdem main.cpp)
 target_link_libraries(plantdem PRIVATE plantdem_tools plantdem_warnings)

@@ -8,15 +8,25 @@ namespace plantdem::tools {
 
 void register_mesh_to_model(CLI::App& app);
 void register_synth_scan(CLI::App& app);
+void register_run(CLI::App& app);
 void register_calibrate(CLI::App& app);
 void register_modulus(CLI::App& app);
+void register_build(CLI::App& app);
+void register_library(CLI::App& app);
+void register_compare(CLI::App& app);
+void register_pull(CLI::App& app);
 
 inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
   static const std::vector<std::function<void(CLI::App&)>> table = {
       register_mesh_to_model,
       register_synth_scan,
+      register_run,
       register_calibrate,
       register_modulus,
+      register_build,
+      register_library,
+      register_compare,
+      register_pull,
   };
   return table;
 }

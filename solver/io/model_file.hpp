@@ -8,7 +8,10 @@
 
 namespace plantdem::io {
 
-inline constexpr int kModelSchemaVersion = 1;
+/// Version 2 adds the plant assembly (Model::plant). Version-1 files (corm templates only) are still
+/// read, with an empty plant.
+inline constexpr int kModelSchemaVersion = 2;
+inline constexpr int kOldestReadableModelSchemaVersion = 1;
 inline constexpr const char* kModelFormatName = "plantdem-model";
 
 /// Writes atomically (temporary file in the target folder, renamed when complete).
@@ -17,5 +20,12 @@ void write_model(const std::filesystem::path& file, const Model& model);
 /// Reads a model file; throws InputError naming the file and field for a file that is not a plantdem
 /// model or has another schema version.
 Model read_model(const std::filesystem::path& file);
+
+/// Writes an XDMF 3 sidecar that lets ParaView show the plant stored in `h5_file`: one grid of
+/// particles (Polyvertex, with radius, contact radius, density, organ, material, clump) and one of bonds
+/// (Polyline cells of two particles, with bond radius and kind). The heavy arrays stay in the HDF5
+/// file; the sidecar references them by a path relative to its own folder, so keep the two together.
+void write_model_xdmf(const std::filesystem::path& xdmf_file, const std::filesystem::path& h5_file,
+                      const Model& model);
 
 }  // namespace plantdem::io

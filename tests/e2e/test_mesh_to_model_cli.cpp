@@ -18,14 +18,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code = 0;
   std::string err;
 };
 
-Run run(const std::string& args, const fs::path& dir) {
+CliRun run(const std::string& args, const fs::path& dir) {
   const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(PLANTDEM_EXE) + " " + args + " 2> " + err.string() + " > /dev/null";
+  const std::string cmd = std::string(PLANTDEM_EXE) + " mesh-to-model " + args + " 2> " + err.string() + " > /dev/null";
   const int status = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream s;
@@ -70,7 +70,7 @@ void expect_no_outputs(const fs::path& d) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary left: " << e.path();
 }
 
-void expect_one_line_error(const Run& r, const fs::path& file, const std::string& word) {
+void expect_one_line_error(const CliRun& r, const fs::path& file, const std::string& word) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("plantdem: error: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(file.string()), std::string::npos) << "error must name the file: " << r.err;
@@ -91,7 +91,7 @@ TEST(MeshToModelCli, EllipsoidGivesModelExportsAndReport) {
   const fs::path d = fresh_dir("ok");
   const double a = 32.1, b = 32.2, c = 41.5;  // mm: the paper's mother corm as an ellipsoid
   write_ellipsoid_stl(d / "e.stl", a, b, c);
-  const Run r = run((d / "e.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "e.stl").string() + " " + outputs(d), d);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto model = plantdem::io::read_model(d / "m.h5");
   ASSERT_EQ(model.templates.size(), 1u);
@@ -130,7 +130,7 @@ TEST(MeshToModelCli, EllipsoidGivesModelExportsAndReport) {
 TEST(MeshToModelCli, EmptyFile) {
   const fs::path d = fresh_dir("empty");
   std::ofstream(d / "empty.stl").close();
-  const Run r = run((d / "empty.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "empty.stl").string() + " " + outputs(d), d);
   expect_one_line_error(r, d / "empty.stl", "empty");
   expect_no_outputs(d);
 }
@@ -145,7 +145,7 @@ TEST(MeshToModelCli, TruncatedBinaryStl) {
   const std::vector<char> tris(2 * 50, 0);
   o.write(tris.data(), static_cast<std::streamsize>(tris.size()));
   o.close();
-  const Run r = run((d / "t.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "t.stl").string() + " " + outputs(d), d);
   expect_one_line_error(r, d / "t.stl", "truncated");
   expect_no_outputs(d);
 }
@@ -158,7 +158,7 @@ TEST(MeshToModelCli, NanCoordinates) {
     o << "solid bad\nfacet normal 0 0 0\nouter loop\nvertex nan 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
          "endloop\nendfacet\nendsolid bad\n";
   }
-  const Run r = run((d / "n.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "n.stl").string() + " " + outputs(d), d);
   expect_one_line_error(r, d / "n.stl", "NaN");
   expect_no_outputs(d);
 }
@@ -166,18 +166,18 @@ TEST(MeshToModelCli, NanCoordinates) {
 TEST(MeshToModelCli, MetresWithoutUnitsIsRefusedAndNamesTheFix) {
   const fs::path d = fresh_dir("metres");
   write_ellipsoid_stl(d / "m_in_metres.stl", 0.0321, 0.0322, 0.0415);
-  const Run r = run((d / "m_in_metres.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "m_in_metres.stl").string() + " " + outputs(d), d);
   expect_one_line_error(r, d / "m_in_metres.stl", "--units m");
   expect_no_outputs(d);
   // With the unit given, the same file is a valid corm.
-  const Run ok = run((d / "m_in_metres.stl").string() + " --units m " + outputs(d), d);
+  const CliRun ok = run((d / "m_in_metres.stl").string() + " --units m " + outputs(d), d);
   EXPECT_EQ(ok.code, 0) << ok.err;
 }
 
 TEST(MeshToModelCli, UnknownFormat) {
   const fs::path d = fresh_dir("unknown");
   std::ofstream(d / "scan.foo") << "some bytes that are no mesh\n";
-  const Run r = run((d / "scan.foo").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "scan.foo").string() + " " + outputs(d), d);
   expect_one_line_error(r, d / "scan.foo", "format");
   expect_no_outputs(d);
 }
@@ -195,7 +195,7 @@ TEST(MeshToModelCli, FlatPatch) {
       }
     o << "endsolid flat\n";
   }
-  const Run r = run((d / "flat.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "flat.stl").string() + " " + outputs(d), d);
   expect_one_line_error(r, d / "flat.stl", "flat");
   expect_no_outputs(d);
 }
@@ -203,7 +203,7 @@ TEST(MeshToModelCli, FlatPatch) {
 TEST(MeshToModelCli, ImpossibleDensityNamesTheOption) {
   const fs::path d = fresh_dir("density");
   write_ellipsoid_stl(d / "e.stl", 30, 30, 40, 12);
-  const Run r = run((d / "e.stl").string() + " --density 1.54 " + outputs(d), d);
+  const CliRun r = run((d / "e.stl").string() + " --density 1.54 " + outputs(d), d);
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("--density"), std::string::npos) << r.err;
   expect_no_outputs(d);

@@ -1,11 +1,12 @@
-// The model file round-trips exactly, refuses other schema versions, and a failed write leaves any
-// earlier file untouched.
+// The model file round-trips exactly (schema 2: templates and the plant), still reads schema 1, refuses
+// other schema versions, and a failed write leaves any earlier file untouched.
 #include <gtest/gtest.h>
 
 #include <H5Cpp.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
@@ -68,6 +69,104 @@ TEST(ModelFile, RoundTripIsExact) {
   EXPECT_EQ(r.provenance.source_sha256, "abc123");
   EXPECT_EQ(r.provenance.parameters.at("spheres"), "58");
   EXPECT_EQ(r.provenance.parameters.size(), 2u);
+}
+
+namespace {
+
+Model sample_plant() {
+  Model m = sample_model();
+  auto& p = m.plant;
+  p.interactions.push_back({"petiole", "corm", 0.0891, 0.6073, 0.4896});
+  p.organs.push_back({"mother_corm", "corm", 1.8e-4, 0.2772, 0.2772, 35574.0, 0.7542});
+  p.organs.push_back({"petiole_1", "petiole", 2.0e-5, 0.0226, 0.0226, 1500.0, 0.8834});
+  p.clumps.push_back({"mother_corm", "mother_corm", Eigen::Vector3d(0, 0, -0.03),
+                      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()))});
+  p.particles.push_back({Eigen::Vector3d(0.001, -0.002, -0.027), 0.01, 0.0129, 35574.0, 0, 0, 0, 0});
+  p.particles.push_back({Eigen::Vector3d(0, 0, -0.05), 0.0125, 0.0162, 35574.0, 0, 0, 0, 1});
+  p.particles.push_back({Eigen::Vector3d(0, 0, 0.012), 0.0025, 0.00315, 1500.0, 1, 1, -1, -1});
+  p.bond_kinds.push_back({"pseudostem_corm", 8.15e9, 8.0e9, 1.22e9, 1.2e9});
+  p.bonds.push_back({0, 2, 0.00315, 0});
+  return m;
+}
+
+}  // namespace
+
+TEST(ModelFile, PlantRoundTripIsExact) {
+  const fs::path f = temp_dir() / "plant.h5";
+  const Model m = sample_plant();
+  io::write_model(f, m);
+  const Model r = io::read_model(f);
+  const auto &a = m.plant, &b = r.plant;
+  ASSERT_EQ(b.particles.size(), 3u);
+  ASSERT_EQ(b.bonds.size(), 1u);
+  ASSERT_EQ(b.organs.size(), 2u);
+  ASSERT_EQ(b.clumps.size(), 1u);
+  ASSERT_EQ(b.interactions.size(), 1u);
+  ASSERT_EQ(b.bond_kinds.size(), 1u);
+  // Doubles are stored as IEEE doubles: every value comes back bit-exact.
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(b.particles[k].position, a.particles[k].position);
+    EXPECT_EQ(b.particles[k].radius, a.particles[k].radius);
+    EXPECT_EQ(b.particles[k].contact_radius, a.particles[k].contact_radius);
+    EXPECT_EQ(b.particles[k].density, a.particles[k].density);
+    EXPECT_EQ(b.particles[k].material, a.particles[k].material);
+    EXPECT_EQ(b.particles[k].organ, a.particles[k].organ);
+    EXPECT_EQ(b.particles[k].clump, a.particles[k].clump);
+    EXPECT_EQ(b.particles[k].clump_sphere, a.particles[k].clump_sphere);
+  }
+  EXPECT_EQ(b.bonds[0].i, 0);
+  EXPECT_EQ(b.bonds[0].j, 2);
+  EXPECT_EQ(b.bonds[0].radius, 0.00315);
+  EXPECT_EQ(b.bond_kinds[0].shear_stiffness, 8.0e9);
+  EXPECT_EQ(b.bond_kinds[0].shear_strength, 1.2e9);
+  EXPECT_EQ(b.organs[1].name, "petiole_1");
+  EXPECT_EQ(b.organs[1].particle_density, 1500.0);
+  EXPECT_EQ(b.organs[0].moisture, 0.7542);
+  EXPECT_EQ(b.clumps[0].orientation.coeffs(), a.clumps[0].orientation.coeffs());
+  EXPECT_EQ(b.clumps[0].position, a.clumps[0].position);
+  EXPECT_EQ(b.interactions[0].rolling_friction, 0.4896);
+}
+
+TEST(ModelFile, SchemaOneFileIsStillRead) {
+  const fs::path f = temp_dir() / "v1.h5";
+  io::write_model(f, sample_model());
+  {
+    // Turn it into what a schema-1 writer produced: no plant groups, version 1.
+    H5::H5File h(f.string(), H5F_ACC_RDWR);
+    for (const char* g : {"interactions", "organs", "particles", "clumps", "bond_kinds", "bonds"})
+      H5Ldelete(h.getId(), g, H5P_DEFAULT);
+    const int v = 1;
+    h.openGroup("/").openAttribute("schema_version").write(H5::PredType::NATIVE_INT, &v);
+  }
+  const Model r = io::read_model(f);
+  EXPECT_EQ(r.templates.size(), 2u);
+  EXPECT_TRUE(r.plant.particles.empty());
+}
+
+TEST(ModelFile, BondNamingAMissingParticleIsRefused) {
+  const fs::path f = temp_dir() / "badbond.h5";
+  Model m = sample_plant();
+  m.plant.bonds[0].j = 7;  // only 3 particles
+  io::write_model(f, m);
+  try {
+    io::read_model(f);
+    FAIL() << "a bond to particle 7 of 3 was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/bonds[0]/pair"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelFile, XdmfSidecarReferencesTheArraysOfTheModel) {
+  const fs::path d = temp_dir();
+  const Model m = sample_plant();
+  io::write_model(d / "p.h5", m);
+  io::write_model_xdmf(d / "p.xdmf", d / "p.h5", m);
+  std::ifstream in(d / "p.xdmf");
+  const std::string x((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(x.find("p.h5:/particles/position_m"), std::string::npos);
+  EXPECT_NE(x.find("TopologyType=\"Polyline\" NumberOfElements=\"1\" NodesPerElement=\"2\""), std::string::npos);
+  EXPECT_NE(x.find("p.h5:/bonds/pair"), std::string::npos);
+  EXPECT_NE(x.find("Dimensions=\"3 3\""), std::string::npos);  // 3 particles x 3 coordinates
 }
 
 TEST(ModelFile, OtherSchemaVersionIsRefusedNamingTheField) {
@@ -135,4 +234,12 @@ TEST(SphereExport, LiggghtsAndCsvListEverySphereInMetres) {
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 2);
+}
+
+TEST(ModelFile, WriterLeavesNoObjectOpen) {
+  // A leaked HDF5 handle keeps the file open and locked, so another process cannot read the model.
+  const fs::path f = temp_dir() / "closed.h5";
+  io::write_model(f, sample_model());
+  const unsigned kinds = H5F_OBJ_FILE | H5F_OBJ_GROUP | H5F_OBJ_DATASET | H5F_OBJ_ATTR;
+  EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, kinds), 0);
 }

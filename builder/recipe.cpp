@@ -1,0 +1,736 @@
+// The recipe and library parsers: the only code that knows the TOML format (docs/recipe-format.md).
+//
+// Rationale.
+// - Units are converted at the door: every key carries its unit in its name (_mm, _cm, _deg, _percent,
+//   _g, _kg_m3, _pa, _n_m3) and the structs hold SI.
+// - Every table is read through a Section that records the keys it was asked for; whatever remains is
+//   an unknown key, reported with its line. A typo therefore never silently falls back to a default.
+// - Every error names "FILE:LINE" of the offending key (toml++ keeps source regions). A library applies
+//   its [vary] values to a fresh parse of the base recipe; copied TOML nodes lose their source region,
+//   so the library passes the line of each varied value alongside, and errors caused by a varied value
+//   name the library file's line.
+// - Defaults are the paper's where it gives numbers (Tables 1 and 2, moisture contents, corm sizes, the
+//   calibrated bond set X1, X2); the rest is marked "assumption".
+#include "builder/recipe.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "solver/error.hpp"
+
+namespace plantdem::builder {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// Where errors point: the file being read and, for values a library put in, their own lines.
+struct Context {
+  std::string file;                                   ///< as given
+  fs::path dir;                                       ///< folder that relative paths start from
+  std::map<std::string, std::string> override_where;  ///< dotted key -> "library.toml:LINE"
+};
+
+std::string line_of(const Context& c, const toml::node* n, const std::string& dotted) {
+  if (auto it = c.override_where.find(dotted); it != c.override_where.end()) return it->second;
+  if (n && n->source().begin.line > 0) {
+    const auto& p = n->source().path;
+    return (p ? *p : c.file) + ":" + std::to_string(n->source().begin.line);
+  }
+  return c.file;
+}
+
+/// One TOML table being read; remembers which keys were asked for so the rest are unknown keys.
+class Section {
+ public:
+  Section(const Context& c, const toml::table& t, std::string path) : c_(&c), t_(&t), path_(std::move(path)) {}
+
+  const std::string& path() const { return path_; }
+  std::string dotted(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string where(const std::string& key) const { return line_of(*c_, t_->get(key), dotted(key)); }
+  std::string where() const { return line_of(*c_, t_, path_); }
+  bool has(const std::string& key) const { return t_->contains(key); }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem, const std::string& fix) const {
+    throw InputError(key.empty() ? where() : where(key), problem, fix);
+  }
+
+  std::optional<double> opt_num(const std::string& key) {
+    used_.insert(key);
+    const toml::node* n = t_->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_number()) fail(key, "'" + dotted(key) + "' must be a number", "write e.g. " + key + " = 1.0");
+    return n->value<double>();
+  }
+  /// The value times `to_si`, or `def_si` when absent.
+  double num(const std::string& key, double def_si, double to_si) {
+    const auto v = opt_num(key);
+    return v ? *v * to_si : def_si;
+  }
+  int integer(const std::string& key, int def) {
+    used_.insert(key);
+    const toml::node* n = t_->get(key);
+    if (!n) return def;
+    if (!n->is_integer()) fail(key, "'" + dotted(key) + "' must be an integer", "write e.g. " + key + " = 3");
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < -1000000000 || v > 1000000000) fail(key, "'" + dotted(key) + "' is out of range", "give a smaller value");
+    return static_cast<int>(v);
+  }
+  /// A non-negative 64-bit integer seed (TOML integers are signed 64-bit).
+  std::uint64_t seed(std::uint64_t def) {
+    used_.insert("seed");
+    const toml::node* n = t_->get("seed");
+    if (!n) return def;
+    if (!n->is_integer() || *n->value<std::int64_t>() < 0)
+      fail("seed", "'" + dotted("seed") + "' must be a non-negative integer", "write e.g. seed = 1");
+    return static_cast<std::uint64_t>(*n->value<std::int64_t>());
+  }
+  std::optional<std::string> opt_str(const std::string& key) {
+    used_.insert(key);
+    const toml::node* n = t_->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) fail(key, "'" + dotted(key) + "' must be a string", "write e.g. " + key + " = \"text\"");
+    return n->value<std::string>();
+  }
+  std::optional<std::vector<double>> opt_nums(const std::string& key, std::size_t count) {
+    used_.insert(key);
+    const toml::node* n = t_->get(key);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    bool ok = a && a->size() == count;
+    std::vector<double> v;
+    if (ok)
+      for (const auto& e : *a) {
+        ok = ok && e.is_number();
+        if (ok) v.push_back(*e.value<double>());
+      }
+    if (!ok) fail(key, "'" + dotted(key) + "' must be an array of " + std::to_string(count) + " numbers", "");
+    return v;
+  }
+  std::optional<Section> table(const std::string& key) {
+    used_.insert(key);
+    const toml::node* n = t_->get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_table()) fail(key, "'" + dotted(key) + "' must be a table", "write [" + dotted(key) + "]");
+    return Section(*c_, *n->as_table(), dotted(key));
+  }
+  std::vector<Section> tables(const std::string& key) {
+    used_.insert(key);
+    std::vector<Section> out;
+    const toml::node* n = t_->get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a || !a->is_array_of_tables())
+      fail(key, "'" + dotted(key) + "' must be an array of tables", "write [[" + dotted(key) + "]] entries");
+    for (std::size_t i = 0; i < a->size(); ++i)
+      out.emplace_back(*c_, *a->get(i)->as_table(), dotted(key) + "[" + std::to_string(i) + "]");
+    return out;
+  }
+  /// All keys of this table (for tables whose keys are names, e.g. [materials]).
+  std::vector<std::string> keys() const {
+    std::vector<std::string> k;
+    for (const auto& [key, node] : *t_) k.emplace_back(key.str());
+    return k;
+  }
+
+  /// Unknown keys are errors: a misspelt key must not fall back to a default without a word.
+  void finish() const {
+    for (const auto& [key, node] : *t_) {
+      if (used_.count(std::string(key.str()))) continue;
+      std::string known;
+      for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+      throw InputError(line_of(*c_, &node, dotted(std::string(key.str()))),
+                       "unknown key '" + std::string(key.str()) + "' in " + (path_.empty() ? "the recipe" : "[" + path_ + "]"),
+                       "known keys here: " + known);
+    }
+  }
+
+ private:
+  const Context* c_;
+  const toml::table* t_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+void require(bool ok, Section& s, const std::string& key, const std::string& problem, const std::string& fix) {
+  if (!ok) s.fail(key, problem, fix);
+}
+
+double positive(Section& s, const std::string& key, double def_si, double to_si) {
+  const double v = s.num(key, def_si, to_si);
+  require(std::isfinite(v) && v > 0.0, s, key, "'" + s.dotted(key) + "' must be positive", "give a value above 0");
+  return v;
+}
+
+double percent(Section& s, const std::string& key, double def_fraction) {
+  const double v = s.num(key, def_fraction, 0.01);
+  require(v >= 0.0 && v <= 1.0, s, key,
+          "'" + s.dotted(key) + "' is " + std::to_string(v * 100.0) + " %, a moisture content must be within 0-100 %",
+          "give the moisture content in percent of the wet mass, e.g. 88.34");
+  return v;
+}
+
+Material paper_material(const std::string& name) {
+  // Paper Table 1. Petiole modulus: Table 1 prints 1.67e8 Pa, the text 16.69 MPa (DESIGN.md); Table 1's
+  // value is the default and a recipe key.
+  if (name == "corm") return {"corm", 1540.0, 5.30e6, 0.25};
+  if (name == "petiole") return {"petiole", 1.13e3, 1.67e8, 0.4};
+  if (name == "soil") return {"soil", 2.60e3, 7.50e7, 0.5};
+  return {"steel", 7.80e3, 2.78e11, 0.3};  // "the device"
+}
+const std::vector<std::string> kMaterialNames = {"corm", "petiole", "soil", "steel"};
+
+/// Paper Table 2; "Pseudostem-Corm" is the petiole material against the corm.
+std::vector<Interaction> paper_interactions() {
+  return {{"petiole", "steel", 0.1487, 0.6135, 0.3262}, {"petiole", "soil", 0.1128, 0.7054, 0.4107},
+          {"petiole", "petiole", 0.3183, 0.5583, 0.4267}, {"petiole", "corm", 0.0891, 0.6073, 0.4896},
+          {"corm", "steel", 0.2769, 0.2473, 0.3404},     {"corm", "soil", 0.2256, 0.4457, 0.293},
+          {"corm", "corm", 0.3257, 0.7587, 0.6187},       {"soil", "soil", 0.1230, 0.3853, 0.2670}};
+}
+
+BondKind kind(const std::string& name, double stiffness, double strength) {
+  // The paper calibrates with S_n = S_t and sigma_max = tau_max (section 2.3.1).
+  return {name, stiffness, stiffness, strength, strength};
+}
+
+/// Paper defaults of petiole k (0-based) of a plant; beyond the paper's three, a generic petiole.
+Petiole default_petiole(std::size_t k, std::size_t count) {
+  Petiole p;
+  p.name = "petiole_" + std::to_string(k + 1);
+  // Assumption: heights, tilts and diameters are read off the paper's Figure 1D only roughly (it gives no
+  // numbers); diameters grow from the bottom up, as the paper says of the measured means.
+  static const double heights[3] = {0.35, 0.30, 0.25};
+  static const double tilts[3] = {10.0, 15.0, 20.0};
+  static const std::array<double, 4> diam[3] = {
+      {0.024, 0.026, 0.028, 0.030}, {0.020, 0.022, 0.024, 0.026}, {0.016, 0.018, 0.020, 0.022}};
+  if (k < 3) {
+    p.height = heights[k];
+    p.tilt = tilts[k] * kDeg;
+    p.diameters = diam[k];
+  } else {
+    p.height = 0.30;
+    p.tilt = 15.0 * kDeg;
+    p.diameters = {0.022, 0.024, 0.026, 0.028};
+  }
+  p.azimuth = 2.0 * M_PI * static_cast<double>(k) / static_cast<double>(count);
+  p.wall = 0.005;             // assumption: wall thickness h of eq 2, not printed in the paper
+  p.particle_radius = 0.0025; // one sphere across the 5 mm wall
+  p.leaf.height = p.height + 0.04;
+  return p;
+}
+
+CormSource read_corm_source(Section& s, const Context& c, CormSource def, bool required) {
+  CormSource out = def;
+  const auto scan = s.opt_str("scan");
+  const auto model = s.opt_str("model");
+  const auto dims = s.opt_nums("dims_mm", 3);
+  const int given = int(scan.has_value()) + int(model.has_value()) + int(dims.has_value());
+  if (given > 1) s.fail("", "[" + s.path() + "] gives more than one of scan, model, dims_mm", "keep exactly one");
+  if (given == 1 || required) {
+    out.scan.clear();
+    out.model.clear();
+    out.dims.setZero();
+  }
+  if (given == 0 && required)
+    s.fail("", "[" + s.path() + "] names no corm", "give scan = \"...stl\", model = \"...h5\" or dims_mm = [l, w, h]");
+  auto resolve = [&](const std::string& key, const std::string& v) {
+    fs::path p(v);
+    if (p.is_relative()) p = c.dir / p;
+    p = p.lexically_normal();
+    if (!fs::exists(p))
+      s.fail(key, (key == "scan" ? "scan '" : "model '") + v + "' not found (looked for " + p.string() + ")",
+             "check the path; relative paths start at the recipe's folder");
+    return p;
+  };
+  if (scan) {
+    out.scan = resolve("scan", *scan);
+    out.where = s.where("scan");
+  }
+  if (model) {
+    out.model = resolve("model", *model);
+    out.where = s.where("model");
+  }
+  if (dims) {
+    out.dims = Eigen::Vector3d((*dims)[0], (*dims)[1], (*dims)[2]) * 1e-3;
+    require(out.dims.minCoeff() > 0.0, s, "dims_mm", "'" + s.dotted("dims_mm") + "' must be positive", "");
+    out.where = s.where("dims_mm");
+  }
+  out.units = s.opt_str("units").value_or(out.units);
+  require(out.units == "mm" || out.units == "cm" || out.units == "m", s, "units",
+          "'" + s.dotted("units") + "' is '" + out.units + "'", "use mm, cm or m");
+  out.spheres = s.integer("spheres", out.spheres);
+  require(out.spheres >= 1 && out.spheres <= 10000, s, "spheres", "'" + s.dotted("spheres") + "' must be 1-10000", "");
+  out.min_radius = s.num("min_radius_mm", out.min_radius, 1e-3);
+  require(out.min_radius >= 0.0, s, "min_radius_mm", "'" + s.dotted("min_radius_mm") + "' must not be negative", "");
+  return out;
+}
+
+void read_bond_kind(Section& s, BondKind& k) {
+  if (const auto v = s.opt_num("stiffness_n_m3")) k.normal_stiffness = k.shear_stiffness = *v;
+  if (const auto v = s.opt_num("strength_pa")) k.normal_strength = k.shear_strength = *v;
+  k.normal_stiffness = positive(s, "normal_stiffness_n_m3", k.normal_stiffness, 1.0);
+  k.shear_stiffness = positive(s, "shear_stiffness_n_m3", k.shear_stiffness, 1.0);
+  k.normal_strength = positive(s, "normal_strength_pa", k.normal_strength, 1.0);
+  k.shear_strength = positive(s, "shear_strength_pa", k.shear_strength, 1.0);
+  s.finish();
+}
+
+/// Per-petiole keys, shared by [petioles] (applies to every petiole) and [[petiole]] (one petiole).
+struct PetioleKeys {
+  std::optional<double> height, tilt, azimuth, wall, radius, leaf_height, leaf_mass, leaf_radius;
+  std::optional<std::vector<double>> diameters;
+  std::optional<int> leaf_particles;
+  std::string where_height, where_leaf_height;
+
+  void read(Section& s, bool with_azimuth) {
+    if (s.has("height_cm")) where_height = s.where("height_cm");
+    if (s.has("leaf_height_cm")) where_leaf_height = s.where("leaf_height_cm");
+    auto pos = [&](const std::string& key, double to_si) -> std::optional<double> {
+      const auto v = s.opt_num(key);
+      if (v) require(*v > 0.0, s, key, "'" + s.dotted(key) + "' must be positive", "give a value above 0");
+      return v ? std::optional<double>(*v * to_si) : std::nullopt;
+    };
+    height = pos("height_cm", 1e-2);
+    leaf_height = pos("leaf_height_cm", 1e-2);
+    wall = pos("wall_mm", 1e-3);
+    radius = pos("particle_radius_mm", 1e-3);
+    leaf_mass = pos("leaf_mass_g", 1e-3);
+    leaf_radius = pos("leaf_particle_radius_mm", 1e-3);
+    if (const auto t = s.opt_num("tilt_deg")) {
+      require(*t >= 0.0 && *t < 80.0, s, "tilt_deg", "'" + s.dotted("tilt_deg") + "' must be within 0-80 degrees",
+              "a petiole rises from the pseudostem");
+      tilt = *t * kDeg;
+    }
+    if (with_azimuth)
+      if (const auto a = s.opt_num("azimuth_deg")) azimuth = *a * kDeg;
+    if (s.has("leaf_particles")) {
+      leaf_particles = s.integer("leaf_particles", 0);
+      require(*leaf_particles >= 1 && *leaf_particles <= 1000, s, "leaf_particles",
+              "'" + s.dotted("leaf_particles") + "' must be 1-1000", "");
+    } else {
+      s.integer("leaf_particles", 0);
+    }
+    diameters = s.opt_nums("diameters_mm", 4);
+    if (diameters)
+      for (auto& d : *diameters) {
+        require(d > 0.0, s, "diameters_mm", "'" + s.dotted("diameters_mm") + "' must be positive", "");
+        d *= 1e-3;
+      }
+  }
+  void apply(Petiole& p, std::string& wh, std::string& wl) const {
+    if (height) p.height = *height, wh = where_height;
+    if (leaf_height) p.leaf.height = *leaf_height, wl = where_leaf_height;
+    if (tilt) p.tilt = *tilt;
+    if (azimuth) p.azimuth = *azimuth;
+    if (wall) p.wall = *wall;
+    if (radius) p.particle_radius = *radius;
+    if (leaf_mass) p.leaf.mass = *leaf_mass;
+    if (leaf_radius) p.leaf.particle_radius = *leaf_radius;
+    if (leaf_particles) p.leaf.particles = *leaf_particles;
+    if (diameters) std::copy(diameters->begin(), diameters->end(), p.diameters.begin());
+  }
+};
+
+PlantRecipe parse_table(const toml::table& root, const Context& c) {
+  PlantRecipe r = paper_recipe();
+  r.file = c.file;
+  r.mother.where = c.file;
+  Section s(c, root, "");
+  r.name = s.opt_str("name").value_or(r.name);
+  r.seed = s.seed(r.seed);
+  r.scale = positive(s, "scale", r.scale, 1.0);
+
+  if (auto m = s.table("materials")) {
+    for (const auto& name : m->keys()) {
+      bool known = false;
+      for (const auto& k : kMaterialNames) known = known || k == name;
+      if (!known) continue;  // reported by finish() below
+      auto t = m->table(name);
+      Material& mat = *std::find_if(r.materials.begin(), r.materials.end(),
+                                    [&](const Material& x) { return x.name == name; });
+      mat.density = positive(*t, "density_kg_m3", mat.density, 1.0);
+      mat.youngs_modulus = positive(*t, "youngs_modulus_pa", mat.youngs_modulus, 1.0);
+      mat.poisson_ratio = t->num("poisson_ratio", mat.poisson_ratio, 1.0);
+      require(mat.poisson_ratio > -1.0 && mat.poisson_ratio <= 0.5, *t, "poisson_ratio",
+              "'" + t->dotted("poisson_ratio") + "' must be in (-1, 0.5]", "");
+      t->finish();
+    }
+    m->finish();
+  }
+  if (auto m = s.table("moisture")) {
+    r.moisture.corm = percent(*m, "corm_percent", r.moisture.corm);
+    r.moisture.petiole = percent(*m, "petiole_percent", r.moisture.petiole);
+    r.moisture.soil = percent(*m, "soil_percent", r.moisture.soil);
+    r.moisture.water_density = positive(*m, "water_density_kg_m3", r.moisture.water_density, 1.0);
+    m->finish();
+  }
+  if (auto it = s.table("interactions")) {
+    for (const auto& key : it->keys()) {
+      Interaction* found = nullptr;
+      for (auto& x : r.interactions)
+        if (key == x.material_a + "_" + x.material_b || key == x.material_b + "_" + x.material_a) found = &x;
+      if (!found) {
+        // A new pair of known materials is allowed; anything else is an unknown key (finish() below).
+        for (const auto& a : kMaterialNames)
+          for (const auto& b : kMaterialNames)
+            if (!found && key == a + "_" + b) {
+              r.interactions.push_back({a, b, 0.0, 0.0, 0.0});
+              found = &r.interactions.back();
+            }
+        if (!found) continue;
+      }
+      auto t = it->table(key);
+      found->restitution = t->num("restitution", found->restitution, 1.0);
+      require(found->restitution > 0.0 && found->restitution <= 1.0, *t, "restitution",
+              "'" + t->dotted("restitution") + "' must be in (0, 1]", "");
+      found->static_friction = t->num("static_friction", found->static_friction, 1.0);
+      found->rolling_friction = t->num("rolling_friction", found->rolling_friction, 1.0);
+      require(found->static_friction >= 0.0 && found->rolling_friction >= 0.0, *t, "",
+              "[" + t->path() + "]: friction coefficients must not be negative", "");
+      t->finish();
+    }
+    it->finish();
+  }
+  if (auto b = s.table("bonds")) {
+    if (auto t = b->table("petiole_petiole")) read_bond_kind(*t, r.petiole_petiole);
+    if (auto t = b->table("pseudostem_corm")) read_bond_kind(*t, r.pseudostem_corm);
+    if (auto t = b->table("petiole_leaf")) read_bond_kind(*t, r.petiole_leaf);
+    if (auto t = b->table("sister_mother")) read_bond_kind(*t, r.sister_mother);
+    b->finish();
+  }
+  if (auto m = s.table("corm")) {
+    r.mother = read_corm_source(*m, c, r.mother, false);
+    if (r.mother.where.empty() || r.mother.where == c.file) r.mother.where = m->where();
+    r.corm_exposed = m->num("exposed_mm", r.corm_exposed, 1e-3);
+    require(r.corm_exposed >= 0.0, *m, "exposed_mm", "'corm.exposed_mm' must not be negative", "");
+    m->finish();
+  }
+  int k = 0;
+  for (auto& t : s.tables("sister_corms")) {
+    SisterCorm sc;
+    sc.name = t.opt_str("name").value_or("sister_corm_" + std::to_string(++k));
+    CormSource def;
+    def.spheres = 12;
+    sc.source = read_corm_source(t, c, def, true);
+    sc.azimuth = t.num("azimuth_deg", 180.0 * kDeg, kDeg);
+    sc.tilt = t.num("tilt_deg", 25.0 * kDeg, kDeg);
+    require(sc.tilt >= 0.0 && sc.tilt < 90.0 * kDeg, t, "tilt_deg", "'" + t.dotted("tilt_deg") + "' must be 0-90", "");
+    sc.height_offset = t.num("height_offset_mm", -0.010, 1e-3);
+    t.finish();
+    r.sisters.push_back(sc);
+  }
+  if (auto p = s.table("pseudostem")) {
+    r.pseudostem.diameter = positive(*p, "diameter_mm", r.pseudostem.diameter, 1e-3);
+    r.pseudostem.top_height = positive(*p, "height_mm", r.pseudostem.top_height, 1e-3);
+    r.pseudostem.particle_radius = positive(*p, "particle_radius_mm", r.pseudostem.particle_radius, 1e-3);
+    require(r.pseudostem.diameter >= 2.0 * r.pseudostem.particle_radius, *p, "diameter_mm",
+            "the pseudostem is narrower than one of its particles", "lower pseudostem.particle_radius_mm");
+    require(r.pseudostem.top_height > r.corm_exposed, *p, "height_mm",
+            "the pseudostem top (" + std::to_string(r.pseudostem.top_height * 1e3) + " mm) is not above the corm top (" +
+                std::to_string(r.corm_exposed * 1e3) + " mm above the soil)",
+            "raise pseudostem.height_mm or lower corm.exposed_mm");
+    p->finish();
+  }
+
+  // Petioles: paper defaults per petiole, then [petioles] (every petiole), then [[petiole]] entry k.
+  PetioleKeys common;
+  int count = 3;
+  double diameter_scale = 1.0;
+  std::string where_count = c.file;
+  if (auto p = s.table("petioles")) {
+    count = p->integer("count", 3);
+    where_count = p->has("count") ? p->where("count") : p->where();
+    require(count >= 1 && count <= 64, *p, "count", "'petioles.count' must be 1-64", "");
+    diameter_scale = positive(*p, "diameter_scale", 1.0, 1.0);
+    common.read(*p, false);
+    p->finish();
+  }
+  auto entries = s.tables("petiole");
+  std::vector<PetioleKeys> own(entries.size());
+  std::vector<std::string> names(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    names[i] = entries[i].opt_str("name").value_or("");
+    own[i].read(entries[i], true);
+    entries[i].finish();
+  }
+  r.petioles.clear();
+  for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
+    Petiole p = default_petiole(i, static_cast<std::size_t>(count));
+    std::string wh = c.file, wl = c.file;
+    common.apply(p, wh, wl);
+    if (!common.leaf_height) p.leaf.height = p.height + 0.04;  // assumption: the blade 4 cm above the tip
+    p.where = where_count;
+    if (i < entries.size()) {
+      own[i].apply(p, wh, wl);
+      if (!own[i].leaf_height && !common.leaf_height) p.leaf.height = p.height + 0.04;
+      if (!names[i].empty()) p.name = names[i];
+      p.where = entries[i].where();
+    }
+    for (auto& d : p.diameters) d *= diameter_scale;
+    const std::string at = wl != c.file ? wl : (wh != c.file ? wh : p.where);
+    if (p.height > p.leaf.height)
+      throw InputError(at,
+                       "petiole '" + p.name + "' is taller (" + std::to_string(p.height * 1e2) + " cm) than its leaf height (" +
+                           std::to_string(p.leaf.height * 1e2) + " cm)",
+                       "the leaf sits at the petiole's tip: give leaf_height_cm above height_cm");
+    if (p.height == p.leaf.height)
+      throw InputError(at, "petiole '" + p.name + "' reaches its leaf height exactly, leaving no room for the leaf",
+                       "give leaf_height_cm above height_cm");
+    if (p.height <= r.pseudostem.top_height + 2.0 * p.particle_radius)
+      throw InputError(wh != c.file ? wh : p.where,
+                       "petiole '" + p.name + "' ends at " + std::to_string(p.height * 1e2) +
+                           " cm, not above the pseudostem top (" + std::to_string(r.pseudostem.top_height * 1e2) + " cm)",
+                       "raise height_cm or lower pseudostem.height_mm");
+    for (double d : p.diameters)
+      if (2.0 * p.wall >= d)
+        throw InputError(p.where, "petiole '" + p.name + "': wall " + std::to_string(p.wall * 1e3) +
+                                      " mm is at least half its diameter " + std::to_string(d * 1e3) + " mm",
+                         "thin the wall (wall_mm) or widen the petiole (diameters_mm)");
+    r.petioles.push_back(p);
+  }
+  s.finish();
+  return r;
+}
+
+toml::table parse_toml(const fs::path& file) {
+  if (!fs::exists(file)) throw InputError(file.string(), "no such file", "check the path");
+  try {
+    return toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(file.string() + ":" + std::to_string(e.source().begin.line),
+                     "not valid TOML: " + std::string(e.description()), "fix the syntax at that line");
+  }
+}
+
+std::string fmt(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// Sets a.b.c = value in `t`, creating tables on the way.
+void set_dotted(toml::table& t, const std::string& dotted, const toml::node& value) {
+  toml::table* cur = &t;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = dotted.find('.', start);
+    const std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (dot == std::string::npos) {
+      value.visit([&](const auto& v) { cur->insert_or_assign(part, v); });
+      return;
+    }
+    toml::node* n = cur->get(part);
+    if (!n || !n->is_table()) {
+      cur->insert_or_assign(part, toml::table{});
+      n = cur->get(part);
+    }
+    cur = n->as_table();
+    start = dot + 1;
+  }
+}
+
+std::string value_text(const toml::node& n) {
+  if (const auto s = n.value_exact<std::string>()) return *s;
+  if (const auto d = n.value_exact<double>()) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.15g", *d);  // 0.9, not 0.90000000000000002
+    return b;
+  }
+  std::ostringstream o;
+  n.visit([&](const auto& v) { o << v; });
+  return o.str();
+}
+
+}  // namespace
+
+const Material& PlantRecipe::material(const std::string& n) const {
+  for (const auto& m : materials)
+    if (m.name == n) return m;
+  throw InputError(file.string(), "no material '" + n + "'", "define [materials." + n + "]");
+}
+
+PlantRecipe paper_recipe() {
+  PlantRecipe r;
+  for (const auto& n : kMaterialNames) r.materials.push_back(paper_material(n));
+  r.interactions = paper_interactions();
+  // Calibrated petiole bond (paper 3.1.2 and eq 22 at x = 6.375, DESIGN.md): X1 = 8.15e9 N/m^3, X2 = 1.22e9 Pa.
+  r.petiole_petiole = kind("petiole_petiole", 8.15e9, 1.22e9);
+  // Assumption: the paper calibrates no separate pseudostem-corm or petiole-leaf bond (its abstract's
+  // "pseudostem-corm" numbers are the swapped X2/X4 labels, DESIGN.md); both take the petiole bond, so
+  // the plant comes out of the soil whole, as on the bench.
+  r.pseudostem_corm = kind("pseudostem_corm", 8.15e9, 1.22e9);
+  r.petiole_leaf = kind("petiole_leaf", 8.15e9, 1.22e9);
+  // Assumption: no sister-mother value in the paper. Stiffness per area ~ E_corm / 10 mm (the corm's
+  // Young's modulus over a typical filling-sphere spacing); strength the calibrated corm-soil X4.
+  r.sister_mother = kind("sister_mother", 5.30e6 / 0.010, 1.18e5);
+  r.mother.dims = Eigen::Vector3d(64.26e-3, 64.46e-3, 83.01e-3);  // paper 2.1.1, mean of 60 mother corms
+  for (std::size_t k = 0; k < 3; ++k) r.petioles.push_back(default_petiole(k, 3));
+  return r;
+}
+
+PlantRecipe parse_recipe(const fs::path& file) {
+  const toml::table t = parse_toml(file);
+  Context c{file.string(), file.parent_path(), {}};
+  return parse_table(t, c);
+}
+
+std::string canonical_text(const PlantRecipe& r) {
+  std::ostringstream o;
+  o << "name=" << r.name << "\nseed=" << r.seed << "\nscale=" << fmt(r.scale) << "\nexposed=" << fmt(r.corm_exposed) << "\n";
+  for (const auto& m : r.materials)
+    o << "material " << m.name << ' ' << fmt(m.density) << ' ' << fmt(m.youngs_modulus) << ' ' << fmt(m.poisson_ratio) << '\n';
+  for (const auto& x : r.interactions)
+    o << "interaction " << x.material_a << ' ' << x.material_b << ' ' << fmt(x.restitution) << ' ' << fmt(x.static_friction)
+      << ' ' << fmt(x.rolling_friction) << '\n';
+  for (const BondKind* k : {&r.petiole_petiole, &r.pseudostem_corm, &r.petiole_leaf, &r.sister_mother})
+    o << "bond " << k->name << ' ' << fmt(k->normal_stiffness) << ' ' << fmt(k->shear_stiffness) << ' '
+      << fmt(k->normal_strength) << ' ' << fmt(k->shear_strength) << '\n';
+  o << "moisture " << fmt(r.moisture.corm) << ' ' << fmt(r.moisture.petiole) << ' ' << fmt(r.moisture.soil) << ' '
+    << fmt(r.moisture.water_density) << '\n';
+  auto corm = [&](const char* what, const CormSource& s) {
+    o << what << " scan=" << s.scan.string() << " model=" << s.model.string() << " dims=" << fmt(s.dims.x()) << ','
+      << fmt(s.dims.y()) << ',' << fmt(s.dims.z()) << " units=" << s.units << " spheres=" << s.spheres
+      << " min_radius=" << fmt(s.min_radius) << '\n';
+  };
+  corm("mother", r.mother);
+  for (const auto& s : r.sisters) {
+    corm(s.name.c_str(), s.source);
+    o << "  azimuth=" << fmt(s.azimuth) << " tilt=" << fmt(s.tilt) << " offset=" << fmt(s.height_offset) << '\n';
+  }
+  o << "pseudostem " << fmt(r.pseudostem.diameter) << ' ' << fmt(r.pseudostem.top_height) << ' '
+    << fmt(r.pseudostem.particle_radius) << '\n';
+  for (const auto& p : r.petioles) {
+    o << "petiole " << p.name << ' ' << fmt(p.height) << ' ' << fmt(p.tilt) << ' ' << fmt(p.azimuth);
+    for (double d : p.diameters) o << ' ' << fmt(d);
+    o << ' ' << fmt(p.wall) << ' ' << fmt(p.particle_radius) << " leaf " << fmt(p.leaf.mass) << ' ' << fmt(p.leaf.height)
+      << ' ' << p.leaf.particles << ' ' << fmt(p.leaf.particle_radius) << '\n';
+  }
+  return o.str();
+}
+
+LibraryPlan parse_library(const fs::path& file) {
+  const toml::table lib = parse_toml(file);
+  Context lc{file.string(), file.parent_path(), {}};
+  Section s(lc, lib, "");
+  LibraryPlan plan;
+  plan.file = file;
+  plan.name = s.opt_str("name").value_or(file.stem().string());
+  const auto recipe = s.opt_str("recipe");
+  if (!recipe) s.fail("", "the library names no base recipe", "add recipe = \"taro-paper.toml\"");
+  fs::path base = *recipe;
+  if (base.is_relative()) base = (file.parent_path() / base).lexically_normal();
+  if (!fs::exists(base)) s.fail("recipe", "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")", "check the path");
+  plan.seed = s.seed(plan.seed);
+  plan.threads = s.integer("threads", 0);
+  require(plan.threads >= 0, s, "threads", "'threads' must not be negative", "0 picks the hardware's count");
+
+  // Axes of the product, in order: scans, then every array under [vary] (sorted by dotted key).
+  struct Axis {
+    std::string key;
+    std::vector<const toml::node*> values;
+  };
+  std::vector<Axis> axes;
+  if (const toml::node* sn = lib.get("scans")) {
+    const toml::array* a = sn->as_array();
+    if (!a || a->empty()) s.fail("scans", "'scans' must be a non-empty array of paths", "");
+    Axis ax{"corm.scan", {}};
+    for (const auto& e : *a) {
+      if (!e.is_string()) s.fail("scans", "'scans' must hold strings", "");
+      ax.values.push_back(&e);
+    }
+    axes.push_back(ax);
+  }
+  std::function<void(const toml::table&, const std::string&)> flatten = [&](const toml::table& t, const std::string& prefix) {
+    for (const auto& [k, v] : t) {
+      const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (v.is_table()) {
+        flatten(*v.as_table(), key);
+      } else if (const toml::array* a = v.as_array(); a && !a->empty()) {
+        Axis ax{key, {}};
+        for (const auto& e : *a) ax.values.push_back(&e);
+        axes.push_back(ax);
+      } else {
+        throw InputError(line_of(lc, &v, key), "[vary] '" + key + "' must be a non-empty array of values",
+                         "write " + key + " = [a, b, ...]");
+      }
+    }
+  };
+  if (const toml::node* v = lib.get("vary")) {
+    if (!v->is_table()) s.fail("vary", "'vary' must be a table", "write [vary]");
+    flatten(*v->as_table(), "");
+  }
+  // finish() for the top level: "scans" is handled above.
+  for (const auto& [key, node] : lib) {
+    const std::string k(key.str());
+    if (k != "name" && k != "recipe" && k != "seed" && k != "threads" && k != "scans" && k != "vary")
+      throw InputError(line_of(lc, &node, k), "unknown key '" + k + "' in the library",
+                       "known keys: name, recipe, seed, threads, scans, [vary]");
+  }
+
+  std::size_t total = 1;
+  for (const auto& a : axes) total *= a.values.size();
+  if (total > 100000) s.fail("vary", "the library expands to " + std::to_string(total) + " models", "vary fewer keys");
+  for (std::size_t idx = 0; idx < total; ++idx) {
+    toml::table t = parse_toml(base);
+    Context c{base.string(), base.parent_path(), {}};
+    LibraryEntry e;
+    char id[16];
+    std::snprintf(id, sizeof id, "m%04zu", idx + 1);
+    e.id = id;
+    std::size_t rest = idx;
+    std::vector<std::size_t> pick(axes.size());
+    for (std::size_t a = axes.size(); a-- > 0;) {  // the last axis varies fastest
+      pick[a] = rest % axes[a].values.size();
+      rest /= axes[a].values.size();
+    }
+    bool seed_varied = false;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      const toml::node& v = *axes[a].values[pick[a]];
+      const std::string where = line_of(lc, &v, axes[a].key);
+      if (axes[a].key == "corm.scan") {
+        // A scan from the library: relative to the library file, and it replaces the base's corm source.
+        fs::path p(*v.value<std::string>());
+        if (p.is_relative()) p = fs::absolute(file.parent_path() / p).lexically_normal();
+        if (toml::node* cn = t.get("corm"); cn && cn->is_table()) {
+          cn->as_table()->erase("model");
+          cn->as_table()->erase("dims_mm");
+        }
+        set_dotted(t, "corm.scan", toml::value<std::string>(p.string()));
+      } else {
+        set_dotted(t, axes[a].key, v);
+      }
+      seed_varied = seed_varied || axes[a].key == "seed";
+      c.override_where[axes[a].key] = where;
+      e.parameters[axes[a].key] = value_text(v);
+    }
+    // Deterministic per-model seed: the same library gives every model the same seed on every run and
+    // in every process (serial, threads, MPI ranks).
+    if (!seed_varied) {
+      const std::uint64_t seed = splitmix64(plan.seed ^ (0x9E3779B97F4A7C15ull * (idx + 1))) >> 33;
+      t.insert_or_assign("seed", static_cast<std::int64_t>(seed));
+      c.override_where["seed"] = file.string();
+    }
+    e.recipe = parse_table(t, c);
+    e.recipe.name = plan.name + "/" + e.id;
+    plan.entries.push_back(std::move(e));
+  }
+  return plan;
+}
+
+}  // namespace plantdem::builder

@@ -1,0 +1,36 @@
+#pragma once
+// What a contact kernel needs to know about one contact, computed by the caller from the two bodies.
+// Sign convention used everywhere in the engine: the normal n points from body j to body i, forces are
+// those acting on i, and the relative velocity is v_i - v_j at the contact point, so vn = v_rel . n is
+// negative while the bodies approach.
+#include <cmath>
+
+#include "solver/vec.hpp"
+
+namespace plantdem::dem {
+
+struct ContactGeometry {
+  double overlap = 0.0;  ///< m, r_i + r_j - |x_i - x_j| (sphere-sphere) or r - distance (wall); > 0 in compression
+  double r_eff = 0.0;    ///< R*, m (1/R* = 1/R1 + 1/R2; the sphere radius against a wall)
+  double m_eff = 0.0;    ///< m*, kg (1/m* = 1/m1 + 1/m2; the body mass against a wall)
+  double vn = 0.0;       ///< m/s, normal relative velocity, negative when approaching
+};
+
+/// Per-contact history kept from step to step (reset when the contact ends).
+struct ContactHistory {
+  Vec3 xi = Vec3::Zero();    ///< m, tangential spring displacement (Mindlin), in the tangent plane
+  double jkr_a = 0.0;        ///< m, last JKR contact radius (warm start of its inversion)
+  unsigned char active = 0;  ///< 1 while the contact holds (JKR holds it beyond touching)
+};
+
+/// Turns a tangential history vector into the plane normal to n, keeping its length (the contact
+/// frame rotates between steps; Luding 2008, "Cohesive, frictional powders", sec. 2.2.3).
+inline void turn_into_plane(Vec3& v, const Vec3& n) {
+  const double len2 = v.squaredNorm();
+  if (len2 == 0.0) return;
+  v -= v.dot(n) * n;
+  const double now2 = v.squaredNorm();
+  if (now2 > 0.0) v *= std::sqrt(len2 / now2);
+}
+
+}  // namespace plantdem::dem

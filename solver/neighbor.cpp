@@ -1,0 +1,122 @@
+// Cell grid and half pair list; see neighbor.hpp for the rationale.
+#include "solver/neighbor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace plantdem::dem {
+
+void build_grid(const std::vector<Vec3>& x, double min_cell, CellGrid& g) {
+  const int n = static_cast<int>(x.size());
+  Vec3 lo = Vec3::Constant(0.0), hi = Vec3::Constant(0.0);
+  if (n > 0) {
+    lo = x[0];
+    hi = x[0];
+    for (const Vec3& p : x) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  double cell = min_cell;
+  const double max_cells = 8.0 * std::max(n, 1) + 64.0;
+  auto count = [&](double c) {
+    const Vec3 e = (hi - lo) / c;
+    return (std::floor(e.x()) + 1.0) * (std::floor(e.y()) + 1.0) * (std::floor(e.z()) + 1.0);
+  };
+  while (count(cell) > max_cells) cell *= 1.26;  // a sparse cloud: coarser cells keep memory bounded
+  g.origin = lo;
+  g.cell = cell;
+  g.nx = static_cast<int>(std::floor((hi.x() - lo.x()) / cell)) + 1;
+  g.ny = static_cast<int>(std::floor((hi.y() - lo.y()) / cell)) + 1;
+  g.nz = static_cast<int>(std::floor((hi.z() - lo.z()) / cell)) + 1;
+  const size_t ncell = static_cast<size_t>(g.nx) * g.ny * g.nz;
+  g.start.assign(ncell + 1, 0);
+  std::vector<int> cell_of(n);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 s = (x[i] - lo) / cell;
+    const int cx = std::min(static_cast<int>(s.x()), g.nx - 1);
+    const int cy = std::min(static_cast<int>(s.y()), g.ny - 1);
+    const int cz = std::min(static_cast<int>(s.z()), g.nz - 1);
+    cell_of[i] = (cz * g.ny + cy) * g.nx + cx;
+    ++g.start[cell_of[i] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
+  g.items.resize(n);
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (int i = 0; i < n; ++i) g.items[fill[cell_of[i]]++] = i;
+}
+
+int PairList::find(int i, int j) const {
+  const auto b = nbr.begin() + start[i], e = nbr.begin() + start[i + 1];
+  const auto it = std::lower_bound(b, e, j);
+  return (it != e && *it == j) ? static_cast<int>(it - nbr.begin()) : -1;
+}
+
+namespace {
+
+// Visits the candidate j > i of particle i from the 27 cells around it.
+template <class F>
+void for_candidates(const CellGrid& g, const std::vector<Vec3>& x, int i, F&& f) {
+  const Vec3 s = (x[i] - g.origin) / g.cell;
+  const int cx = std::min(static_cast<int>(s.x()), g.nx - 1);
+  const int cy = std::min(static_cast<int>(s.y()), g.ny - 1);
+  const int cz = std::min(static_cast<int>(s.z()), g.nz - 1);
+  for (int dz = -1; dz <= 1; ++dz) {
+    const int z = cz + dz;
+    if (z < 0 || z >= g.nz) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int y = cy + dy;
+      if (y < 0 || y >= g.ny) continue;
+      const int row = (z * g.ny + y) * g.nx;
+      const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
+      // Cells x0..x1 of one row are contiguous in items.
+      for (int k = g.start[row + x0]; k < g.start[row + x1 + 1]; ++k) {
+        const int j = g.items[k];
+        if (j > i) f(j);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
+                     double margin, PairList& out) {
+  const int n = static_cast<int>(x.size());
+  double rmax = 0.0;
+  for (double v : r) rmax = std::max(rmax, v);
+  CellGrid g;
+  build_grid(x, 2.0 * rmax + margin, g);
+  out.start.assign(n + 1, 0);
+  auto accept = [&](int i, int j) {
+    if (body[i] >= 0 && body[i] == body[j]) return false;
+    const double c = r[i] + r[j] + margin;
+    return (x[i] - x[j]).squaredNorm() < c * c;
+  };
+  // Pass 1 counts, pass 2 fills: both parallel over rows, so the list never depends on thread count.
+#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    int c = 0;
+    for_candidates(g, x, i, [&](int j) { c += accept(i, j) ? 1 : 0; });
+    out.start[i + 1] = c;
+  }
+  for (int i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
+  out.nbr.resize(out.start[n]);
+#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    int k = out.start[i];
+    for_candidates(g, x, i, [&](int j) {
+      if (accept(i, j)) out.nbr[k++] = j;
+    });
+    std::sort(out.nbr.begin() + out.start[i], out.nbr.begin() + out.start[i + 1]);
+  }
+  // Transpose: counting sort of pair indices by j, ascending pair index within each j.
+  out.tstart.assign(n + 1, 0);
+  for (int j : out.nbr) ++out.tstart[j + 1];
+  for (int i = 0; i < n; ++i) out.tstart[i + 1] += out.tstart[i];
+  out.tpair.resize(out.nbr.size());
+  std::vector<int> fill(out.tstart.begin(), out.tstart.end() - 1);
+  for (int k = 0; k < static_cast<int>(out.nbr.size()); ++k) out.tpair[fill[out.nbr[k]]++] = k;
+}
+
+}  // namespace plantdem::dem

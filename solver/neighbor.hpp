@@ -1,0 +1,49 @@
+#pragma once
+// Cell-list neighbour search with a Verlet skin (Verlet 1967; Allen & Tildesley, ch. 5).
+//
+// Rationale: the force loop streams a *half* list (pairs i < j, stored by i in compressed rows, each
+// row sorted by j) so that every pair is evaluated once, and a transposed index (for every particle,
+// the pairs in which it is j) lets each particle *gather* its forces in a fixed order. Gathering instead
+// of scattering needs no atomics and makes the force sum independent of the thread count: the same
+// input gives the same bits at 1, 2 or 64 threads. The list holds every pair closer than
+// r_i + r_j + margin (margin = skin plus any reach of a cohesive law beyond touching); it stays valid
+// until some particle has moved half the skin, which the world checks each step.
+#include <vector>
+
+#include "solver/vec.hpp"
+
+namespace plantdem::dem {
+
+/// Loops shorter than this run on one thread: forking costs more than a few hundred particles.
+inline constexpr int kParallelMin = 512;
+
+/// Particles binned into cubic cells (counting sort: within a cell, particles keep index order).
+struct CellGrid {
+  Vec3 origin = Vec3::Zero();  ///< m, corner of cell (0,0,0)
+  double cell = 0.0;           ///< m, cell edge
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<int> start;  ///< nx*ny*nz + 1 offsets into items
+  std::vector<int> items;  ///< particle indices by cell
+};
+
+/// Bins `x` into cells of edge >= min_cell (grown if the box would need more than ~8 cells per particle).
+void build_grid(const std::vector<Vec3>& x, double min_cell, CellGrid& grid);
+
+/// Half pair list in compressed rows plus its transpose.
+struct PairList {
+  std::vector<int> start;   ///< N+1 offsets: pairs of row i are [start[i], start[i+1])
+  std::vector<int> nbr;     ///< j of each pair (j > i), sorted within a row
+  std::vector<int> tstart;  ///< N+1 offsets into tpair
+  std::vector<int> tpair;   ///< for particle j: indices of the pairs (i, j), ascending
+  int rows() const { return start.empty() ? 0 : static_cast<int>(start.size()) - 1; }
+  int size() const { return static_cast<int>(nbr.size()); }
+  /// Index of pair (i, j) with i < j, or -1.
+  int find(int i, int j) const;
+};
+
+/// Builds the half list of pairs with |x_i - x_j| < r_i + r_j + margin, skipping pairs of the same
+/// rigid body (body[i] == body[j] >= 0). Parallel (OpenMP) and deterministic.
+void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
+                     double margin, PairList& out);
+
+}  // namespace plantdem::dem

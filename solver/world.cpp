@@ -1,0 +1,752 @@
+// One DEM time step and its set-up; see world.hpp for the rationale.
+#include "solver/world.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "solver/contact/pair_force.hpp"
+#include "solver/contact/rolling_cdt.hpp"
+#include "solver/rigid_body.hpp"
+#include "solver/timestep.hpp"
+
+namespace plantdem::dem {
+
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string vec_str(const Vec3& v) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "(%.6g, %.6g, %.6g)", v.x(), v.y(), v.z());
+  return buf;
+}
+
+template <class T>
+size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+
+}  // namespace
+
+World::World(const WorldSettings& settings) : settings_(settings), gravity_(settings.gravity) {}
+
+int World::add_sphere(const SphereDef& s) {
+  const std::string where = "particles[" + std::to_string(p_.size()) + "]";
+  if (s.material < 0 || s.material >= table_.material_count())
+    throw InputError(where + ".material", "unknown material id " + std::to_string(s.material), "");
+  if (!(s.radius > 0.0) || !std::isfinite(s.radius))
+    throw InputError(where + ".radius", "is " + fmt("%.6g", s.radius) + " m; allowed range (0, inf)", "");
+  if (s.contact_radius && !(*s.contact_radius >= s.radius))
+    throw InputError(where + ".contact_radius", "is " + fmt("%.6g", *s.contact_radius) +
+                     " m; allowed range [radius, inf)", "the contact radius includes the sphere");
+  const double rho = table_.material(s.material).density;
+  const double m = 4.0 / 3.0 * M_PI * s.radius * s.radius * s.radius * rho;
+  p_.x.push_back(s.position);
+  p_.v.push_back(s.velocity);
+  p_.w.push_back(s.angular_velocity);
+  p_.f.push_back(Vec3::Zero());
+  p_.t.push_back(Vec3::Zero());
+  p_.f_ext.push_back(s.external_force);
+  p_.r.push_back(s.radius);
+  p_.rc.push_back(s.contact_radius.value_or(s.radius));
+  p_.m.push_back(m);
+  p_.m_contact.push_back(m);
+  const bool fixed = s.motion == Motion::prescribed;
+  p_.inv_m.push_back(fixed ? 0.0 : 1.0 / m);
+  p_.inv_i.push_back(fixed ? 0.0 : 1.0 / (0.4 * m * s.radius * s.radius));
+  p_.material.push_back(s.material);
+  p_.body.push_back(-1);
+  p_.motion.push_back(s.motion);
+  return p_.size() - 1;
+}
+
+int World::add_clump(const ClumpDef& c) {
+  const std::string where = "clumps[" + std::to_string(b_.size()) + "] (template '" + c.shape.name + "')";
+  if (c.shape.spheres.empty()) throw InputError(where, "template has no spheres", "");
+  if (!(c.shape.mass > 0.0)) throw InputError(where + ".mass", "is not positive", "");
+  // Principal frame of the full inertia tensor: I = V diag(I_k) V^T, V a proper rotation.
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (c.shape.inertia + c.shape.inertia.transpose()));
+  Mat3 vmat = eig.eigenvectors();
+  if (vmat.determinant() < 0.0) vmat.col(2) = -vmat.col(2);
+  const Vec3 moments = eig.eigenvalues();
+  if (!(moments.minCoeff() > 0.0)) throw InputError(where + ".inertia", "is not positive definite", "");
+  const int body = b_.size();
+  b_.x.push_back(c.position);
+  b_.v.push_back(c.velocity);
+  b_.q.push_back((c.orientation * Quat(vmat)).normalized());
+  b_.l.push_back(Vec3::Zero());
+  b_.inertia.push_back(moments);
+  b_.m.push_back(c.shape.mass);
+  b_.f.push_back(Vec3::Zero());
+  b_.t.push_back(Vec3::Zero());
+  if (b_.member_start.empty()) b_.member_start.push_back(0);
+  const Mat3 rot = b_.q.back().toRotationMatrix();
+  // Space angular momentum L = R I R^T w.
+  b_.l.back() = rot * moments.asDiagonal() * rot.transpose() * c.angular_velocity;
+  const double scale = c.contact_radius_scale.value_or(1.0);
+  for (const TemplateSphere& s : c.shape.spheres) {
+    const Vec3 offset = vmat.transpose() * s.center;
+    SphereDef d;
+    d.material = c.material;
+    d.radius = s.radius;
+    d.contact_radius = s.radius * scale;
+    d.position = c.position + rot * offset;
+    d.velocity = c.velocity + c.angular_velocity.cross(rot * offset);
+    d.angular_velocity = c.angular_velocity;
+    const int i = add_sphere(d);
+    p_.body[i] = body;
+    p_.m_contact[i] = c.shape.mass;
+    b_.members.push_back(i);
+    b_.member_offset.push_back(offset);
+  }
+  b_.member_start.push_back(static_cast<int>(b_.members.size()));
+  return body;
+}
+
+int World::add_geometry(const GeometryDef& g) {
+  Geometry geo;
+  geo.def = g;
+  if (g.kind == GeometryKind::plane) geo.def.normal = g.normal.normalized();
+  geo.position = g.point;
+  geo.velocity = profile_velocity(g.velocity_profile, 0.0);
+  geoms_.push_back(geo);
+  return static_cast<int>(geoms_.size()) - 1;
+}
+
+void World::add_bond(int i, int j) {
+  bond_i_.push_back(i);
+  bond_j_.push_back(j);
+}
+
+void World::initialize() {
+  const int n = p_.size();
+  table_.finalize();
+  // Explicit bonds: both particles must exist and their materials must have bond parameters.
+  std::vector<int> bi, bj;
+  bi.swap(bond_i_);
+  bj.swap(bond_j_);
+  partners_.assign(n, {});
+  for (size_t k = 0; k < bi.size(); ++k) {
+    const std::string where = "bonds[" + std::to_string(k) + "]";
+    for (int idx : {bi[k], bj[k]})
+      if (idx < 0 || idx >= n)
+        throw InputError(where, "particle " + std::to_string(idx) + " does not exist (there are " +
+                         std::to_string(n) + " particles, indices 0.." + std::to_string(n - 1) + ")", "");
+    if (bi[k] == bj[k]) throw InputError(where, "bonds a particle to itself", "");
+    const PairParams& pp = table_.pair(p_.material[bi[k]], p_.material[bj[k]]);
+    if (!pp.bondable)
+      throw InputError(where, "materials '" + table_.material(p_.material[bi[k]]).name + "' and '" +
+                       table_.material(p_.material[bj[k]]).name + "' have no bond parameters",
+                       "add a bond table to their interaction");
+  }
+  if (!(settings_.rayleigh_fraction > 0.0 && settings_.rayleigh_fraction <= 1.0))
+    throw InputError("simulation.rayleigh_fraction", "is " + fmt("%.6g", settings_.rayleigh_fraction) +
+                     "; allowed range (0, 1]", "");
+  // Walls: every particle centre must be on the particle side of every plane and outside every box.
+  for (int i = 0; i < n; ++i)
+    for (const Geometry& g : geoms_) {
+      const WallGap gap = wall_gap(g, p_.x[i]);
+      if (gap.distance < 0.0)
+        throw InputError("particles[" + std::to_string(i) + "]",
+                         "centre " + vec_str(p_.x[i]) + " is outside the domain: behind/inside geometry '" +
+                         g.def.name + "' by " + fmt("%.6g", -gap.distance) + " m",
+                         "move the particle or the geometry");
+    }
+  // Time step from the smallest Rayleigh step.
+  rayleigh_ = 1e300;
+  double rmin = 1e300;
+  for (int i = 0; i < n; ++i) {
+    const Material& m = table_.material(p_.material[i]);
+    rayleigh_ = std::min(rayleigh_, rayleigh_time_step(p_.r[i], m.density, m.youngs_modulus, m.poisson_ratio));
+    rmin = std::min(rmin, p_.r[i]);
+  }
+  if (n == 0) {
+    rayleigh_ = 1e-3;
+    rmin = 1e-3;
+  }
+  if (settings_.time_step > 0.0) {
+    if (settings_.time_step > rayleigh_ && !settings_.force_time_step)
+      throw InputError("simulation.time_step", "is " + fmt("%.6g", settings_.time_step) +
+                       " s, above the Rayleigh step " + fmt("%.6g", rayleigh_) + " s of the smallest particle",
+                       "use a smaller step (the paper used 4.6 % of it) or set force_time_step = true");
+    dt_ = settings_.time_step;
+  } else {
+    dt_ = settings_.rayleigh_fraction * rayleigh_;
+  }
+  skin_ = settings_.skin > 0.0 ? settings_.skin : 0.5 * rmin;
+  double rmax = 0.0;
+  for (double r : p_.r) rmax = std::max(rmax, r);
+  margin_ = skin_ + table_.max_jkr_reach(rmax);
+  // Bonds with their sections and parameters.
+  for (size_t k = 0; k < bi.size(); ++k) {
+    const int i = std::min(bi[k], bj[k]), j = std::max(bi[k], bj[k]);
+    const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
+    bond_i_.push_back(i);
+    bond_j_.push_back(j);
+    bond_sec_.push_back(bond_section(pp.bond.radius.value_or(std::min(p_.rc[i], p_.rc[j]))));
+    bond_par_.push_back(pp.bond);
+    bond_load_.push_back({});
+    bond_broken_.push_back(0);
+    partners_[i].push_back(j);
+    partners_[j].push_back(i);
+  }
+  for (Geometry& g : geoms_) g.velocity = profile_velocity(g.def.velocity_profile, 0.0);
+  initialized_ = true;
+  rebuild_lists();
+  compute_forces(0.0);  // forces of the initial state: no history increment
+}
+
+void World::rebuild_lists() {
+  const int n = p_.size();
+  ++rebuilds_;
+  PairList fresh;
+  build_half_list(p_.x, p_.r, p_.body, margin_, fresh);
+  std::vector<ContactHistory> hist(fresh.size());
+  std::vector<unsigned char> bonded(fresh.size(), 0);
+  // Carry contact histories over: both rows are sorted by j, so a merge finds the survivors.
+  if (!pairs_.start.empty()) {
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+    for (int i = 0; i < n; ++i) {
+      int a = pairs_.start[i];
+      const int ae = pairs_.start[i + 1];
+      for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
+        const int j = fresh.nbr[k];
+        while (a < ae && pairs_.nbr[a] < j) ++a;
+        if (a < ae && pairs_.nbr[a] == j) hist[k] = hist_[a];
+      }
+    }
+  }
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i)
+    for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k)
+      for (int j : partners_[i])
+        if (j == fresh.nbr[k]) bonded[k] = 1;
+  pairs_ = std::move(fresh);
+  hist_ = std::move(hist);
+  bonded_ = std::move(bonded);
+  active_.assign(pairs_.size(), 0);
+  slot_.resize(pairs_.size());
+  e_row_.assign(n, 0.0);
+
+  // Wall candidates: geometries within the margin of each sphere (plus their travel until the next build).
+  std::vector<int> wstart(n + 1, 0);
+  const int ng = static_cast<int>(geoms_.size());
+  auto near = [&](int i, int g) { return wall_gap(geoms_[g], p_.x[i]).distance - p_.r[i] < margin_; };
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    int c = 0;
+    for (int g = 0; g < ng; ++g) c += near(i, g) ? 1 : 0;
+    wstart[i + 1] = c;
+  }
+  for (int i = 0; i < n; ++i) wstart[i + 1] += wstart[i];
+  std::vector<int> wgeom(wstart[n]);
+  std::vector<ContactHistory> whist(wstart[n]);
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    int k = wstart[i];
+    for (int g = 0; g < ng; ++g)
+      if (near(i, g)) {
+        wgeom[k] = g;
+        if (!wstart_.empty())
+          for (int o = wstart_[i]; o < wstart_[i + 1]; ++o)
+            if (wgeom_[o] == g) whist[k] = whist_[o];
+        ++k;
+      }
+  }
+  wstart_ = std::move(wstart);
+  wgeom_ = std::move(wgeom);
+  whist_ = std::move(whist);
+  wactive_.assign(wgeom_.size(), 0);
+  wforce_.assign(wgeom_.size(), Vec3::Zero());
+  wpoint_.assign(wgeom_.size(), Vec3::Zero());
+  wroll_.assign(wgeom_.size(), Vec3::Zero());
+  e_wall_.assign(n, 0.0);
+  x_build_ = p_.x;
+  for (Geometry& g : geoms_) g.moved = Vec3::Zero();
+}
+
+int World::form_bonds() {
+  const int n = p_.size();
+  PairList cand;
+  build_half_list(p_.x, p_.rc, p_.body, 0.0, cand);
+  int formed = 0;
+  for (int i = 0; i < n; ++i)
+    for (int k = cand.start[i]; k < cand.start[i + 1]; ++k) {
+      const int j = cand.nbr[k];
+      const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
+      if (!pp.bondable) continue;
+      if (std::find(partners_[i].begin(), partners_[i].end(), j) != partners_[i].end()) continue;
+      bond_i_.push_back(i);
+      bond_j_.push_back(j);
+      bond_sec_.push_back(bond_section(pp.bond.radius.value_or(std::min(p_.rc[i], p_.rc[j]))));
+      bond_par_.push_back(pp.bond);
+      bond_load_.push_back({});
+      bond_broken_.push_back(0);
+      partners_[i].push_back(j);
+      partners_[j].push_back(i);
+      const int slot = pairs_.find(i, j);
+      if (slot >= 0) {
+        bonded_[slot] = 1;
+        hist_[slot] = ContactHistory{};
+      }
+      ++formed;
+    }
+  bonds_formed_ = true;
+  return formed;
+}
+
+void World::compute_forces(double dt) {
+  const int n = p_.size();
+  const bool energy = settings_.track_energy;
+  const double frac = settings_.max_overlap_fraction;
+  const int nmat = table_.material_count();
+  (void)nmat;
+  const auto& x = p_.x;
+  const auto& v = p_.v;
+  const auto& w = p_.w;
+  const auto& r = p_.r;
+  const auto& mc = p_.m_contact;
+  const auto& mat = p_.material;
+  int bad = INT_MAX;
+
+  // 1. Sphere-sphere contacts, one evaluation per pair into the pair's slot.
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    const Vec3 xi = x[i];
+    const double ri = r[i];
+    double e_sum = 0.0;
+    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+      const int j = pairs_.nbr[k];
+      ContactHistory& h = hist_[k];
+      const Vec3 d = xi - x[j];
+      const double dist2 = d.squaredNorm();
+      const double rsum = ri + r[j];
+      if ((dist2 >= rsum * rsum && !h.active) || bonded_[k]) {
+        active_[k] = 0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const Vec3 nrm = d / dist;
+      const double overlap = rsum - dist;
+      const PairParams& pp = table_.pair(mat[i], mat[j]);
+      ContactGeometry g;
+      g.overlap = overlap;
+      g.r_eff = ri * r[j] / rsum;
+      g.m_eff = mc[i] * mc[j] / (mc[i] + mc[j]);
+      const double ai = ri - 0.5 * overlap, aj = r[j] - 0.5 * overlap;
+      const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
+      g.vn = vrel.dot(nrm);
+      const Vec3 vt = vrel - g.vn * nrm;
+      turn_into_plane(h.xi, nrm);
+      ContactForce cf;
+      if (!contact_force(pp, g, vt, dt, h, cf)) {
+        active_[k] = 0;
+        continue;
+      }
+      if (overlap > frac * std::min(ri, r[j])) bad = std::min(bad, i);
+      const Vec3 tq = -nrm.cross(cf.tangential);
+      Vec3 ti = ai * tq, tj = aj * tq;
+      if (pp.mu_r > 0.0) {
+        const Vec3 wr = w[i] - w[j];
+        ti += rolling_cdt_torque(pp.mu_r, cf.normal.load, ri, wr);
+        tj += rolling_cdt_torque(pp.mu_r, cf.normal.load, r[j], -wr);
+      }
+      slot_[k] = PairSlot{cf.normal.force * nrm + cf.tangential, ti, tj};
+      active_[k] = 1;
+      if (energy)
+        e_sum += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+    }
+    e_row_[i] = e_sum;
+  }
+
+  // 2. Bonds, one evaluation per bond.
+  const int nb = static_cast<int>(bond_i_.size());
+  if (bf_.size() != static_cast<size_t>(nb)) {
+    bf_.assign(nb, Vec3::Zero());
+    bti_.assign(nb, Vec3::Zero());
+    btj_.assign(nb, Vec3::Zero());
+    e_bond_.assign(nb, 0.0);
+  }
+  std::vector<int> newly_broken;
+#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+  for (int b = 0; b < nb; ++b) {
+    if (bond_broken_[b]) continue;
+    const int i = bond_i_[b], j = bond_j_[b];
+    const Vec3 d = x[i] - x[j];
+    const double len = d.norm();
+    const Vec3 nrm = d / len;
+    const double ai = len * r[i] / (r[i] + r[j]), aj = len - ai;
+    const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
+    BondLoad& l = bond_load_[b];
+    parallel_bond_increment(bond_par_[b], bond_sec_[b], nrm, vrel, w[i] - w[j], dt, l);
+    if (bond_breaks(bond_par_[b], bond_sec_[b], l)) {
+      bond_broken_[b] = 2;  // broken this step; bookkeeping below
+      bf_[b] = bti_[b] = btj_[b] = Vec3::Zero();
+      e_bond_[b] = 0.0;
+      continue;
+    }
+    const Vec3 force = l.fn * nrm + l.ft;
+    const Vec3 moment = l.mn * nrm + l.mt;
+    const Vec3 tq = -nrm.cross(force);
+    bf_[b] = force;
+    bti_[b] = ai * tq + moment;
+    btj_[b] = aj * tq - moment;
+    if (energy) e_bond_[b] = bond_energy(bond_par_[b], bond_sec_[b], l);
+  }
+  for (int b = 0; b < nb; ++b)
+    if (bond_broken_[b] == 2) {
+      bond_broken_[b] = 1;
+      const int i = bond_i_[b], j = bond_j_[b];
+      partners_[i].erase(std::find(partners_[i].begin(), partners_[i].end(), j));
+      partners_[j].erase(std::find(partners_[j].begin(), partners_[j].end(), i));
+      const int slot = pairs_.find(i, j);
+      if (slot >= 0) bonded_[slot] = 0;  // the contact law takes over from the next step
+    }
+  if (static_cast<int>(pbond_start_.size()) != n + 1 || static_cast<int>(pbond_.size()) != 2 * nb) {
+    pbond_start_.assign(n + 1, 0);
+    for (int b = 0; b < nb; ++b) {
+      ++pbond_start_[bond_i_[b] + 1];
+      ++pbond_start_[bond_j_[b] + 1];
+    }
+    for (int i = 0; i < n; ++i) pbond_start_[i + 1] += pbond_start_[i];
+    pbond_.resize(2 * nb);
+    std::vector<int> fill(pbond_start_.begin(), pbond_start_.end() - 1);
+    for (int b = 0; b < nb; ++b) {
+      pbond_[fill[bond_i_[b]]++] = b;
+      pbond_[fill[bond_j_[b]]++] = b;
+    }
+  }
+
+  // 3. Gather per particle: pair slots (as i, then as j), walls, bonds, gravity, damping, loads.
+  const double damp = settings_.global_damping;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
+      if (active_[k]) {
+        f += slot_[k].f;
+        t += slot_[k].ti;
+      }
+    for (int m = pairs_.tstart[i]; m < pairs_.tstart[i + 1]; ++m) {
+      const int k = pairs_.tpair[m];
+      if (active_[k]) {
+        f -= slot_[k].f;
+        t += slot_[k].tj;
+      }
+    }
+    double e_w = 0.0;
+    for (int k = wstart_[i]; k < wstart_[i + 1]; ++k) {
+      const Geometry& geo = geoms_[wgeom_[k]];
+      ContactHistory& h = whist_[k];
+      const WallGap gap = wall_gap(geo, x[i]);
+      const double overlap = r[i] - gap.distance;
+      if (overlap <= 0.0 && !h.active) {
+        wactive_[k] = 0;
+        continue;
+      }
+      const Vec3& nrm = gap.normal;
+      const double arm = std::max(gap.distance, 0.0);
+      const Vec3 vrel = v[i] - geo.velocity - arm * w[i].cross(nrm);
+      ContactGeometry g;
+      g.overlap = overlap;
+      g.r_eff = r[i];
+      g.m_eff = mc[i];
+      g.vn = vrel.dot(nrm);
+      const Vec3 vt = vrel - g.vn * nrm;
+      turn_into_plane(h.xi, nrm);
+      const PairParams& pp = table_.pair(mat[i], geo.def.material);
+      ContactForce cf;
+      if (!contact_force(pp, g, vt, dt, h, cf)) {
+        wactive_[k] = 0;
+        continue;
+      }
+      if (overlap > frac * r[i]) bad = std::min(bad, i);
+      const Vec3 fc = cf.normal.force * nrm + cf.tangential;
+      const Vec3 roll = pp.mu_r > 0.0 ? rolling_cdt_torque(pp.mu_r, cf.normal.load, r[i], w[i]) : Vec3::Zero();
+      f += fc;
+      t += -arm * nrm.cross(cf.tangential) + roll;
+      wactive_[k] = 1;
+      wforce_[k] = fc;
+      wpoint_[k] = x[i] - arm * nrm;
+      wroll_[k] = roll;
+      if (energy) e_w += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+    }
+    e_wall_[i] = e_w;
+    for (int m = pbond_start_[i]; m < pbond_start_[i + 1]; ++m) {
+      const int b = pbond_[m];
+      if (bond_broken_[b]) continue;
+      if (bond_i_[b] == i) {
+        f += bf_[b];
+        t += bti_[b];
+      } else {
+        f -= bf_[b];
+        t += btj_[b];
+      }
+    }
+    f += p_.f_ext[i];
+    if (p_.body[i] < 0) {
+      f += p_.m[i] * gravity_;
+      if (damp > 0.0 && p_.motion[i] == Motion::free) {
+        f -= damp * p_.m[i] * v[i];
+        t -= damp * (0.4 * p_.m[i] * r[i] * r[i]) * w[i];
+      }
+    }
+    if (!std::isfinite(f.squaredNorm()) || !std::isfinite(t.squaredNorm())) bad = std::min(bad, i);
+    p_.f[i] = f;
+    p_.t[i] = t;
+  }
+
+  // 4. Clumps: sum the members in member order.
+  const int nbody = b_.size();
+#pragma omp parallel for schedule(static) if (nbody > kParallelMin)
+  for (int b = 0; b < nbody; ++b) {
+    Vec3 f = b_.m[b] * gravity_, t = Vec3::Zero();
+    for (int k = b_.member_start[b]; k < b_.member_start[b + 1]; ++k) {
+      const int i = b_.members[k];
+      f += p_.f[i];
+      t += (p_.x[i] - b_.x[b]).cross(p_.f[i]) + p_.t[i];
+    }
+    if (damp > 0.0) {
+      f -= damp * b_.m[b] * b_.v[b];
+      t -= damp * b_.l[b];
+    }
+    b_.f[b] = f;
+    b_.t[b] = t;
+  }
+
+  // 5. Sensors of the geometries: sum in particle order (deterministic).
+  for (Geometry& g : geoms_) {
+    g.force = Vec3::Zero();
+    g.torque = Vec3::Zero();
+  }
+  for (int k = 0; k < static_cast<int>(wgeom_.size()); ++k)
+    if (wactive_[k]) {
+      Geometry& g = geoms_[wgeom_[k]];
+      g.force -= wforce_[k];
+      g.torque -= (wpoint_[k] - g.position).cross(wforce_[k]) + wroll_[k];
+    }
+
+  if (bad != INT_MAX) {
+    bad_particle_ = bad;
+    check_blow_up();
+  }
+}
+
+std::string World::describe(int i) const {
+  return "particle " + std::to_string(i) + " (material '" + table_.material(p_.material[i]).name + "', r = " +
+         fmt("%.4g", p_.r[i]) + " m, at " + vec_str(p_.x[i]) + ", v = " + vec_str(p_.v[i]) + " m/s)";
+}
+
+void World::check_blow_up() {
+  const int i = bad_particle_;
+  const std::string when = "step " + std::to_string(steps_) + " (t = " + fmt("%.6g", time_) + " s)";
+  const std::string step_info = "dt = " + fmt("%.4g", dt_) + " s = " + fmt("%.3g", dt_ / rayleigh_ * 100.0) +
+                                " % of the Rayleigh step";
+  if (!std::isfinite(p_.f[i].squaredNorm()) || !std::isfinite(p_.x[i].squaredNorm()) ||
+      !std::isfinite(p_.v[i].squaredNorm()))
+    throw BlowUpError("blow-up at " + when + ": force or state of " + describe(i) +
+                      " is not finite; likely cause: a time step too large for the contact or bond stiffness (" +
+                      step_info + "), or an infinite or zero parameter", i, steps_);
+  // Find the worst overlap of i for the message.
+  double worst = 0.0;
+  std::string with = "a geometry";
+  for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+    const int j = pairs_.nbr[k];
+    const double ov = p_.r[i] + p_.r[j] - (p_.x[i] - p_.x[j]).norm();
+    if (active_[k] && ov / std::min(p_.r[i], p_.r[j]) > worst) {
+      worst = ov / std::min(p_.r[i], p_.r[j]);
+      with = "particle " + std::to_string(j);
+    }
+  }
+  for (int k = wstart_[i]; k < wstart_[i + 1]; ++k) {
+    const double ov = p_.r[i] - wall_gap(geoms_[wgeom_[k]], p_.x[i]).distance;
+    if (wactive_[k] && ov / p_.r[i] > worst) {
+      worst = ov / p_.r[i];
+      with = "geometry '" + geoms_[wgeom_[k]].def.name + "'";
+    }
+  }
+  throw BlowUpError("blow-up at " + when + ": " + describe(i) + " overlaps " + with + " by " +
+                    fmt("%.3g", worst * 100.0) + " % of the radius (limit " +
+                    fmt("%.3g", settings_.max_overlap_fraction * 100.0) +
+                    " %); likely cause: particles created overlapping, a geometry driven into the particles "
+                    "too fast or too far, impact speeds too high for the stiffness, or " + step_info,
+                    i, steps_);
+}
+
+void World::kick(double h) {
+  const int n = p_.size();
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    if (p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
+    p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
+    p_.w[i] += (h * p_.inv_i[i]) * p_.t[i];
+  }
+  const int nb = b_.size();
+#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+  for (int b = 0; b < nb; ++b) {
+    b_.v[b] += (h / b_.m[b]) * b_.f[b];
+    b_.l[b] += h * b_.t[b];
+  }
+}
+
+void World::update_members(bool positions) {
+  const int nb = b_.size();
+#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+  for (int b = 0; b < nb; ++b) {
+    const Mat3 rot = b_.q[b].toRotationMatrix();
+    const Vec3 om = rot * (rot.transpose() * b_.l[b]).cwiseQuotient(b_.inertia[b]);
+    for (int k = b_.member_start[b]; k < b_.member_start[b + 1]; ++k) {
+      const int i = b_.members[k];
+      const Vec3 arm = rot * b_.member_offset[k];
+      if (positions) p_.x[i] = b_.x[b] + arm;
+      p_.v[i] = b_.v[b] + om.cross(arm);
+      p_.w[i] = om;
+    }
+  }
+}
+
+void World::drift() {
+  const int n = p_.size();
+  const double dt = dt_;
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i)
+    if (p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+  const int nb = b_.size();
+#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+  for (int b = 0; b < nb; ++b) {
+    b_.x[b] += dt * b_.v[b];
+    const Mat3 rot = b_.q[b].toRotationMatrix();
+    Vec3 lb = rot.transpose() * b_.l[b];
+    free_rotation_step(dt, b_.inertia[b], b_.q[b], lb);
+    b_.l[b] = b_.q[b].toRotationMatrix() * lb;
+  }
+  update_members(true);
+}
+
+void World::step() {
+  if (!initialized_) initialize();
+  const double h = 0.5 * dt_;
+  // Geometries: prescribed velocity plus the servo's correction from the last force pass.
+  for (Geometry& g : geoms_) {
+    Vec3 vel = profile_velocity(g.def.velocity_profile, time_);
+    if (g.def.servo && time_ >= g.def.servo->t_start && time_ < g.def.servo->t_end) {
+      const Servo& s = *g.def.servo;
+      // The particles push back on the geometry: its push along `direction` is -force . direction.
+      const double pushed = -g.force.dot(s.direction);
+      const double speed = std::clamp(s.gain * (s.target_force - pushed), -s.max_speed, s.max_speed);
+      vel += speed * s.direction;
+    }
+    g.velocity = vel;
+    g.position += dt_ * vel;
+    g.moved += dt_ * vel;
+  }
+  kick(h);
+  drift();
+  if (settings_.bond_formation_time && !bonds_formed_ && time_ + dt_ >= *settings_.bond_formation_time) form_bonds();
+  // Verlet criterion: rebuild when a sphere or a geometry has moved more than half the skin.
+  const int n = p_.size();
+  double max2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max2) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) max2 = std::max(max2, (p_.x[i] - x_build_[i]).squaredNorm());
+  double gmax = 0.0;
+  for (const Geometry& g : geoms_) gmax = std::max(gmax, g.moved.norm());
+  const double half = 0.5 * skin_;
+  if (max2 > half * half || gmax > half) rebuild_lists();
+  time_ += dt_;
+  ++steps_;
+  compute_forces(dt_);
+  kick(h);
+  update_members(false);
+}
+
+void World::run_steps(long count) {
+  for (long s = 0; s < count; ++s) step();
+}
+
+void World::run_until(double t_end) {
+  while (time_ < t_end - 1e-12 * dt_) step();
+}
+
+Energies World::energies() const {
+  Energies e;
+  const int n = p_.size();
+  for (int i = 0; i < n; ++i) {
+    if (p_.body[i] >= 0) continue;
+    e.kinetic_translational += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+    e.kinetic_rotational += 0.5 * 0.4 * p_.m[i] * p_.r[i] * p_.r[i] * p_.w[i].squaredNorm();
+    e.gravitational -= p_.m[i] * gravity_.dot(p_.x[i]);
+    e.elastic_contact += e_row_.empty() ? 0.0 : e_row_[i] + e_wall_[i];
+  }
+  for (int i = 0; i < n; ++i)
+    if (p_.body[i] >= 0) e.elastic_contact += e_row_.empty() ? 0.0 : e_row_[i] + e_wall_[i];
+  for (int b = 0; b < b_.size(); ++b) {
+    e.kinetic_translational += 0.5 * b_.m[b] * b_.v[b].squaredNorm();
+    const Vec3 lb = b_.q[b].toRotationMatrix().transpose() * b_.l[b];
+    e.kinetic_rotational += 0.5 * lb.cwiseProduct(lb).cwiseQuotient(b_.inertia[b]).sum();
+    e.gravitational -= b_.m[b] * gravity_.dot(b_.x[b]);
+  }
+  for (size_t b = 0; b < e_bond_.size(); ++b)
+    if (!bond_broken_[b]) e.elastic_bond += e_bond_[b];
+  return e;
+}
+
+BondCounts World::bond_counts() const {
+  BondCounts c;
+  for (unsigned char b : bond_broken_) (b ? c.broken : c.intact) += 1;
+  return c;
+}
+
+int World::contact_count() const {
+  int c = 0;
+  for (unsigned char a : active_) c += a;
+  return c;
+}
+
+std::uint64_t World::state_hash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, size_t len) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t k = 0; k < len; ++k) {
+      h ^= p[k];
+      h *= 1099511628211ull;
+    }
+  };
+  mix(p_.x.data(), p_.x.size() * sizeof(Vec3));
+  mix(p_.v.data(), p_.v.size() * sizeof(Vec3));
+  mix(p_.w.data(), p_.w.size() * sizeof(Vec3));
+  mix(b_.q.data(), b_.q.size() * sizeof(Quat));
+  mix(b_.l.data(), b_.l.size() * sizeof(Vec3));
+  for (const ContactHistory& c : hist_) mix(c.xi.data(), sizeof(double) * 3);
+  for (const BondLoad& l : bond_load_) {
+    mix(&l.fn, sizeof l.fn);
+    mix(l.ft.data(), sizeof(double) * 3);
+  }
+  mix(&time_, sizeof time_);
+  return h;
+}
+
+size_t World::memory_bytes() const {
+  size_t s = 0;
+  s += bytes(p_.x) + bytes(p_.v) + bytes(p_.w) + bytes(p_.f) + bytes(p_.t) + bytes(p_.f_ext) + bytes(p_.r) +
+       bytes(p_.rc) + bytes(p_.m) + bytes(p_.m_contact) + bytes(p_.inv_m) + bytes(p_.inv_i) + bytes(p_.material) +
+       bytes(p_.body) + bytes(p_.motion);
+  s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
+  s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(e_row_) +
+       bytes(x_build_);
+  s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
+       bytes(wroll_) + bytes(e_wall_);
+  s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +
+       bytes(bond_broken_) + bytes(bf_) + bytes(bti_) + bytes(btj_) + bytes(e_bond_) + bytes(pbond_start_) +
+       bytes(pbond_);
+  return s;
+}
+
+}  // namespace plantdem::dem

@@ -1,0 +1,203 @@
+#pragma once
+// The DEM world: particles, clumps, geometries, bonds, and one time step.
+//
+// Rationale.
+// - Integration: velocity Verlet (kick-drift-kick). Spheres rotate with their scalar inertia 2/5 m r^2;
+//   clumps carry their angular momentum in space and rotate by the symplectic DLM splitting
+//   (solver/rigid_body.hpp), so free rotation keeps |L| to round-off and its energy error bounded.
+// - Forces: a half pair list with contact histories (solver/neighbor.hpp). Each pair is evaluated once
+//   and its force, and the torques on both partners, stored in the pair's slot; every particle then
+//   gathers its slots (as i, then as j, in list order), its wall contacts and its bonds. Clumps sum
+//   their members in member order. Nothing is summed in an order that depends on threads: the state
+//   hash is the same at any thread count (tests/validation/test_determinism.cpp).
+// - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
+//   breaks, the pair's ordinary contact law takes over (DESIGN.md).
+// - Safety: the step is a fraction of the Rayleigh step of the smallest sphere and a user step above
+//   the Rayleigh step is refused unless forced; a NaN or an overlap beyond a fraction (default half) of
+//   a radius stops the run with a BlowUpError naming the particle, the step and the likely cause.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/contact/geometry.hpp"
+#include "solver/contact/parallel_bond.hpp"
+#include "solver/error.hpp"
+#include "solver/geometry.hpp"
+#include "solver/materials.hpp"
+#include "solver/model.hpp"
+#include "solver/neighbor.hpp"
+#include "solver/particles.hpp"
+
+namespace plantdem::dem {
+
+/// The run became unphysical; the message names the particle, the step and the likely cause.
+class BlowUpError : public StageError {
+ public:
+  BlowUpError(const std::string& why, int particle, long step)
+      : StageError("solver", why), particle_(particle), step_(step) {}
+  int particle() const { return particle_; }
+  long step() const { return step_; }
+
+ private:
+  int particle_;
+  long step_;
+};
+
+struct WorldSettings {
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< m/s^2
+  double skin = 0.0;               ///< m, Verlet skin; <= 0 picks half the smallest radius
+  double time_step = 0.0;          ///< s; <= 0 picks rayleigh_fraction x the Rayleigh step
+  double rayleigh_fraction = 0.046;  ///< non-dimensional, in (0, 1]
+  bool force_time_step = false;    ///< accept a time_step above the Rayleigh step
+  double global_damping = 0.0;     ///< 1/s, viscous background damping F = -c m v (0: none)
+  double max_overlap_fraction = 0.5;  ///< non-dimensional: blow-up when an overlap exceeds this x radius
+  std::optional<double> bond_formation_time;  ///< s: form bonds where contact radii overlap, once
+  bool track_energy = true;        ///< compute the elastic energy in the force pass
+};
+
+struct SphereDef {
+  int material = 0;                      ///< material id
+  double radius = 0.0;                   ///< m
+  Vec3 position = Vec3::Zero();          ///< m
+  Vec3 velocity = Vec3::Zero();          ///< m/s
+  Vec3 angular_velocity = Vec3::Zero();  ///< rad/s
+  std::optional<double> contact_radius;  ///< m, >= radius (default: radius)
+  Motion motion = Motion::free;
+  Vec3 external_force = Vec3::Zero();    ///< N
+};
+
+struct ClumpDef {
+  ClumpTemplate shape;                    ///< body-frame spheres and mass properties (solver/model.hpp)
+  int material = 0;                       ///< material id of the member spheres
+  Vec3 position = Vec3::Zero();           ///< m, centre of mass
+  Quat orientation = Quat::Identity();    ///< template frame to space
+  Vec3 velocity = Vec3::Zero();           ///< m/s
+  Vec3 angular_velocity = Vec3::Zero();   ///< rad/s, in space
+  std::optional<double> contact_radius_scale;  ///< contact radius / radius of the members (default 1)
+};
+
+struct Energies {
+  double kinetic_translational = 0.0;  ///< J
+  double kinetic_rotational = 0.0;     ///< J
+  double elastic_contact = 0.0;        ///< J, normal and tangential springs of the contacts
+  double elastic_bond = 0.0;           ///< J
+  double gravitational = 0.0;          ///< J, -m g . x (zero at the origin)
+  double kinetic() const { return kinetic_translational + kinetic_rotational; }
+  double elastic() const { return elastic_contact + elastic_bond; }
+  double total() const { return kinetic() + elastic() + gravitational; }
+};
+
+struct BondCounts {
+  int intact = 0;
+  int broken = 0;
+};
+
+class World {
+ public:
+  explicit World(const WorldSettings& settings = {});
+
+  InteractionTable& interactions() { return table_; }
+  const InteractionTable& interactions() const { return table_; }
+  int add_material(const Material& m) { return table_.add_material(m); }
+
+  int add_sphere(const SphereDef& s);      ///< particle index
+  int add_clump(const ClumpDef& c);        ///< body index
+  int add_geometry(const GeometryDef& g);  ///< geometry index
+  /// An explicit bond between particles i and j (validated in initialize()). Needs bond parameters
+  /// for the pair's materials.
+  void add_bond(int i, int j);
+
+  /// Validates the set-up (InputError naming what is wrong), picks the time step, builds the lists
+  /// and computes the initial forces. Call once before step().
+  void initialize();
+  void step();
+  void run_steps(long n);
+  /// Runs until time() >= t_end.
+  void run_until(double t_end);
+
+  double time() const { return time_; }
+  long step_count() const { return steps_; }
+  double dt() const { return dt_; }
+  double rayleigh_step() const { return rayleigh_; }
+  double skin() const { return skin_; }
+  long rebuild_count() const { return rebuilds_; }
+  const WorldSettings& settings() const { return settings_; }
+
+  const Particles& particles() const { return p_; }
+  /// For prescribing motion between steps (velocity of a prescribed particle, external loads).
+  Particles& particles_mutable() { return p_; }
+  const Bodies& bodies() const { return b_; }
+  const std::vector<Geometry>& geometries() const { return geoms_; }
+  std::vector<Geometry>& geometries_mutable() { return geoms_; }
+
+  Energies energies() const;
+  BondCounts bond_counts() const;
+  int contact_count() const;  ///< sphere-sphere contacts of the last force pass
+  /// Force on particle i from the bond between i and j, N (zero when absent or broken).
+  int bond_count_total() const { return static_cast<int>(bond_i_.size()); }
+  /// Forms bonds now between every bondable pair whose contact radii overlap.
+  int form_bonds();
+  /// 64-bit FNV-1a hash of the dynamic state (positions, velocities, orientations, histories).
+  std::uint64_t state_hash() const;
+  /// Heap bytes held by the engine's arrays.
+  size_t memory_bytes() const;
+
+ private:
+  void rebuild_lists();
+  /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
+  void compute_forces(double dt);
+  void kick(double h);
+  void drift();
+  void update_members(bool positions);
+  void check_blow_up();
+  std::string describe(int i) const;
+
+  WorldSettings settings_;
+  InteractionTable table_;
+  Particles p_;
+  Bodies b_;
+  std::vector<Geometry> geoms_;
+  Vec3 gravity_;
+
+  // Pair list and per-pair slots.
+  PairList pairs_;
+  std::vector<ContactHistory> hist_;
+  std::vector<unsigned char> active_;
+  std::vector<unsigned char> bonded_;
+  /// Force on i and torques on i and j of one pair, packed so the gather reads one record per pair.
+  struct PairSlot {
+    Vec3 f, ti, tj;
+  };
+  std::vector<PairSlot> slot_;
+  std::vector<double> e_row_;
+  std::vector<Vec3> x_build_;
+
+  // Wall candidates in rows by particle.
+  std::vector<int> wstart_;
+  std::vector<int> wgeom_;
+  std::vector<ContactHistory> whist_;
+  std::vector<unsigned char> wactive_;
+  std::vector<Vec3> wforce_, wpoint_, wroll_;
+  std::vector<double> e_wall_;
+
+  // Bonds.
+  std::vector<int> bond_i_, bond_j_;
+  std::vector<BondSection> bond_sec_;
+  std::vector<BondParams> bond_par_;
+  std::vector<BondLoad> bond_load_;
+  std::vector<unsigned char> bond_broken_;
+  std::vector<Vec3> bf_, bti_, btj_;
+  std::vector<double> e_bond_;
+  std::vector<int> pbond_start_, pbond_;  // bonds of each particle
+  std::vector<std::vector<int>> partners_;
+  bool bonds_formed_ = false;
+
+  double dt_ = 0.0, rayleigh_ = 0.0, skin_ = 0.0, margin_ = 0.0, time_ = 0.0;
+  long steps_ = 0, rebuilds_ = 0;
+  bool initialized_ = false;
+  int bad_particle_ = -1;
+  std::string bad_reason_;
+};
+
+}  // namespace plantdem::dem

@@ -1,0 +1,90 @@
+// `plantdem pull` from the command line: bad input ends with exit code 2, a message naming the option,
+// and no run folder; a quick pull writes sensors.csv, summary.json and the plot.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "pull/compact_plant.hpp"
+#include "solver/io/model_file.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code = -1;
+  std::string err;
+};
+
+CliRun plantdem(const std::string& args) {
+  const fs::path err = fs::path(testing::TempDir()) / "pull_cli_stderr.txt";
+  const std::string cmd = std::string(PLANTDEM_EXE) + " " + args + " 2> " + err.string() + " > /dev/null";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+fs::path plant_file() {
+  static const fs::path f = [] {
+    const fs::path p = fs::path(testing::TempDir()) / "compact_plant.h5";
+    plantdem::io::write_model(p, plantdem::pull::compact_plant());
+    return p;
+  }();
+  return f;
+}
+
+const std::string kCache = std::string(" --bed-cache ") + PLANTDEM_TEST_BED_CACHE + " --threads 1";
+
+TEST(PullCli, BadInputFailsBeforeAnythingRuns) {
+  const fs::path out = fs::path(testing::TempDir()) / "pull_cli_bad";
+  fs::remove_all(out);
+  struct Case {
+    std::string args, needle;
+  };
+  const Case cases[] = {
+      {"--speed 0", "--speed"},
+      {"--speed -0.3", "--speed"},
+      {"--speed 0.3 --plate-height 0.5", "above the petioles"},
+      {"--speed 0.3 --clamp-force 100000", "cannot reach"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = plantdem("pull " + plant_file().string() + " --quick " + c.args + " -o " + out.string() + kCache);
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(PullCli, QuickPullWritesTheRunFolder) {
+  const fs::path out = fs::path(testing::TempDir()) / "pull_cli_run";
+  const fs::path json = fs::path(testing::TempDir()) / "pull_cli_run.json";
+  fs::remove_all(out);
+  const CliRun r = plantdem("pull " + plant_file().string() + " --quick --speed 0.5 -o " + out.string() + " --json " +
+                         json.string() + kCache);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("left"), std::string::npos) << "no progress with time left: " << r.err;
+  EXPECT_TRUE(fs::exists(out / "sensors.csv"));
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* key : {"F_C_N", "F_L_peak_N", "t_peak_s", "t_detach_s", "hanging_weight_N", "bonds", "wall_s",
+                          "particles", "steps"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["detached"].get<bool>());
+  EXPECT_EQ(j["config"], "quick");
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::exists(out / "pull.png"));
+  }
+}
+
+}  // namespace

@@ -1,0 +1,319 @@
+// `plantdem library LIBRARY.toml -o DIR`: every combination of scans and recipe variations as one plant
+// model each, in parallel, with a catalog (CSV and JSON) a user can filter.
+//
+// Rationale.
+// - The whole plan (every recipe of every combination) is parsed and validated before any work: a bad
+//   value stops the command with its line before a single model is built.
+// - Each model has an input hash (plantdem version, the recipe's canonical text, the checksums of the
+//   scans or models it reads, the export switch). A model whose report exists with the same hash is up to
+//   date and skipped. Model files are written atomically and the report last, so an interrupted run
+//   leaves only complete models behind and the next run resumes where it stopped.
+// - Parallel over models: threads on one machine; under `mpirun -np N` (detected from Open MPI's
+//   OMPI_COMM_WORLD_SIZE or PMI_SIZE) rank r takes models r, r + N, ... (a static task farm: the same
+//   model always lands on the same rank) and runs them on its threads; after a barrier, rank 0 writes
+//   the catalog. Seeds come from the plan, never from the rank or the thread, and the catalog is
+//   assembled from the reports in model order with no timing, so it is byte-identical to a serial run.
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#ifdef PLANTDEM_HAVE_MPI
+// The C API only: the deprecated C++ bindings are neither needed nor warning-free.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+#include "builder/recipe.hpp"
+#include "plantdem/version.hpp"
+#include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
+#include "solver/io/sha256.hpp"
+#include "tools/commands.hpp"
+#include "tools/plant_job.hpp"
+
+namespace plantdem::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct LibraryArgs {
+  std::string library, output;
+  int threads = -1;
+  bool force = false, no_exports = false, quiet = false;
+};
+
+/// The MPI world if the command runs under mpirun, else one rank.
+class World {
+ public:
+  World() {
+    const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE");
+#ifdef PLANTDEM_HAVE_MPI
+    if (launched) {
+      int provided = 0;
+      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+      MPI_Comm_size(MPI_COMM_WORLD, &size_);
+      mpi_ = true;
+    }
+#else
+    if (launched)
+      std::cerr << "plantdem: warning: started under mpirun, but this plantdem was built without MPI; every "
+                   "rank builds the whole library\n";
+#endif
+  }
+  ~World() {
+#ifdef PLANTDEM_HAVE_MPI
+    if (mpi_) MPI_Finalize();
+#endif
+  }
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  void barrier() const {
+#ifdef PLANTDEM_HAVE_MPI
+    if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+  }
+  /// Sum of an integer over all ranks.
+  int sum(int v) const {
+#ifdef PLANTDEM_HAVE_MPI
+    int out = v;
+    if (mpi_) MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    return out;
+#else
+    return v;
+#endif
+  }
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+
+ private:
+  int rank_ = 0, size_ = 1;
+  bool mpi_ = false;
+};
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::optional<json> read_report(const fs::path& f) {
+  std::ifstream in(f);
+  if (!in) return std::nullopt;
+  try {
+    return json::parse(in);
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
+}
+
+void run_library(const LibraryArgs& a) {
+  World world;
+  const builder::LibraryPlan plan = builder::parse_library(a.library);
+  const fs::path dir(a.output);
+  if (world.rank() == 0) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError("-o", "cannot create folder '" + dir.string() + "'", "check the path and permissions");
+  }
+  world.barrier();
+
+  // Input hash of each model: everything its files depend on.
+  const std::size_t n = plan.entries.size();
+  std::vector<std::string> hashes(n);
+  std::map<std::string, std::string> file_sha;
+  auto sha = [&](const fs::path& p) -> std::string {
+    if (p.empty()) return "";
+    auto it = file_sha.find(p.string());
+    if (it == file_sha.end()) it = file_sha.emplace(p.string(), io::sha256_file(p)).first;
+    return it->second;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& r = plan.entries[k].recipe;
+    std::string text = std::string(kVersion) + "\n" + builder::canonical_text(r) + "exports=" + (a.no_exports ? "0" : "1") + "\n";
+    text += "mother " + sha(r.mother.scan) + sha(r.mother.model) + "\n";
+    for (const auto& s : r.sisters) text += s.name + " " + sha(s.source.scan) + sha(s.source.model) + "\n";
+    hashes[k] = text_hash(text);
+  }
+  const int threads = a.threads >= 0 ? a.threads : plan.threads;
+  const int nthreads = std::max(1, threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()));
+
+  std::vector<std::size_t> mine;
+  for (std::size_t k = static_cast<std::size_t>(world.rank()); k < n; k += static_cast<std::size_t>(world.size()))
+    mine.push_back(k);
+  if (!a.quiet)
+    std::cerr << "library: " << n << " models in " << dir.string() << "; rank " << world.rank() << "/" << world.size()
+              << " takes " << mine.size() << " on " << nthreads << " threads\n";
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> built{0}, skipped{0};
+  std::mutex io_mutex;
+  std::vector<std::string> failures;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t slot = next.fetch_add(1);
+      if (slot >= mine.size()) return;
+      const std::size_t k = mine[slot];
+      const auto& e = plan.entries[k];
+      const fs::path model = dir / (e.id + ".h5"), report = dir / (e.id + ".json");
+      if (!a.force && fs::exists(model)) {
+        const auto old = read_report(report);
+        if (old && old->value("input_hash", "") == hashes[k]) {
+          ++skipped;
+          if (!a.quiet) {
+            std::lock_guard<std::mutex> lock(io_mutex);
+            std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " up to date\n";
+          }
+          continue;
+        }
+      }
+      PlantJob job;
+      job.recipe = e.recipe;
+      job.output = model;
+      job.json = report;
+      job.source_file = plan.file.string();
+      job.extra_parameters = e.parameters;
+      job.exports = !a.no_exports;
+      job.input_hash = hashes[k];
+      try {
+        const json rep = run_plant_job(job, {});
+        ++built;
+        if (!a.quiet) {
+          std::lock_guard<std::mutex> lock(io_mutex);
+          std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " " << rep["particles"]["count"] << " particles, "
+                    << rep["bonds"]["count"] << " bonds, " << num(rep["seconds"].get<double>()) << " s (rank "
+                    << world.rank() << ")\n";
+        }
+      } catch (const std::exception& ex) {
+        std::lock_guard<std::mutex> lock(io_mutex);
+        failures.push_back(e.id + ": " + ex.what());
+        std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " FAILED: " << ex.what() << "\n";
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min<int>(nthreads, static_cast<int>(std::max<std::size_t>(mine.size(), 1))); ++t)
+    pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+
+  const int total_failed = world.sum(static_cast<int>(failures.size()));
+  const int total_built = world.sum(built.load()), total_skipped = world.sum(skipped.load());
+  world.barrier();
+  if (world.rank() != 0) {
+    if (total_failed > 0) throw StageError("library", std::to_string(failures.size()) + " models failed on rank " + std::to_string(world.rank()));
+    return;
+  }
+
+  // The catalog, from the reports in model order: identical however the models were distributed.
+  std::vector<std::string> keys;
+  for (const auto& e : plan.entries)
+    for (const auto& [k, v] : e.parameters)
+      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  std::vector<std::string> kinds;
+  json catalog = json::array();
+  std::ostringstream csv;
+  std::vector<std::string> missing;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& e = plan.entries[k];
+    const auto rep = read_report(dir / (e.id + ".json"));
+    if (!rep || rep->value("input_hash", "") != hashes[k]) {
+      missing.push_back(e.id);
+      continue;
+    }
+    const json& r = *rep;
+    if (kinds.empty())
+      for (const auto& [kk, vv] : r["bonds"]["by_kind"].items()) kinds.push_back(kk);
+    json organs = json::array();
+    double corm_mass = 0.0, petiole_mass = 0.0, leaf_mass = 0.0;
+    for (const auto& o : r["organs"]) {
+      organs.push_back({{"name", o["name"]}, {"mass_kg", o["mass_kg"]}, {"particle_mass_kg", o["particle_mass_kg"]},
+                        {"particles", o["particles"]}});
+      const std::string kind = o["kind"];
+      const double mass = o["mass_kg"];
+      if (kind == "mother_corm" || kind == "sister_corm") corm_mass += mass;
+      else if (kind == "leaf") leaf_mass += mass;
+      else petiole_mass += mass;
+    }
+    catalog.push_back({{"id", e.id},
+                       {"file", e.id + ".h5"},
+                       {"parameters", e.parameters},
+                       {"seed", r["seed"]},
+                       {"particles", r["particles"]["count"]},
+                       {"bonds", r["bonds"]["count"]},
+                       {"bonds_by_kind", r["bonds"]["by_kind"]},
+                       {"total_mass_kg", r["total_mass_kg"]},
+                       {"corm_mass_kg", corm_mass},
+                       {"petiole_and_pseudostem_mass_kg", petiole_mass},
+                       {"leaf_mass_kg", leaf_mass},
+                       {"dims_m", r["dims_m"]},
+                       {"organs", organs},
+                       {"model_fingerprint", r["model_fingerprint"]},
+                       {"input_hash", hashes[k]}});
+    if (csv.tellp() == 0) {
+      csv << "id,file";
+      for (const auto& key : keys) csv << ',' << csv_field(key);
+      csv << ",seed,particles,bonds";
+      for (const auto& kk : kinds) csv << ",bonds_" << kk;
+      csv << ",total_mass_kg,corm_mass_kg,petiole_and_pseudostem_mass_kg,leaf_mass_kg,length_m,width_m,height_m,"
+             "model_fingerprint,input_hash\n";
+    }
+    csv << e.id << ',' << e.id << ".h5";
+    for (const auto& key : keys) {
+      auto it = e.parameters.find(key);
+      csv << ',' << csv_field(it == e.parameters.end() ? "" : it->second);
+    }
+    csv << ',' << r["seed"].get<std::uint64_t>() << ',' << r["particles"]["count"].get<int>() << ','
+        << r["bonds"]["count"].get<int>();
+    for (const auto& kk : kinds) csv << ',' << r["bonds"]["by_kind"].value(kk, 0);
+    csv << ',' << num(r["total_mass_kg"]) << ',' << num(corm_mass) << ',' << num(petiole_mass) << ',' << num(leaf_mass);
+    for (int d = 0; d < 3; ++d) csv << ',' << num(r["dims_m"][static_cast<std::size_t>(d)]);
+    csv << ',' << r["model_fingerprint"].get<std::string>() << ',' << hashes[k] << '\n';
+  }
+  const json doc = {{"library", plan.name}, {"plantdem_version", kVersion}, {"models", catalog}};
+  write_text_atomically(dir / "catalog.json", doc.dump(2) + "\n");
+  write_text_atomically(dir / "catalog.csv", csv.str());
+  if (!a.quiet)
+    std::cerr << "library: " << total_built << " built, " << total_skipped << " up to date, " << total_failed
+              << " failed; catalog of " << catalog.size() << " models -> " << (dir / "catalog.csv").string() << "\n";
+  if (total_failed > 0 || !missing.empty()) {
+    std::string ids;
+    for (const auto& m : missing) ids += (ids.empty() ? "" : ", ") + m;
+    throw StageError("library", std::to_string(missing.size()) + " models have no up-to-date report (" + ids +
+                                    "); see the FAILED lines above, fix the library and run again to resume");
+  }
+}
+
+}  // namespace
+
+void register_library(CLI::App& app) {
+  auto args = std::make_shared<LibraryArgs>();
+  CLI::App* c = app.add_subcommand("library", "Build every combination of scans and recipe variations, with a catalog");
+  c->add_option("library", args->library, "Library file (TOML, docs/recipe-format.md)")->required();
+  c->add_option("-o,--output", args->output, "Folder for the models and catalog.csv / catalog.json")->required();
+  c->add_option("--threads", args->threads, "Threads per process (default: the library's `threads`, 0 = all cores)");
+  c->add_flag("--force", args->force, "Rebuild models that are up to date");
+  c->add_flag("--no-exports", args->no_exports, "Models only (no XDMF, CSV, LIGGGHTS files)");
+  c->add_flag("-q,--quiet", args->quiet, "No progress lines");
+  c->callback([args] { run_library(*args); });
+}
+
+}  // namespace plantdem::tools

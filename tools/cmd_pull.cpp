@@ -1,0 +1,187 @@
+// `plantdem pull PLANT.h5 --speed 0.3[,0.5,...] [--clamp-force N] [--quick] -o RUN_DIR [--json F]`:
+// the simulated clamp-and-pull bench (paper 2.3, 3.2-3.3) on a plant model. The soil bed is settled once
+// per set of inputs and reused from the bed cache; several speeds run in parallel on that bed, each in
+// its own run folder (RUN_DIR itself for one speed, RUN_DIR/pull_<v>_m_s for several).
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "pull/protocol.hpp"
+#include "pull/pull_output.hpp"
+#include "pull/soil_bed.hpp"
+#include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
+#include "solver/io/model_file.hpp"
+#include "solver/io/sha256.hpp"
+#include "tools/commands.hpp"
+
+namespace plantdem::tools {
+
+namespace {
+
+struct Args {
+  std::string plant, out, json_path, speeds = "0.3", bed_cache;
+  double clamp_force = 0.0;
+  bool fixed_force = false;
+  bool quick = false;
+  double plate_height = 0.05;
+  double gap = -1.0;
+  double sample_rate = 1000.0;
+  int threads = 0;
+  int seed = 1;
+  std::string command;
+};
+
+std::vector<double> parse_speeds(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      const double s = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+      v.push_back(s);
+    } catch (const std::exception&) {
+      throw InputError("--speed", "'" + item + "' is not a number", "give speeds in m/s, e.g. --speed 0.1,0.3,0.5");
+    }
+  }
+  if (v.empty()) throw InputError("--speed", "no speed given", "e.g. --speed 0.3");
+  for (double s : v)
+    if (!(s > 0.0))
+      throw InputError("--speed", "pull speed " + item + " m/s is not positive", "give speeds above 0 m/s, e.g. 0.3");
+  return v;
+}
+
+std::string speed_label(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void run(const Args& a) {
+  const std::vector<double> speeds = parse_speeds(a.speeds);
+  pull::BinConfig cfg = a.quick ? pull::quick_bin() : pull::paper_bin();
+  cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
+  std::vector<pull::PullSpec> specs;
+  for (double v : speeds) {
+    pull::PullSpec s;
+    s.speed = v;
+    if (a.fixed_force) {
+      s.mode = pull::ClampMode::fixed_force;
+      s.clamp_force = a.clamp_force;
+    }
+    if (a.quick) pull::apply_quick(s);
+    s.plates.bottom = a.plate_height;
+    if (a.gap >= 0.0) s.plates.gap = a.gap;
+    if (!(a.sample_rate > 0.0)) throw InputError("--sample-rate", "must be positive", "e.g. 1000");
+    s.sample_interval = 1.0 / a.sample_rate;
+    specs.push_back(s);
+  }
+  const Model plant = io::read_model(a.plant);
+  // Everything is checked before anything runs.
+  for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
+
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = a.threads > 0 ? a.threads : hw;
+  const int jobs = std::min(static_cast<int>(specs.size()), threads);
+  const int per_run = std::max(1, threads / jobs);
+  std::mutex out_mutex;
+  auto say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(out_mutex);
+    std::cerr << line << "\n";
+  };
+  const std::filesystem::path cache = a.bed_cache.empty() ? pull::default_bed_cache() : std::filesystem::path(a.bed_cache);
+  const pull::SettledBed bed = pull::prepare_bed(plant, cfg, cache, a.plant, say, threads);
+  pull::RunInfo info{a.plant, io::sha256_file(a.plant), a.command};
+
+  std::vector<pull::PullResult> results(specs.size());
+  std::vector<std::exception_ptr> errors(specs.size());
+  std::vector<std::thread> pool;
+  std::mutex next_mutex;
+  size_t next = 0;
+  for (int j = 0; j < jobs; ++j)
+    pool.emplace_back([&]() {
+      while (true) {
+        size_t k;
+        {
+          std::lock_guard<std::mutex> lock(next_mutex);
+          if (next >= specs.size()) return;
+          k = next++;
+        }
+        try {
+          pull::PullSpec s = specs[k];
+          s.threads = per_run;
+          results[k] = pull::run_pull(plant, bed, cfg, s, a.plant, say);
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      }
+    });
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+
+  nlohmann::json all = nlohmann::json::array();
+  std::vector<std::string> not_out;
+  for (size_t k = 0; k < specs.size(); ++k) {
+    const std::filesystem::path dir = specs.size() == 1 ? std::filesystem::path(a.out)
+                                                        : std::filesystem::path(a.out) / ("pull_" + speed_label(speeds[k]) + "_m_s");
+    const pull::PullResult& r = results[k];
+    const bool plotted = pull::write_run(dir, r, bed, cfg, info);
+    all.push_back(nlohmann::json::parse(pull::summary_json(r, bed, cfg, info, plotted)));
+    all.back()["run_dir"] = dir.string();
+    std::cout << "pull " << speed_label(r.spec.speed) << " m/s: F_C " << r.f_c_slip_stop << " N, F_L peak "
+              << r.f_l_peak << " N at " << r.t_peak << " s, "
+              << (r.detached ? "out at " + std::to_string(r.t_detach) + " s" : std::string("NOT out of the soil"))
+              << ", hanging " << r.f_l_hang << " N (plant + carried soil " << r.hanging_weight << " N); "
+              << r.steps << " steps in " << r.wall_seconds << " s -> " << dir.string() << "\n";
+    if (!r.detached) not_out.push_back(speed_label(r.spec.speed));
+  }
+  if (!a.json_path.empty())
+    write_text_atomically(a.json_path, (specs.size() == 1 ? all[0] : nlohmann::json{{"runs", all}}).dump(2) + "\n");
+  if (!not_out.empty()) {
+    std::string list;
+    for (const auto& s : not_out) list += (list.empty() ? "" : ", ") + s;
+    throw StageError("pull", "the plant was not out of the soil within the time limit at " + list +
+                     " m/s (outputs written; see the notes in summary.json)");
+  }
+}
+
+}  // namespace
+
+void register_pull(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("pull", "Simulated clamp-and-pull bench test of a plant model (paper 2.3)");
+  cmd->add_option("plant", args->plant, "Plant model (HDF5, schema 2: `plantdem build`)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--speed", args->speeds, "Pull speed(s), m/s; a comma list runs in parallel on one bed")
+      ->default_str("0.3");
+  auto* force = cmd->add_option("--clamp-force", args->clamp_force,
+                                "Hold this clamp force, N (paper 3.3: 300); default: close until no slip (paper 3.2)");
+  cmd->add_flag("--quick", args->quick, "Quick configuration: smaller trough, larger soil spheres (docs/pull.md)");
+  cmd->add_option("-o,--output", args->out, "Run folder")->required();
+  cmd->add_option("--json", args->json_path, "Write the summary as JSON to this file");
+  cmd->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: $PLANTDEM_CACHE or ~/.cache/plantdem/beds)");
+  cmd->add_option("--plate-height", args->plate_height, "Plate bottom edge above the soil, m (paper: 0.05)")->default_val(0.05);
+  cmd->add_option("--gap", args->gap, "Initial plate clearance to the petiole on each side, m (default 0.005; quick 0.001)");
+  cmd->add_option("--sample-rate", args->sample_rate, "Rows of sensors.csv per second, Hz")->default_val(1000.0);
+  cmd->add_option("--threads", args->threads, "Threads in all (0: every core); split among the speeds");
+  cmd->add_option("--seed", args->seed, "Seed of the soil bed (radii, lattice jitter)")->default_val(1);
+  cmd->callback([args, force]() {
+    args->fixed_force = force->count() > 0;
+    // The equivalent command line, for provenance.
+    std::ostringstream c;
+    c << "plantdem pull " << args->plant << " --speed " << args->speeds;
+    if (args->fixed_force) c << " --clamp-force " << args->clamp_force;
+    if (args->quick) c << " --quick";
+    c << " --plate-height " << args->plate_height << " --seed " << args->seed << " -o " << args->out;
+    args->command = c.str();
+    run(*args);
+  });
+}
+
+}  // namespace plantdem::tools

@@ -1,0 +1,62 @@
+// `plantdem run SCENARIO.toml -o RUN_DIR [--json F]`: the general scenario runner. Reads and validates
+// the scenario (nothing is written when it is bad), runs it, writes RUN_DIR/sensors.csv (one row per
+// save interval) and RUN_DIR/summary.json (final time, steps, particles, energies, each sensor's last
+// and peak values); --json writes the summary to F as well ("-" for standard output).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "solver/error.hpp"
+#include "solver/scenario/scenario.hpp"
+#include "tools/commands.hpp"
+
+namespace plantdem::tools {
+
+namespace {
+
+struct RunArgs {
+  std::string scenario;
+  std::string run_dir;
+  std::string json;
+  int threads = 0;
+};
+
+void write_text(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    return;
+  }
+  std::ofstream out(path);
+  if (!out) throw InputError("--json", "cannot write '" + path + "'", "check the folder exists");
+  out << text;
+}
+
+void run(const RunArgs& args) {
+  scenario::ScenarioSpec spec = scenario::parse_scenario_file(args.scenario);
+  if (args.threads > 0) spec.simulation.threads = args.threads;
+  const scenario::RunSummary s = scenario::run_scenario(spec, args.run_dir);
+  const std::string json = scenario::summary_json(s);
+  write_text((std::filesystem::path(args.run_dir) / "summary.json").string(), json);
+  if (!args.json.empty()) write_text(args.json, json);
+  std::fprintf(stderr, "plantdem run: %ld steps of %.4g s to t = %.6g s, %d particles, %.2f s wall -> %s\n", s.steps,
+               s.time_step, s.final_time, s.particles, s.wall_seconds, args.run_dir.c_str());
+}
+
+}  // namespace
+
+void register_run(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "Run a DEM scenario (docs/scenario-format.md): sensors to RUN_DIR/sensors.csv, summary to "
+             "RUN_DIR/summary.json");
+  sub->add_option("scenario", args->scenario, "Scenario file (TOML)")->required();
+  sub->add_option("-o,--output", args->run_dir, "Run folder (created)")->required();
+  sub->add_option("--json", args->json, "Also write the JSON summary here ('-': standard output)");
+  sub->add_option("--threads", args->threads, "OpenMP threads (default: the scenario's, else all)");
+  sub->callback([args] { run(*args); });
+}
+
+}  // namespace plantdem::tools

@@ -1,0 +1,31 @@
+#pragma once
+// One plant from a recipe to its files: shared by `plantdem build` and every model of `plantdem library`.
+// Everything is computed before the first file is written, and each file is written atomically, so a
+// failure (or an interrupted library) leaves no half-written model.
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "builder/recipe.hpp"
+
+namespace plantdem::tools {
+
+struct PlantJob {
+  builder::PlantRecipe recipe;
+  std::filesystem::path output;         ///< MODEL.h5; exports go beside it
+  std::filesystem::path json;           ///< report file (empty: none)
+  std::string source_file;              ///< recipe or library file, for provenance
+  std::map<std::string, std::string> extra_parameters;  ///< e.g. the library's varied keys
+  bool exports = true;                  ///< XDMF, CSV and LIGGGHTS files beside the model
+  std::string input_hash;               ///< library: hash of every input, stored in the report
+};
+
+/// Builds and writes the plant; returns the report (also written to job.json when set).
+nlohmann::json run_plant_job(const PlantJob& job, const std::function<void(const std::string&)>& progress);
+
+/// Hex FNV-1a 64 of a text (input hashes of the library: not cryptographic, only change detection).
+std::string text_hash(const std::string& text);
+
+}  // namespace plantdem::tools
