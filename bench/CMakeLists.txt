@@ -13,3 +13,7 @@ endif()
 # plantdem_pull_quick: the quick-configuration pull of the compact test plant, timed (issue 5).
 add_executable(plantdem_pull_quick pull_quick.cpp)
 target_link_libraries(plantdem_pull_quick PRIVATE plantdem_pull plantdem_warnings)
+
+# bench_mesh_to_model: the geometry stage on a 200k-triangle synthetic scan, per-stage time and memory.
+add_executable(bench_mesh_to_model bench_mesh_to_model.cpp)
+target_link_libraries(bench_mesh_to_model PRIVATE plantdem_tools plantdem_warnings)

@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   const int spheres = argc > 2 ? std::stoi(argv[2]) : 58;
 
   plantdem::tools::SynthScanOptions so;
-  so.resolution = static_cast<int>(std::lround(std::sqrt(static_cast<double>(faces) / 2.0)));
+  // The cube-sphere base mesh has about 3 res^2 faces (tools/synth_scan.hpp).
+  so.resolution = static_cast<int>(std::lround(std::sqrt(static_cast<double>(faces) / 3.0)));
   const auto scan = plantdem::tools::make_synthetic_corm(so);
   const fs::path dir = fs::temp_directory_path() / ("plantdem_bench_m2m_" + std::to_string(::getpid()));
   fs::create_directories(dir);
