@@ -1,5 +1,6 @@
 # Two tiers (STYLE.md): tests/unit mirrors the sources; tests/validation holds physics cases against
-# closed-form results; tests/e2e runs the plantdem command. Labels: unit, validation, e2e, slow.
+# closed-form results; tests/e2e runs the plantdem command. Labels: unit, validation, e2e, slow
+# (a slow case carries both, joined: e2e-slow).
 # Tests that read ../shared/data skip (GTEST_SKIP, reported as skipped by ctest) where it is absent.
 include(GoogleTest)
 
@@ -19,8 +20,12 @@ function(plantdem_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
+  # gtest_discover_tests splits a list-valued property, so several labels are joined into one word
+  # ("e2e slow" -> "e2e-slow"); ctest's -L / -LE take regular expressions, so -LE slow and -L e2e
+  # still select it.
+  list(JOIN T_LABELS "-" label)
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    PROPERTIES LABELS "${label}" TIMEOUT ${T_TIMEOUT} SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 add_subdirectory(unit)
