@@ -130,22 +130,7 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
   dem::World w(ws);
   const MaterialMap mats = setup_materials(w, plant, cfg.soil.contact, model_where);
   res.notes = mats.notes;
-  {
-    const TroughSpec& t = cfg.trough;
-    auto plane = [&](const char* name, Vec3 point, Vec3 normal) {
-      dem::GeometryDef g;
-      g.name = name;
-      g.material = mats.steel;
-      g.point = point;
-      g.normal = normal;
-      w.add_geometry(g);
-    };
-    plane("floor", Vec3(0, 0, 0), Vec3::UnitZ());
-    plane("wall_x0", Vec3(0, 0, 0), Vec3::UnitX());
-    plane("wall_x1", Vec3(t.length, 0, 0), -Vec3::UnitX());
-    plane("wall_y0", Vec3(0, 0, 0), Vec3::UnitY());
-    plane("wall_y1", Vec3(0, t.width, 0), -Vec3::UnitY());
-  }
+  add_trough_walls(w, cfg.trough, mats.steel);
   // Plates: box centres in the trough frame.
   const double zc = surface + ps.bottom + 0.5 * ps.height;
   const double yc = off.y() + site.yc;

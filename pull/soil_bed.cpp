@@ -87,22 +87,6 @@ std::uint64_t fnv1a(const std::string& text) {
   return h;
 }
 
-void add_walls(dem::World& w, const TroughSpec& t, int steel) {
-  auto plane = [&](const char* name, Vec3 point, Vec3 normal) {
-    dem::GeometryDef g;
-    g.name = name;
-    g.kind = dem::GeometryKind::plane;
-    g.material = steel;
-    g.point = point;
-    g.normal = normal;
-    w.add_geometry(g);
-  };
-  plane("floor", Vec3(0, 0, 0), Vec3::UnitZ());
-  plane("wall_x0", Vec3(0, 0, 0), Vec3::UnitX());
-  plane("wall_x1", Vec3(t.length, 0, 0), -Vec3::UnitX());
-  plane("wall_y0", Vec3(0, 0, 0), Vec3::UnitY());
-  plane("wall_y1", Vec3(0, t.width, 0), -Vec3::UnitY());
-}
 
 // Soil kinetic energy over N m g d of the mean soil sphere; `fastest` gets the fastest sphere.
 double kinetic_ratio(const dem::World& w, int first, int count, double scale, int* fastest = nullptr) {
@@ -174,6 +158,23 @@ bool load_bed(const fs::path& file, const std::string& key, SettledBed& b) {
 }
 
 }  // namespace
+
+void add_trough_walls(dem::World& w, const TroughSpec& t, int steel) {
+  auto plane = [&](const char* name, Vec3 point, Vec3 normal) {
+    dem::GeometryDef g;
+    g.name = name;
+    g.kind = dem::GeometryKind::plane;
+    g.material = steel;
+    g.point = point;
+    g.normal = normal;
+    w.add_geometry(g);
+  };
+  plane("floor", Vec3(0, 0, 0), Vec3::UnitZ());
+  plane("wall_x0", Vec3(0, 0, 0), Vec3::UnitX());
+  plane("wall_x1", Vec3(t.length, 0, 0), -Vec3::UnitX());
+  plane("wall_y0", Vec3(0, 0, 0), Vec3::UnitY());
+  plane("wall_y1", Vec3(0, t.width, 0), -Vec3::UnitY());
+}
 
 BinConfig paper_bin() { return {}; }
 
@@ -390,7 +391,7 @@ SettledBed prepare_bed(const Model& plant, const BinConfig& cfg, const fs::path&
   SoilContact settle_contact = s.contact;
   settle_contact.surface_energy = 0.0;
   const MaterialMap mats = setup_materials(w, plant, settle_contact, where, cfg.settle.rolling_friction);
-  add_walls(w, t, mats.steel);
+  add_trough_walls(w, t, mats.steel);
   const std::vector<int> plant_idx = add_plant(w, plant, mats, bed.plant_offset, true, where);
   const int first = w.particles().size();
   for (size_t i = 0; i < sx.size(); ++i) {

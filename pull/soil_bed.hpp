@@ -129,4 +129,7 @@ std::filesystem::path default_bed_cache();
 /// Soil contact radius (eq 17) of a sphere of radius r, m.
 double soil_contact_radius(const Model& plant, const SoilSpec& soil, double r);
 
+/// The trough's floor and four side walls as planes of material `steel` (paper 2.3.1: open top).
+void add_trough_walls(dem::World& w, const TroughSpec& t, int steel);
+
 }  // namespace plantdem::pull
