@@ -126,6 +126,19 @@ void World::add_bond(int i, int j) {
   bond_j_.push_back(j);
 }
 
+/// One intact bond between i < j with the pair's parameters; its radius defaults to the smaller
+/// contact radius.
+void World::append_bond(int i, int j, const PairParams& pp) {
+  bond_i_.push_back(i);
+  bond_j_.push_back(j);
+  bond_sec_.push_back(bond_section(pp.bond.radius.value_or(std::min(p_.rc[i], p_.rc[j]))));
+  bond_par_.push_back(pp.bond);
+  bond_load_.push_back({});
+  bond_broken_.push_back(0);
+  partners_[i].push_back(j);
+  partners_[j].push_back(i);
+}
+
 void World::initialize() {
   const int n = p_.size();
   table_.finalize();
@@ -189,14 +202,7 @@ void World::initialize() {
   for (size_t k = 0; k < bi.size(); ++k) {
     const int i = std::min(bi[k], bj[k]), j = std::max(bi[k], bj[k]);
     const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
-    bond_i_.push_back(i);
-    bond_j_.push_back(j);
-    bond_sec_.push_back(bond_section(pp.bond.radius.value_or(std::min(p_.rc[i], p_.rc[j]))));
-    bond_par_.push_back(pp.bond);
-    bond_load_.push_back({});
-    bond_broken_.push_back(0);
-    partners_[i].push_back(j);
-    partners_[j].push_back(i);
+    append_bond(i, j, pp);
   }
   for (Geometry& g : geoms_) g.velocity = profile_velocity(g.def.velocity_profile, 0.0);
   initialized_ = true;
@@ -284,14 +290,7 @@ int World::form_bonds() {
       const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
       if (!pp.bondable) continue;
       if (std::find(partners_[i].begin(), partners_[i].end(), j) != partners_[i].end()) continue;
-      bond_i_.push_back(i);
-      bond_j_.push_back(j);
-      bond_sec_.push_back(bond_section(pp.bond.radius.value_or(std::min(p_.rc[i], p_.rc[j]))));
-      bond_par_.push_back(pp.bond);
-      bond_load_.push_back({});
-      bond_broken_.push_back(0);
-      partners_[i].push_back(j);
-      partners_[j].push_back(i);
+      append_bond(i, j, pp);
       const int slot = pairs_.find(i, j);
       if (slot >= 0) {
         bonded_[slot] = 1;

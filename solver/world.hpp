@@ -152,6 +152,7 @@ class World {
   void update_members(bool positions);
   void check_blow_up();
   std::string describe(int i) const;
+  void append_bond(int i, int j, const PairParams& pp);
 
   WorldSettings settings_;
   InteractionTable table_;
