@@ -8,6 +8,9 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(plantdem_kernel_bench kernel_bench.cpp)
   target_link_libraries(plantdem_kernel_bench PRIVATE plantdem_solver benchmark::benchmark_main plantdem_warnings)
+  # The sphere-geometry gap: box primitive against triangle meshes of 12 to ~1000 triangles.
+  add_executable(plantdem_mesh_gap_bench mesh_gap_bench.cpp)
+  target_link_libraries(plantdem_mesh_gap_bench PRIVATE plantdem_solver benchmark::benchmark_main plantdem_warnings)
 endif()
 
 # plantdem_pull_quick: the quick-configuration pull of the compact test plant, timed (issue 5).
@@ -17,3 +20,7 @@ target_link_libraries(plantdem_pull_quick PRIVATE plantdem_pull plantdem_warning
 # bench_mesh_to_model: the geometry stage on a 200k-triangle synthetic scan, per-stage time and memory.
 add_executable(bench_mesh_to_model bench_mesh_to_model.cpp)
 target_link_libraries(bench_mesh_to_model PRIVATE plantdem_tools plantdem_warnings)
+
+# plantdem_pull_vs_liggghts: the pull-out force cross-check against LIGGGHTS (bench/pull_vs_liggghts.sh).
+add_executable(plantdem_pull_vs_liggghts pull_vs_liggghts.cpp)
+target_link_libraries(plantdem_pull_vs_liggghts PRIVATE plantdem_crosscheck plantdem_scenario plantdem_warnings)

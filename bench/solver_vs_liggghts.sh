@@ -11,7 +11,7 @@
 # `speedup_2threads = Y` (plantdem 2 threads / plantdem 1 thread).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-exe="${1:-${PLANTDEM_BENCH_EXE:-$here/../build/solver/bench/plantdem_trough_bench}}"
+exe="${1:-${PLANTDEM_BENCH_EXE:-$here/../build/release/bench/plantdem_trough_bench}}"
 reps="${REPS:-3}"
 nbench="${NBENCH:-10000}"
 nrelax="${NRELAX:-2000}"

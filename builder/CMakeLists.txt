@@ -30,3 +30,10 @@ add_library(plantdem_plant
 target_link_libraries(plantdem_plant
   PUBLIC plantdem_builder plantdem_io plantdem_solver
   PRIVATE tomlplusplus::tomlplusplus plantdem_warnings)
+
+# The virtual three-point bending test of a petiole segment and the bond calibration against it (issue 4):
+# runs the solver and the modulus fit, so it sits in its own library beside the plant assembly.
+add_library(plantdem_bend bend_test.cpp)
+target_link_libraries(plantdem_bend
+  PUBLIC plantdem_plant plantdem_solver plantdem_analysis
+  PRIVATE plantdem_warnings)

@@ -13,3 +13,9 @@ add_library(plantdem_pull
 target_link_libraries(plantdem_pull
   PUBLIC plantdem_solver plantdem_io
   PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)
+
+# Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5): exporter, deck and both runs.
+add_library(plantdem_crosscheck liggghts_crosscheck.cpp)
+target_link_libraries(plantdem_crosscheck
+  PUBLIC plantdem_pull
+  PRIVATE plantdem_analysis OpenMP::OpenMP_CXX plantdem_warnings)

@@ -1,21 +1,27 @@
 #pragma once
-// Walls and moving rigid geometries: infinite planes (a trough is five of them) and oriented boxes
-// (the clamping plates), each translating with prescribed kinematics, optionally with a force servo.
+// Walls and moving rigid geometries: infinite planes (a trough is five of them), oriented boxes
+// (the clamping plates) and rigid triangle meshes (plates from an STL, tessellated floors), each
+// translating with prescribed kinematics, optionally with a force servo.
 //
 // Rationale: a box is handled as one primitive (closest point by clamping in its own frame) rather than
 // as twelve triangles, so a sphere touching an edge or a corner gets exactly one contact and no
 // double-counted force where two triangles meet. Geometries do not rotate: the paper's plates only
 // translate. Sphere-geometry contacts use the same contact laws as sphere-sphere contacts with R* = r
-// and m* the mass of the sphere's body (a geometry is infinitely massive).
+// and m* the mass of the sphere's body (a geometry is infinitely massive). A mesh follows the same
+// rule: one contact per sphere, at the closest point over all its triangles (solver/mesh_geometry.hpp
+// gives the rationale and its limit at concave corners).
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "solver/mesh_geometry.hpp"
 #include "solver/vec.hpp"
 
 namespace plantdem::dem {
 
-enum class GeometryKind : unsigned char { plane, box };
+enum class GeometryKind : unsigned char { plane, box, mesh };
 
 /// Velocity held from t_start until the next key's t_start.
 struct VelocityKey {
@@ -38,10 +44,14 @@ struct GeometryDef {
   std::string name;                 ///< sensor column prefix
   GeometryKind kind = GeometryKind::plane;
   int material = 0;                 ///< material id
-  Vec3 point = Vec3::Zero();        ///< m: a point of the plane, or the box centre
+  Vec3 point = Vec3::Zero();        ///< m: a point of the plane, the box centre, or the mesh reference point
   Vec3 normal = Vec3::UnitZ();      ///< plane: unit normal pointing into the particle side
   Mat3 axes = Mat3::Identity();     ///< box: columns are the box's local axes (orthonormal)
   Vec3 half_extents = Vec3::Zero(); ///< box: m, half size along its local axes
+  /// mesh: the triangles, vertices relative to `point` (the reference point), so they move with the
+  /// geometry's position; shared because it is immutable once built. A mesh geometry without one
+  /// touches nothing.
+  std::shared_ptr<const TriangleMesh> mesh;
   std::vector<VelocityKey> velocity_profile;  ///< empty: static
   std::optional<Servo> servo;
 };
@@ -66,12 +76,22 @@ inline Vec3 profile_velocity(const std::vector<VelocityKey>& profile, double t) 
 
 /// Closest approach of a sphere centre to a geometry.
 struct WallGap {
-  double distance = 0.0;     ///< m, centre to surface; negative when the centre is inside a box
+  double distance = 0.0;     ///< m, centre to surface; negative when the centre is inside a box or closed mesh
   Vec3 normal = Vec3::UnitZ();  ///< unit, from the surface towards the centre
 };
 
 inline WallGap wall_gap(const Geometry& g, const Vec3& x) {
   WallGap out;
+  if (g.def.kind == GeometryKind::mesh) {
+    if (!g.def.mesh) {
+      out.distance = std::numeric_limits<double>::infinity();
+      return out;
+    }
+    const TriangleMesh::Gap m = g.def.mesh->gap(x - g.position);
+    out.distance = m.distance;
+    out.normal = m.normal;
+    return out;
+  }
   if (g.def.kind == GeometryKind::plane) {
     out.normal = g.def.normal;
     out.distance = (x - g.position).dot(g.def.normal);

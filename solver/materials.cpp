@@ -106,6 +106,7 @@ void InteractionTable::finalize() {
       pp.e_star = effective_modulus(materials_[a], materials_[b]);
       pp.g_star = effective_shear_modulus(materials_[a], materials_[b]);
       pp.beta = damping_beta(ip.restitution);
+      pp.st_sn_sqrt = std::sqrt(4.0 * pp.g_star / pp.e_star);
       pp.mu_s = ip.static_friction;
       pp.mu_r = ip.rolling_friction;
       pp.surface_energy = ip.law == ContactLaw::hertz_mindlin_jkr ? ip.surface_energy : 0.0;

@@ -45,6 +45,8 @@ struct PairParams {
   double e_star = 0.0;         ///< E*, Pa: 1/E* = (1-v1^2)/E1 + (1-v2^2)/E2
   double g_star = 0.0;         ///< G*, Pa: 1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2
   double beta = 0.0;           ///< ln e / sqrt(ln^2 e + pi^2), non-dimensional, <= 0
+  double st_sn_sqrt = 0.0;     ///< sqrt(St / Sn) = sqrt(4 G* / E*), non-dimensional: tangential damping
+                               ///< from the normal one without a second square root
   double mu_s = 0.0;           ///< static friction, non-dimensional
   double mu_r = 0.0;           ///< rolling friction, non-dimensional
   double surface_energy = 0.0; ///< gamma, J/m^2 (JKR only)

@@ -238,9 +238,13 @@ void World::rebuild_lists() {
   pairs_ = std::move(fresh);
   hist_ = std::move(hist);
   bonded_ = std::move(bonded);
-  active_.assign(pairs_.size(), 0);
+  // A contact carried over stays active (the contact loop reads this flag for the last pass's state).
+  active_.resize(pairs_.size());
+  for (int k = 0; k < pairs_.size(); ++k) active_[k] = hist_[k].active;
   slot_.resize(pairs_.size());
   e_row_.assign(n, 0.0);
+  f_row_.assign(n, Vec3::Zero());
+  t_row_.assign(n, Vec3::Zero());
 
   // Wall candidates: geometries within the margin of each sphere (plus their travel until the next build).
   std::vector<int> wstart(n + 1, 0);
@@ -316,30 +320,37 @@ void World::compute_forces(double dt) {
   const auto& mat = p_.material;
   int bad = INT_MAX;
 
-  // 1. Sphere-sphere contacts, one evaluation per pair into the pair's slot.
+  // 1. Sphere-sphere contacts, one evaluation per pair into the pair's slot; the pairs of row i are
+  //    summed here, in pair order, for i's side of the gather (step 3).
 #pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     const Vec3 xi = x[i];
     const double ri = r[i];
     double e_sum = 0.0;
+    Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
     for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
       const int j = pairs_.nbr[k];
-      ContactHistory& h = hist_[k];
       const Vec3 d = xi - x[j];
       const double dist2 = d.squaredNorm();
       const double rsum = ri + r[j];
-      if ((dist2 >= rsum * rsum && !h.active) || bonded_[k]) {
+      // active_ still holds the last pass's flag, which equals hist_[k].active for an unbonded pair,
+      // so pairs apart and out of contact are skipped without touching their history.
+      if ((dist2 >= rsum * rsum && !active_[k]) || bonded_[k]) {
         active_[k] = 0;
         continue;
       }
+      ContactHistory& h = hist_[k];
       const double dist = std::sqrt(dist2);
-      const Vec3 nrm = d / dist;
+      const Vec3 nrm = d * (1.0 / dist);
       const double overlap = rsum - dist;
       const PairParams& pp = table_.pair(mat[i], mat[j]);
       ContactGeometry g;
       g.overlap = overlap;
-      g.r_eff = ri * r[j] / rsum;
-      g.m_eff = mc[i] * mc[j] / (mc[i] + mc[j]);
+      // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
+      const double msum = mc[i] + mc[j];
+      const double q = 1.0 / (rsum * msum);
+      g.r_eff = ri * r[j] * msum * q;
+      g.m_eff = mc[i] * mc[j] * rsum * q;
       const double ai = ri - 0.5 * overlap, aj = r[j] - 0.5 * overlap;
       const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
       g.vn = vrel.dot(nrm);
@@ -353,17 +364,18 @@ void World::compute_forces(double dt) {
       if (overlap > frac * std::min(ri, r[j])) bad = std::min(bad, i);
       const Vec3 tq = -nrm.cross(cf.tangential);
       Vec3 ti = ai * tq, tj = aj * tq;
-      if (pp.mu_r > 0.0) {
-        const Vec3 wr = w[i] - w[j];
-        ti += rolling_cdt_torque(pp.mu_r, cf.normal.load, ri, wr);
-        tj += rolling_cdt_torque(pp.mu_r, cf.normal.load, r[j], -wr);
-      }
-      slot_[k] = PairSlot{cf.normal.force * nrm + cf.tangential, ti, tj};
+      if (pp.mu_r > 0.0) rolling_cdt_pair(pp.mu_r, cf.normal.load, ri, r[j], w[i] - w[j], ti, tj);
+      const Vec3 fij = cf.normal.force * nrm + cf.tangential;
+      f_row += fij;
+      t_row += ti;
+      slot_[k] = PairSlot{fij, tj};
       active_[k] = 1;
       if (energy)
         e_sum += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
     }
     e_row_[i] = e_sum;
+    f_row_[i] = f_row;
+    t_row_[i] = t_row;
   }
 
   // 2. Bonds, one evaluation per bond.
@@ -428,12 +440,8 @@ void World::compute_forces(double dt) {
   const double damp = settings_.global_damping;
 #pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
-      if (active_[k]) {
-        f += slot_[k].f;
-        t += slot_[k].ti;
-      }
+    // The row (pairs as i) was summed in pair order by the contact loop.
+    Vec3 f = f_row_[i], t = t_row_[i];
     for (int m = pairs_.tstart[i]; m < pairs_.tstart[i + 1]; ++m) {
       const int k = pairs_.tpair[m];
       if (active_[k]) {
@@ -738,7 +746,7 @@ size_t World::memory_bytes() const {
        bytes(p_.rc) + bytes(p_.m) + bytes(p_.m_contact) + bytes(p_.inv_m) + bytes(p_.inv_i) + bytes(p_.material) +
        bytes(p_.body) + bytes(p_.motion);
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
-  s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(e_row_) +
+  s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) + bytes(e_row_) +
        bytes(x_build_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);

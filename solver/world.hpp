@@ -16,6 +16,7 @@
 //   the Rayleigh step is refused unless forced; a NaN or an overlap beyond a fraction (default half) of
 //   a radius stops the run with a BlowUpError naming the particle, the step and the likely cause.
 #include <cstdint>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -143,6 +144,18 @@ class World {
   /// Heap bytes held by the engine's arrays.
   size_t memory_bytes() const;
 
+  /// Bonds: particles i < j of each bond and whether it broke (0 intact, 1 broken), in bond order.
+  const std::vector<int>& bond_i() const { return bond_i_; }
+  const std::vector<int>& bond_j() const { return bond_j_; }
+  const std::vector<unsigned char>& bond_broken() const { return bond_broken_; }
+
+  /// Checkpoint (solver/world_state.cpp): every dynamic member, binary and versioned, so that a world
+  /// built from the same set-up and initialised, then given load_state(), continues bit-identically.
+  /// load_state() throws InputError for another version, another set-up or a truncated stream.
+  static constexpr std::uint32_t kStateVersion = 1;
+  void save_state(std::ostream& out) const;
+  void load_state(std::istream& in);
+
  private:
   void rebuild_lists();
   /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
@@ -153,6 +166,9 @@ class World {
   void check_blow_up();
   std::string describe(int i) const;
   void append_bond(int i, int j, const PairParams& pp);
+  /// The list of dynamic members save_state/load_state visit (world_state.cpp): a new member is one line.
+  template <class Self, class Archive>
+  static void state_fields(Self& self, Archive& ar);
 
   WorldSettings settings_;
   InteractionTable table_;
@@ -166,11 +182,13 @@ class World {
   std::vector<ContactHistory> hist_;
   std::vector<unsigned char> active_;
   std::vector<unsigned char> bonded_;
-  /// Force on i and torques on i and j of one pair, packed so the gather reads one record per pair.
+  /// Force on i and torque on j of one pair, packed so the gather of j reads one record per pair; the
+  /// pairs of row i (i's own side) are summed in the contact loop into f_row_ and t_row_.
   struct PairSlot {
-    Vec3 f, ti, tj;
+    Vec3 f, tj;
   };
   std::vector<PairSlot> slot_;
+  std::vector<Vec3> f_row_, t_row_;
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 

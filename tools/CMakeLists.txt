@@ -7,6 +7,7 @@ add_library(plantdem_tools
   cmd_calibrate.cpp
   cmd_modulus.cpp
   cmd_build.cpp
+  cmd_bend.cpp
   cmd_library.cpp
   plant_job.cpp
   cmd_compare.cpp
@@ -17,7 +18,7 @@ target_link_libraries(plantdem_tools
   PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE plantdem_warnings)
 # Plant builder and model library (issue 4); the library verb is an MPI task farm when MPI is found.
-target_link_libraries(plantdem_tools PUBLIC plantdem_plant)
+target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   target_link_libraries(plantdem_tools PRIVATE MPI::MPI_CXX)

@@ -12,6 +12,7 @@ void register_run(CLI::App& app);
 void register_calibrate(CLI::App& app);
 void register_modulus(CLI::App& app);
 void register_build(CLI::App& app);
+void register_bend(CLI::App& app);
 void register_library(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_pull(CLI::App& app);
@@ -24,6 +25,7 @@ inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
       register_calibrate,
       register_modulus,
       register_build,
+      register_bend,
       register_library,
       register_compare,
       register_pull,

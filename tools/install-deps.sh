@@ -10,7 +10,7 @@ PKGS=(
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   libassimp-dev
   libopenvdb-dev libtbb-dev libboost-iostreams-dev
-  libhdf5-dev libssl-dev
+  libhdf5-dev libssl-dev libexpat1-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libnlopt-cxx-dev libnlopt-dev

@@ -105,6 +105,7 @@ json run_plant_job(const PlantJob& job, const std::function<void(const std::stri
   };
   if (!job.input_hash.empty()) report["input_hash"] = job.input_hash;
   for (const auto& [k, v] : job.extra_parameters) report["parameters"][k] = v;
+  for (const auto& [k, v] : job.report_extra.items()) report[k] = v;
 
   if (progress) progress("writing " + out.string());
   io::write_model(out, b.model);

@@ -20,6 +20,7 @@ struct PlantJob {
   std::map<std::string, std::string> extra_parameters;  ///< e.g. the library's varied keys
   bool exports = true;                  ///< XDMF, CSV and LIGGGHTS files beside the model
   std::string input_hash;               ///< library: hash of every input, stored in the report
+  nlohmann::json report_extra = nlohmann::json::object();  ///< more report keys (e.g. bend_calibration)
 };
 
 /// Builds and writes the plant; returns the report (also written to job.json when set).

@@ -72,8 +72,8 @@ inline bool jkr_normal(const PairParams& p, const ContactGeometry& g, ContactHis
   const double adhesion = 4.0 * std::sqrt(M_PI * gamma * p.e_star) * a * std::sqrt(a);
   out.elastic = hertz - adhesion;
   out.stiffness = 2.0 * p.e_star * a;
-  const double damping = kTwoSqrtFiveSixths * p.beta * std::sqrt(out.stiffness * g.m_eff) * g.vn;
-  out.force = out.elastic + damping;
+  out.damp_n = kTwoSqrtFiveSixths * p.beta * std::sqrt(out.stiffness * g.m_eff);
+  out.force = out.elastic + out.damp_n * g.vn;
   out.load = std::max(out.elastic + 6.0 * M_PI * gamma * g.r_eff, 0.0);
   // Stored energy of the Hertz part at this contact radius (the surface-energy term is not elastic).
   out.energy = 0.4 * hertz * a * a / g.r_eff;

@@ -32,7 +32,7 @@ struct ContactForce {
       }
       break;
   }
-  out.tangential = mindlin_tangential(p, out.normal.st, g.m_eff, vt, out.normal.load, dt, h.xi);
+  out.tangential = mindlin_tangential_damped(p, out.normal.st, out.normal.damp_t(p), vt, out.normal.load, dt, h.xi);
   return true;
 }
 

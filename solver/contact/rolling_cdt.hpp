@@ -21,4 +21,15 @@ inline Vec3 rolling_cdt_torque(double mu_r, double load, double radius, const Ve
   return (-mu_r * load * radius / w) * w_rel;
 }
 
+/// Both torques of a sphere-sphere contact with one norm: T_i = R_i u and T_j = -R_j u with
+/// u = -mu_r Fn w_rel / |w_rel| (w_rel = w_i - w_j).
+inline void rolling_cdt_pair(double mu_r, double load, double r_i, double r_j, const Vec3& w_rel, Vec3& t_i,
+                             Vec3& t_j) {
+  const double w = w_rel.norm();
+  if (w < 1e-30 || mu_r == 0.0) return;
+  const Vec3 u = (-mu_r * load / w) * w_rel;
+  t_i += r_i * u;
+  t_j -= r_j * u;
+}
+
 }  // namespace plantdem::dem

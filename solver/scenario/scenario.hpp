@@ -3,6 +3,7 @@
 // these (scenario_toml.cpp is the only code that knows the format; docs/scenario-format.md documents
 // it); build_world() validates every field once and turns the spec into a World. Field paths in
 // errors ("materials[1].poisson_ratio") are the TOML keys, so a user finds the line to fix.
+#include <array>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -18,6 +19,7 @@ using dem::Vec3;
 struct SimulationSpec {
   double duration = 0.0;             ///< s, simulated time (> 0)
   double save_interval = 0.0;        ///< s, CSV row interval (> 0; default duration / 100)
+  double snapshot_interval = 0.0;    ///< s, particle snapshots in run.h5 (>= 0, 0: none; default duration / 20)
   dem::WorldSettings world;          ///< gravity, skin, time step, damping, bond formation time
   int threads = 0;                   ///< OpenMP threads (0: the environment's default)
 };
@@ -88,10 +90,22 @@ struct BondSpec {
   std::string where;
 };
 
+/// The triangles of a `type = "mesh"` geometry: an STL file or inline vertices and triangles, both in
+/// the file's unit and frame; build_world() scales, rotates and validates them. The file's origin is
+/// placed at the geometry's `position` (its reference point).
+struct MeshSpec {
+  std::filesystem::path file;                    ///< STL (ASCII or binary); empty: inline
+  std::vector<Vec3> vertices;                    ///< inline, file unit
+  std::vector<std::array<int, 3>> triangles;     ///< inline, 0-based vertex indices
+  double scale = 1.0;                            ///< m per file unit (0.001 for a file in mm)
+  dem::Quat orientation = dem::Quat::Identity(); ///< file frame to space, about the file's origin
+};
+
 struct GeometrySpec {
   dem::GeometryDef def;
   std::string material;
   std::string where;
+  std::optional<MeshSpec> mesh;  ///< type = "mesh"
 };
 
 /// Relative velocity monitor (paper eq 27): eta = (v_geometry . axis) / (mean velocity of a group . axis).
@@ -148,6 +162,10 @@ struct RunSummary {
   dem::BondCounts bonds;
   std::vector<SensorSummary> sensors;
   double wall_seconds = 0.0;  ///< s, wall-clock time of the stepping
+  long snapshots = 0;         ///< snapshots in run.h5
+  long checkpoints = 0;       ///< checkpoints written by this invocation
+  bool resumed = false;       ///< continued from RUN_DIR/checkpoint.bin
+  std::uint64_t state_hash = 0;  ///< dem::World::state_hash() of the final state
   const SensorSummary* find(const std::string& name) const {
     for (const auto& s : sensors)
       if (s.name == name) return &s;
@@ -155,10 +173,27 @@ struct RunSummary {
   }
 };
 
-/// Runs the scenario: sensors sampled every step; a CSV row (run_dir/sensors.csv) every save
-/// interval. An empty run_dir writes nothing. The world is returned through `world_out` if given.
+/// Checkpoint and restart of a run (docs/scenario-format.md, "Checkpoint and resume").
+struct RunOptions {
+  /// s of simulated time between checkpoints (run_dir/checkpoint.bin, replaced atomically; one more
+  /// at the end of the run); 0: none.
+  double checkpoint_interval = 0.0;
+  /// Continue from run_dir/checkpoint.bin: the world continues bit-identically (at the same thread
+  /// count), sensors.csv and run.h5 are trimmed back to the checkpoint and continued.
+  bool resume = false;
+};
+
+/// Runs the scenario: sensors sampled every step; a CSV row (run_dir/sensors.csv) and a row of the
+/// run.h5 time series every save interval, a particle snapshot in run.h5 every snapshot interval, and
+/// run.xdmf at the end. An empty run_dir writes nothing. The world is returned through `world_out` if
+/// given.
 RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& run_dir,
                         dem::World* world_out = nullptr);
+RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& run_dir, const RunOptions& options,
+                        dem::World* world_out = nullptr);
+
+/// Version of the runner's part of checkpoint.bin (the world's part has dem::World::kStateVersion).
+inline constexpr std::uint32_t kRunCheckpointVersion = 1;
 
 /// The summary as JSON text.
 std::string summary_json(const RunSummary& s);

@@ -3,14 +3,20 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <optional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "solver/error.hpp"
+#include "solver/atomic_file.hpp"
 #include "solver/io/model_file.hpp"
+#include "solver/io/run_output.hpp"
+#include "solver/io/stl_reader.hpp"
 #include "solver/scenario/scenario.hpp"
 
 namespace plantdem::scenario {
@@ -74,6 +80,34 @@ void complete_template(ClumpTemplate& t, double density) {
 
 void check(bool ok, const std::string& where, const std::string& problem, const std::string& fix = "") {
   if (!ok) throw InputError(where, problem, fix);
+}
+
+/// The triangles of a mesh geometry in its own frame (metres, rotated, relative to its reference point).
+/// Errors name the STL file and line (or the inline key) of the offending triangle.
+dem::TriangleMesh build_mesh(const MeshSpec& m, const std::string& where) {
+  const dem::Mat3 rot = m.orientation.toRotationMatrix();
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  std::function<std::string(int)> where_triangle;
+  std::string where_mesh;
+  io::StlFacets stl;
+  if (!m.file.empty()) {
+    stl = io::read_stl(m.file);
+    for (size_t k = 0; k < stl.corners.size(); ++k) {
+      for (const Vec3& c : stl.corners[k]) vertices.push_back(c);
+      const int b = static_cast<int>(3 * k);
+      triangles.push_back({b, b + 1, b + 2});
+    }
+    where_mesh = m.file.string() + " (" + where + ".file)";
+    where_triangle = [&](int t) { return io::stl_facet_where(m.file, stl, t); };
+  } else {
+    vertices = m.vertices;
+    triangles = m.triangles;
+    where_mesh = where + ".triangles";
+    where_triangle = [&](int t) { return where + ".triangles[" + std::to_string(t) + "]"; };
+  }
+  for (Vec3& v : vertices) v = rot * (m.scale * v);
+  return dem::TriangleMesh::build(std::move(vertices), std::move(triangles), where_mesh, where_triangle);
 }
 
 }  // namespace
@@ -309,6 +343,7 @@ World build_world(const ScenarioSpec& spec) {
   for (const GeometrySpec& g : spec.geometries) {
     dem::GeometryDef d = g.def;
     d.material = material_id(w, g.material, g.where + ".material");
+    if (g.mesh) d.mesh = std::make_shared<const dem::TriangleMesh>(build_mesh(*g.mesh, g.where));
     for (const auto& other : w.geometries())
       check(other.def.name != d.name, g.where + ".name", "geometry name '" + d.name + "' is used twice");
     w.add_geometry(d);
@@ -327,8 +362,93 @@ World build_world(const ScenarioSpec& spec) {
   return w;
 }
 
+namespace {
+
+// checkpoint.bin: the runner's part (version kRunCheckpointVersion), then the world's part
+// (World::save_state, its own version). The runner's part holds where the outputs stood at the
+// checkpoint, so a resumed run trims them back there and continues them.
+constexpr char kCheckpointMagic[16] = {'p', 'l', 'a', 'n', 't', 'd', 'e', 'm', '-', 'r', 'u', 'n', 0, 0, 0, 0};
+
+struct RunnerState {
+  double next_save = 0.0, next_snapshot = 0.0, next_checkpoint = 0.0;  // s
+  long csv_rows = 0, h5_rows = 0, snapshots = 0;
+};
+
+class CheckpointIn {
+ public:
+  CheckpointIn(std::istream& in, std::string where) : in_(in), where_(std::move(where)) {}
+  void raw(void* p, size_t n) {
+    in_.read(static_cast<char*>(p), static_cast<std::streamsize>(n));
+    if (static_cast<size_t>(in_.gcount()) != n)
+      throw InputError(where_, "is truncated (it ends inside the runner's state)",
+                       "the run that wrote it was interrupted or the file was cut; rerun without --resume");
+  }
+  template <class T>
+  T get() {
+    T v{};
+    raw(&v, sizeof v);
+    return v;
+  }
+  std::string str() {
+    const auto n = get<std::uint64_t>();
+    if (n > (1u << 20)) throw InputError(where_, "is corrupt (a name of " + std::to_string(n) + " bytes)", "rerun without --resume");
+    std::string s(static_cast<size_t>(n), '\0');
+    raw(s.data(), s.size());
+    return s;
+  }
+
+ private:
+  std::istream& in_;
+  std::string where_;
+};
+
+template <class T>
+void put_raw(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+/// Keeps the header and the first `rows` data rows of an existing sensors.csv (rewritten atomically).
+void trim_csv(const std::filesystem::path& file, long rows) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string(), "is missing: the run's sensor rows cannot be continued", "rerun without --resume");
+  std::string text, line;
+  long data = 0;
+  bool header_seen = false;
+  while (data < rows && std::getline(in, line)) {
+    text += line + "\n";
+    if (line.empty() || line[0] == '#') continue;
+    if (!header_seen) {
+      header_seen = true;
+      continue;
+    }
+    ++data;
+  }
+  if (data < rows)
+    throw InputError(file.string(), "holds " + std::to_string(data) + " rows, the checkpoint " + std::to_string(rows),
+                     "rerun without --resume");
+  write_text_atomically(file, text);
+}
+
+}  // namespace
+
 RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& run_dir, World* world_out) {
+  return run_scenario(spec, run_dir, RunOptions{}, world_out);
+}
+
+RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& run_dir, const RunOptions& options,
+                        World* world_out) {
   if (spec.simulation.threads > 0) omp_set_num_threads(spec.simulation.threads);
+  const std::string file = spec.source.string();
+  check(spec.simulation.snapshot_interval >= 0.0, file + ": simulation.snapshot_interval",
+        "is " + num(spec.simulation.snapshot_interval) + " s; allowed range [0, inf) (0: no snapshots)");
+  check(options.checkpoint_interval >= 0.0, "--checkpoint-interval",
+        "is " + num(options.checkpoint_interval) + " s; allowed range [0, inf) (0: no checkpoints)");
+  check(run_dir.empty() ? !(options.resume || options.checkpoint_interval > 0.0) : true, "-o",
+        "checkpoints need a run folder", "pass -o RUN_DIR");
+  const std::filesystem::path ckpt_file = run_dir / "checkpoint.bin";
+  if (options.resume)
+    check(std::filesystem::exists(ckpt_file), ckpt_file.string(), "is missing: nothing to resume",
+          "run with --checkpoint-interval first, or without --resume");
   World w = build_world(spec);
 
   // Channels: name and how to read it from the world.
@@ -376,20 +496,77 @@ RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& r
 
   RunSummary s;
   s.sensors.resize(ch.size());
+  std::vector<std::string> names;
   for (size_t c = 0; c < ch.size(); ++c) {
     s.sensors[c].name = ch[c].name;
     s.sensors[c].max = -1e300;
     s.sensors[c].min = 1e300;
+    names.push_back(ch[c].name);
   }
+  const double save_dt = spec.simulation.save_interval, snap_dt = spec.simulation.snapshot_interval;
+  const double ckpt_dt = options.checkpoint_interval;
+  RunnerState st;
+  st.next_save = save_dt;
+  st.next_snapshot = snap_dt;
+  st.next_checkpoint = ckpt_dt;
+  if (options.resume) {
+    std::ifstream in(ckpt_file, std::ios::binary);
+    CheckpointIn ci(in, ckpt_file.string());
+    char magic[sizeof kCheckpointMagic];
+    ci.raw(magic, sizeof magic);
+    check(std::memcmp(magic, kCheckpointMagic, sizeof magic) == 0, ckpt_file.string(),
+          "is not a plantdem run checkpoint (wrong magic bytes)", "give the checkpoint.bin written by plantdem run");
+    const auto version = ci.get<std::uint32_t>();
+    check(version == kRunCheckpointVersion, ckpt_file.string(),
+          "has checkpoint version " + std::to_string(version) + "; this plantdem reads version " +
+              std::to_string(kRunCheckpointVersion),
+          "resume with the plantdem that wrote it, or rerun without --resume");
+    const auto nch = ci.get<std::uint64_t>();
+    std::vector<std::string> saved;
+    for (std::uint64_t c = 0; c < nch && c <= names.size(); ++c) saved.push_back(ci.str());
+    check(saved == names, ckpt_file.string(), "was written for other sensor channels (another scenario)",
+          "resume with the scenario that wrote it, or rerun without --resume");
+    for (auto& c : s.sensors) {
+      c.last = ci.get<double>();
+      c.max = ci.get<double>();
+      c.min = ci.get<double>();
+    }
+    st.next_save = ci.get<double>();
+    st.next_snapshot = ci.get<double>();
+    st.next_checkpoint = ci.get<double>();
+    st.csv_rows = ci.get<long>();
+    st.h5_rows = ci.get<long>();
+    st.snapshots = ci.get<long>();
+    try {
+      w.load_state(in);
+    } catch (const InputError& e) {
+      throw InputError(ckpt_file.string() + " (" + e.where() + ")", e.problem(), e.fix());
+    }
+    // The checkpoint interval may change on resume: the next one is due at most one interval away.
+    if (ckpt_dt > 0.0) st.next_checkpoint = std::min(st.next_checkpoint, w.time() + ckpt_dt);
+    s.resumed = true;
+  }
+
   std::ofstream csv;
+  std::optional<io::RunOutput> h5;
   if (!run_dir.empty()) {
     std::filesystem::create_directories(run_dir);
-    csv.open(run_dir / "sensors.csv");
-    if (!csv) throw InputError((run_dir / "sensors.csv").string(), "cannot be written", "check the -o folder");
-    csv << "# scenario = " << spec.source.string() << "\n# time_step_s = " << w.dt()
-        << "\n# rayleigh_step_s = " << w.rayleigh_step() << "\ntime_s,step";
-    for (const auto& c : ch) csv << "," << c.name;
-    csv << "\n";
+    const std::filesystem::path csv_file = run_dir / "sensors.csv";
+    if (options.resume) {
+      h5.emplace(io::RunOutput::resume(run_dir, names, st.h5_rows, st.snapshots));
+      trim_csv(csv_file, st.csv_rows);
+      csv.open(csv_file, std::ios::app);
+    } else {
+      csv.open(csv_file);
+      if (csv) {
+        csv << "# scenario = " << spec.source.string() << "\n# time_step_s = " << w.dt()
+            << "\n# rayleigh_step_s = " << w.rayleigh_step() << "\ntime_s,step";
+        for (const auto& c : ch) csv << "," << c.name;
+        csv << "\n";
+      }
+      h5.emplace(io::RunOutput::create(run_dir, names, spec.source.string(), w.dt()));
+    }
+    if (!csv) throw InputError(csv_file.string(), "cannot be written", "check the -o folder");
     csv.precision(10);
   }
   std::vector<double> values(ch.size());
@@ -409,21 +586,79 @@ RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& r
     csv << w.time() << "," << w.step_count();
     for (double v : values) csv << "," << v;
     csv << "\n";
+    ++st.csv_rows;
+    h5->append_row(w.time(), w.step_count(), values);
   };
-  sample();
-  write_row();
+  auto snapshot = [&]() {
+    if (h5) h5->snapshot(w);
+  };
+  // The outputs are flushed first, so they always hold at least what the checkpoint says they do.
+  long last_checkpoint_step = -1;
+  auto checkpoint = [&]() {
+    csv.flush();
+    h5->flush();
+    st.h5_rows = h5->rows();
+    st.snapshots = h5->snapshots();
+    write_atomically(ckpt_file, [&](const std::filesystem::path& tmp) {
+      std::ofstream out(tmp, std::ios::binary);
+      out.write(kCheckpointMagic, sizeof kCheckpointMagic);
+      put_raw(out, kRunCheckpointVersion);
+      put_raw(out, static_cast<std::uint64_t>(names.size()));
+      for (const auto& n : names) {
+        put_raw(out, static_cast<std::uint64_t>(n.size()));
+        out.write(n.data(), static_cast<std::streamsize>(n.size()));
+      }
+      for (const auto& c : s.sensors) {
+        put_raw(out, c.last);
+        put_raw(out, c.max);
+        put_raw(out, c.min);
+      }
+      put_raw(out, st.next_save);
+      put_raw(out, st.next_snapshot);
+      put_raw(out, st.next_checkpoint);
+      put_raw(out, st.csv_rows);
+      put_raw(out, st.h5_rows);
+      put_raw(out, st.snapshots);
+      w.save_state(out);
+      out.close();
+      if (!out) throw StageError("checkpoint", tmp.string() + ": writing failed (disk full?)");
+    });
+    ++s.checkpoints;
+    last_checkpoint_step = w.step_count();
+  };
   const double dt = w.dt();
-  double next_save = spec.simulation.save_interval;
+  const double eps = 1e-9 * dt;
+  if (!options.resume) {
+    sample();
+    write_row();
+    if (snap_dt > 0.0) snapshot();
+  }
+  if (snap_dt <= 0.0) st.next_snapshot = 1e300;
+  if (ckpt_dt <= 0.0) st.next_checkpoint = 1e300;
   const auto t0 = std::chrono::steady_clock::now();
-  while (w.time() < spec.simulation.duration - 1e-9 * dt) {
+  while (w.time() < spec.simulation.duration - eps) {
     w.step();
     sample();
-    if (w.time() >= next_save - 1e-9 * dt) {
+    if (w.time() >= st.next_save - eps) {
       write_row();
-      while (next_save <= w.time() + 1e-9 * dt) next_save += spec.simulation.save_interval;
+      while (st.next_save <= w.time() + eps) st.next_save += save_dt;
+    }
+    if (w.time() >= st.next_snapshot - eps) {
+      snapshot();
+      while (st.next_snapshot <= w.time() + eps) st.next_snapshot += snap_dt;
+    }
+    if (w.time() >= st.next_checkpoint - eps) {
+      while (st.next_checkpoint <= w.time() + eps) st.next_checkpoint += ckpt_dt;
+      if (h5) checkpoint();
     }
   }
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (h5 && ckpt_dt > 0.0 && last_checkpoint_step != w.step_count()) checkpoint();  // the final state, to extend the run
+  if (h5) {
+    s.snapshots = h5->snapshots();
+    csv.close();
+    h5->finish();
+  }
   for (auto& c : s.sensors)
     if (c.max < c.min) c.max = c.min = c.last;
   s.final_time = w.time();
@@ -434,6 +669,7 @@ RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& r
   s.rayleigh_step = w.rayleigh_step();
   s.energies = w.energies();
   s.bonds = w.bond_counts();
+  s.state_hash = w.state_hash();
   if (world_out) *world_out = std::move(w);
   return s;
 }
@@ -447,6 +683,12 @@ std::string summary_json(const RunSummary& s) {
   j["time_step_s"] = s.time_step;
   j["rayleigh_step_s"] = s.rayleigh_step;
   j["wall_time_s"] = s.wall_seconds;
+  j["snapshots"] = s.snapshots;
+  j["checkpoints"] = s.checkpoints;
+  j["resumed"] = s.resumed;
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(s.state_hash));
+  j["state_hash"] = hash;
   j["energies"] = {{"kinetic_translational_J", s.energies.kinetic_translational},
                    {"kinetic_rotational_J", s.energies.kinetic_rotational},
                    {"elastic_contact_J", s.energies.elastic_contact},

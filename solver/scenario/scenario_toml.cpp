@@ -2,6 +2,7 @@
 // the format. Unknown keys are errors: a misspelt key silently ignored is a wrong simulation.
 #include <toml++/toml.h>
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -188,6 +189,48 @@ dem::Quat read_orientation(Reader& r) {
   return out.normalized();
 }
 
+/// Inline mesh vertices: an array of [x, y, z] (file unit).
+std::vector<Vec3> read_vertices(Reader& r) {
+  const toml::node* n = r.raw("vertices");
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->empty()) r.fail("vertices", "missing or not a non-empty array of [x, y, z]");
+  std::vector<Vec3> out;
+  for (size_t k = 0; k < a->size(); ++k) {
+    const toml::array* v = (*a)[k].as_array();
+    const std::string key = "vertices[" + std::to_string(k) + "]";
+    if (!v || v->size() != 3) r.fail(key, "is not an array of 3 numbers");
+    Vec3 x;
+    for (size_t i = 0; i < 3; ++i) {
+      auto c = (*v)[i].value<double>();
+      if (!c || !std::isfinite(*c)) r.fail(key, "element " + std::to_string(i) + " is not a finite number");
+      x[static_cast<int>(i)] = *c;
+    }
+    out.push_back(x);
+  }
+  return out;
+}
+
+/// Inline mesh triangles: an array of [i, j, k] vertex indices (0-based).
+std::vector<std::array<int, 3>> read_triangles(Reader& r) {
+  const toml::node* n = r.raw("triangles");
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->empty()) r.fail("triangles", "missing or not a non-empty array of [i, j, k]");
+  std::vector<std::array<int, 3>> out;
+  for (size_t k = 0; k < a->size(); ++k) {
+    const toml::array* t = (*a)[k].as_array();
+    const std::string key = "triangles[" + std::to_string(k) + "]";
+    if (!t || t->size() != 3) r.fail(key, "is not an array of 3 vertex indices");
+    std::array<int, 3> tri{};
+    for (size_t i = 0; i < 3; ++i) {
+      auto c = (*t)[i].value<int64_t>();
+      if (!c) r.fail(key, "element " + std::to_string(i) + " is not an integer");
+      tri[i] = static_cast<int>(*c);
+    }
+    out.push_back(tri);
+  }
+  return out;
+}
+
 }  // namespace
 
 ScenarioSpec parse_scenario_text(const std::string& text, const std::filesystem::path& source) {
@@ -216,6 +259,7 @@ ScenarioSpec parse_scenario_text(const std::string& text, const std::filesystem:
     SimulationSpec& s = spec.simulation;
     s.duration = sim->number("duration");
     s.save_interval = sim->number("save_interval", s.duration / 100.0);
+    s.snapshot_interval = sim->number("snapshot_interval", s.duration / 20.0);
     s.world.gravity = sim->vec3("gravity", Vec3(0.0, 0.0, -9.81));
     s.world.skin = sim->number("skin", 0.0);
     s.world.time_step = sim->number("time_step", 0.0);
@@ -409,8 +453,28 @@ ScenarioSpec parse_scenario_text(const std::string& text, const std::filesystem:
       if (!(size.minCoeff() > 0.0)) g.fail("size", "has a side <= 0 m; allowed range (0, inf)");
       s.def.half_extents = 0.5 * size;
       s.def.axes = read_orientation(g).toRotationMatrix();
+    } else if (type == "mesh") {
+      s.def.kind = GeometryKind::mesh;
+      s.def.point = g.vec3("position", Vec3::Zero());
+      MeshSpec m;
+      m.scale = g.number("scale", 1.0);
+      if (!(m.scale > 0.0) || !std::isfinite(m.scale))
+        g.fail("scale", "must be > 0 (metres per file unit)", "use 0.001 for a file in millimetres");
+      m.orientation = read_orientation(g);
+      const bool inline_mesh = g.has("vertices") || g.has("triangles");
+      if (g.has("file")) {
+        if (inline_mesh) g.fail("file", "given together with vertices/triangles", "use one of the two");
+        m.file = resolve(g.string("file"));
+      } else if (inline_mesh) {
+        m.vertices = read_vertices(g);
+        m.triangles = read_triangles(g);
+      } else {
+        g.fail("file", "missing", "give file = \"plate.stl\" or inline vertices = [[x, y, z], ...] and "
+               "triangles = [[0, 1, 2], ...]");
+      }
+      s.mesh = m;
     } else {
-      g.fail("type", "unknown geometry type '" + type + "'", "use \"plane\", \"box\" or \"trough\"");
+      g.fail("type", "unknown geometry type '" + type + "'", "use \"plane\", \"box\", \"mesh\" or \"trough\"");
     }
     s.def.velocity_profile = read_profile(g);
     if (auto sv = g.table("servo")) {

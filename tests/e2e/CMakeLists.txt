@@ -13,3 +13,9 @@ plantdem_add_test(NAME test_pull_cli LABELS e2e slow SOURCES test_pull_cli.cpp
   LIBS plantdem_pull plantdem_io nlohmann_json::nlohmann_json TIMEOUT 1800)
 target_compile_definitions(test_pull_cli PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
 add_dependencies(test_pull_cli plantdem)
+# Virtual three-point bending and the bond calibration (issue 4).
+plantdem_add_test(NAME test_bend_cli LABELS e2e SOURCES test_bend_cli.cpp LIBS plantdem_io nlohmann_json::nlohmann_json)
+add_dependencies(test_bend_cli plantdem)
+# Pull-out force cross-check against LIGGGHTS (issue 5); skips the comparison without `liggghts`.
+plantdem_add_test(NAME test_pull_liggghts LABELS e2e SOURCES test_pull_liggghts.cpp LIBS plantdem_crosscheck TIMEOUT 900)
+target_compile_definitions(test_pull_liggghts PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")

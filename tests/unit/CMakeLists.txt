@@ -15,4 +15,5 @@ plantdem_add_test(NAME test_plant LABELS unit SOURCES test_plant.cpp LIBS plantd
 plantdem_add_test(NAME test_recipe LABELS unit SOURCES test_recipe.cpp LIBS plantdem_plant)
 plantdem_add_test(NAME test_contact_kernels LABELS unit SOURCES test_contact_kernels.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_scenario LABELS unit SOURCES test_scenario.cpp LIBS plantdem_scenario)
+plantdem_add_test(NAME test_mesh_geometry LABELS unit SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario plantdem_io)
 plantdem_add_test(NAME test_pull LABELS unit SOURCES test_pull.cpp LIBS plantdem_pull)

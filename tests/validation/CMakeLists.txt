@@ -9,3 +9,16 @@ plantdem_add_test(NAME test_validation_clump LABELS validation SOURCES test_clum
 plantdem_add_test(NAME test_validation_energy LABELS validation SOURCES test_energy.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_determinism LABELS validation SOURCES test_determinism.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_scenarios LABELS validation SOURCES test_scenarios.cpp LIBS plantdem_scenario)
+# Virtual three-point bending (issue 4): 5-17 s per case on a loaded machine, about 40 s together.
+plantdem_add_test(NAME test_validation_bend LABELS validation SOURCES test_bend.cpp LIBS plantdem_bend)
+# Checkpoint/restart and the run's HDF5/XDMF output; runs `plantdem run` too. The XDMF case parses the
+# sidecar with expat when it is installed (Debian: libexpat1-dev), else it is skipped.
+plantdem_add_test(NAME test_validation_checkpoint LABELS validation SOURCES test_checkpoint.cpp
+  LIBS plantdem_scenario plantdem_io HDF5::HDF5 nlohmann_json::nlohmann_json)
+add_dependencies(test_validation_checkpoint plantdem)
+find_package(EXPAT QUIET)
+if(EXPAT_FOUND)
+  target_link_libraries(test_validation_checkpoint PRIVATE EXPAT::EXPAT)
+  target_compile_definitions(test_validation_checkpoint PRIVATE PLANTDEM_HAVE_EXPAT=1)
+endif()
+plantdem_add_test(NAME test_validation_mesh_geometry LABELS validation SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario)
