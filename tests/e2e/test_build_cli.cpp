@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -218,4 +219,38 @@ TEST(LibraryCli, MpiTaskFarmWithTwoRanksGivesTheSerialCatalog) {
   EXPECT_NE(r.err.find("rank 1/2"), std::string::npos) << "two ranks took part: " << r.err;
   EXPECT_EQ(slurp(d / "mpi" / "catalog.csv"), slurp(d / "ser" / "catalog.csv"));
   EXPECT_EQ(slurp(d / "mpi" / "catalog.json"), slurp(d / "ser" / "catalog.json"));
+}
+
+TEST(BuildCli, SisterCormsFromTheirOwnScansKeepTheirVolumeAndAreBondedToTheMother) {
+  // Issue 4: sister corms from their own scans. The two synthetic sister scans in scans/ (PLY and OBJ,
+  // with scanner artefacts) go through mesh-to-model's cleaning; their truth files give the clean volume.
+  const fs::path d = fresh_dir("sisters");
+  const fs::path scans = fs::path(PLANTDEM_SOURCE_DIR) / "scans";
+  write(d / "r.toml", "name = \"sisters\"\nseed = 3\n[corm]\ndims_mm = [64.26, 64.46, 83.01]\nspheres = 20\n"
+                      "[[sister_corms]]\nscan = \"" + (scans / "taro-sister-corm-1.ply").string() +
+                      "\"\nunits = \"mm\"\nspheres = 8\n"
+                      "[[sister_corms]]\nscan = \"" + (scans / "taro-sister-corm-2.obj").string() +
+                      "\"\nunits = \"mm\"\nspheres = 8\nazimuth_deg = 90\n"
+                      "[petioles]\ncount = 3\nheight_cm = 12\nleaf_height_cm = 15\n");
+  const CliRun r = run("build " + (d / "r.toml").string() + " -o " + (d / "p.h5").string() + " --no-exports -q --json " +
+                           (d / "p.json").string(),
+                       d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(slurp(d / "p.json"));
+  const std::map<std::string, std::string> truth = {{"sister_corm_1", "taro-sister-corm-1.ply.truth.json"},
+                                                    {"sister_corm_2", "taro-sister-corm-2.obj.truth.json"}};
+  int found = 0;
+  for (const auto& o : j["organs"]) {
+    const auto t = truth.find(o["name"].get<std::string>());
+    if (t == truth.end()) continue;
+    ++found;
+    const double v_true = json::parse(slurp(scans / t->second))["true_volume_mm3"].get<double>() * 1e-9;
+    // The same 2 % volume tolerance mesh-to-model meets on every sample scan (noise and hole filling).
+    EXPECT_NEAR(o["volume_m3"].get<double>(), v_true, 0.02 * v_true) << o["name"];
+    // Density correction: the particles carry the organ's mass within 0.1 %.
+    EXPECT_NEAR(o["particle_mass_kg"].get<double>(), o["mass_kg"].get<double>(), 1e-3 * o["mass_kg"].get<double>());
+  }
+  EXPECT_EQ(found, 2);
+  // Both sisters touch the mother, so there are sister-mother bonds (kind sister_mother).
+  EXPECT_GT(j["bonds"]["by_kind"]["sister_mother"].get<int>(), 0);
 }
