@@ -2,8 +2,12 @@
 #include "pull/bond_ledger.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <istream>
+#include <ostream>
 
 #include "solver/contact/parallel_bond.hpp"
+#include "solver/error.hpp"
 
 namespace plantdem::pull {
 
@@ -152,6 +156,41 @@ int BondLedger::broken_total() const {
   int c = 0;
   for (unsigned char x : broken_) c += x;
   return c;
+}
+
+void BondLedger::save_state(std::ostream& out) const {
+  const std::uint64_t n = load_.size();
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  for (const dem::BondLoad& l : load_) {
+    const double v[8] = {l.fn, l.ft.x(), l.ft.y(), l.ft.z(), l.mn, l.mt.x(), l.mt.y(), l.mt.z()};
+    out.write(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  out.write(reinterpret_cast<const char*>(broken_.data()), static_cast<std::streamsize>(n));
+  const unsigned char c = consistent_ ? 1 : 0;
+  out.write(reinterpret_cast<const char*>(&c), 1);
+  out.write(reinterpret_cast<const char*>(&mismatch_time_), sizeof mismatch_time_);
+}
+
+void BondLedger::load_state(std::istream& in, const std::string& where) {
+  std::uint64_t n = 0;
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!in || n != load_.size())
+    throw InputError(where, "holds a bond ledger of " + std::to_string(n) + " bonds, this set-up has " +
+                     std::to_string(load_.size()), "resume with the plant, bed and options that wrote it, or rerun without --resume");
+  for (dem::BondLoad& l : load_) {
+    double v[8] = {};
+    in.read(reinterpret_cast<char*>(v), sizeof v);
+    l.fn = v[0];
+    l.ft = Vec3(v[1], v[2], v[3]);
+    l.mn = v[4];
+    l.mt = Vec3(v[5], v[6], v[7]);
+  }
+  in.read(reinterpret_cast<char*>(broken_.data()), static_cast<std::streamsize>(n));
+  unsigned char c = 0;
+  in.read(reinterpret_cast<char*>(&c), 1);
+  in.read(reinterpret_cast<char*>(&mismatch_time_), sizeof mismatch_time_);
+  consistent_ = c != 0;
+  if (!in) throw InputError(where, "is truncated (bond ledger)", "rerun without --resume");
 }
 
 }  // namespace plantdem::pull

@@ -12,6 +12,7 @@
 // is compared with the engine's; a difference (an engine change the ledger does not follow) is flagged
 // in `consistent()` and in the run's summary rather than silently trusted. An engine accessor for the
 // per-bond state would replace this file.
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ class BondLedger {
   /// False once the ledger's broken total differed from the engine's; `mismatch_time()` says when.
   bool consistent() const { return consistent_; }
   double mismatch_time() const { return mismatch_time_; }
+  /// Checkpoint of the ledger's own state (bond loads, broken flags, consistency), binary; load_state()
+  /// expects a ledger built and attached like the one saved and throws InputError (`where`) otherwise.
+  void save_state(std::ostream& out) const;
+  void load_state(std::istream& in, const std::string& where);
 
  private:
   void update(const dem::World& w, bool from_snapshot);

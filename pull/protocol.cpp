@@ -6,9 +6,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <type_traits>
 
 #include "pull/bond_ledger.hpp"
+#include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/io/run_output.hpp"
 
 namespace plantdem::pull {
 
@@ -69,6 +77,34 @@ ClampSite clamp_site(const Model& m, const PlateSpec& p) {
   return s;
 }
 
+// Checkpoint file: magic, version, then raw little-endian values (one machine's checkpoint, as World's).
+constexpr char kPullCheckpointMagic[8] = {'P', 'D', 'P', 'U', 'L', 'L', 'C', 'K'};
+constexpr std::uint32_t kPullCheckpointVersion = 1;
+
+template <class T>
+void put_raw(std::ostream& o, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  o.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+void get_raw(std::istream& in, T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  in.read(reinterpret_cast<char*>(&v), sizeof v);
+}
+template <class T>
+void put_vec(std::ostream& o, const std::vector<T>& v) {
+  put_raw(o, static_cast<std::uint64_t>(v.size()));
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get_vec(std::istream& in, std::vector<T>& v, const std::string& where) {
+  std::uint64_t n = 0;
+  get_raw(in, n);
+  if (!in || n > (std::uint64_t{1} << 32)) throw InputError(where, "is truncated or corrupt", "rerun without --resume");
+  v.resize(static_cast<size_t>(n));
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+
 double lowest_underground(const Model& m) {
   double lo = 0.0;
   for (const PlantParticle& q : m.plant.particles) lo = std::min(lo, q.position.z() - q.radius);
@@ -90,6 +126,17 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s, 
     throw InputError("--clamp-force", "clamp force " + num(s.clamp_force) + " N; it must be positive",
                      "give the force the plates hold in N, e.g. --clamp-force 300 (paper 3.3)");
   if (!(s.sample_interval > 0.0)) throw InputError("--sample-rate", "must be positive", "e.g. 1000 Hz");
+  if (!(s.checkpoint_interval >= 0.0) || !std::isfinite(s.checkpoint_interval))
+    throw InputError("--checkpoint-interval", "checkpoint interval " + num(s.checkpoint_interval) +
+                     " s; it must be 0 or positive", "give the simulated time between checkpoints in s, e.g. 0.1");
+  if ((s.checkpoint_interval > 0.0 || s.resume) && s.run_dir.empty())
+    throw InputError("--checkpoint-interval", "checkpoints need a run folder", "pass -o RUN_DIR");
+  if (s.resume && !std::filesystem::exists(std::filesystem::path(s.run_dir) / "checkpoint.bin"))
+    throw InputError((std::filesystem::path(s.run_dir) / "checkpoint.bin").string(), "is missing: nothing to resume",
+                     "run with --checkpoint-interval first, or leave out --resume");
+  if (!(s.snapshot_interval >= 0.0) || !std::isfinite(s.snapshot_interval))
+    throw InputError("--snapshot-interval", "snapshot interval " + num(s.snapshot_interval) + " s; it must be 0 or positive",
+                     "give the simulated time between particle snapshots in s, e.g. 0.005, or 0 for none");
   const PlateSpec& p = s.plates;
   if (!(p.width > 0 && p.height > 0 && p.thickness > 0 && p.gap >= 0 && p.bottom > 0))
     throw InputError("plates", "width, height and thickness must be positive, the gap not negative, the bottom above the soil",
@@ -263,6 +310,19 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
   int acc_n = 0;
   double next_sample = spec.sample_interval;
   const double z_plate0 = zc;
+  // run.h5 / run.xdmf: the CSV's channels as sensor series, particle snapshots with their organ.
+  std::unique_ptr<io::RunOutput> out;
+  const std::vector<std::string> channels = {"F_L1_N", "F_L2_N", "F_L_N", "F_C_N", "eta", "V_plate_m_s", "V_plant_m_s",
+                                             "plate_rise_m", "plate_gap_m", "corm_bottom_m", "soil_bonds_1",
+                                             "anchoring_bonds_1"};
+  auto label_organs = [&]() {
+    std::vector<std::string> organ_names;
+    for (const Organ& o : plant.plant.organs) organ_names.push_back(o.name);
+    organ_names.push_back("soil");
+    std::vector<int> organ(static_cast<size_t>(P.size()), static_cast<int>(plant.plant.organs.size()));
+    for (size_t m = 0; m < pidx.size(); ++m) organ[static_cast<size_t>(pidx[m])] = plant.plant.particles[m].organ;
+    out->set_particle_label("organ", std::move(organ), std::move(organ_names));
+  };
   auto sample_now = [&](bool means) {
     Sample s;
     s.t = w.time();
@@ -286,17 +346,19 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
     s.soil_bonds = soil_intact();
     s.anchoring_bonds = anchoring();
     res.samples.push_back(s);
+    if (out)
+      out->append_row(s.t, w.step_count(),
+                      {s.f_l1, s.f_l2, s.f_l1 + s.f_l2, s.f_c, s.eta, s.v_plate, s.v_plant, s.rise, s.gap, s.corm_bottom,
+                       static_cast<double>(s.soil_bonds), static_cast<double>(s.anchoring_bonds)});
     acc_fl1 = acc_fl2 = acc_fc = acc_eta = acc_vp = acc_vq = 0.0;
     acc_n = 0;
   };
-  sample_now(false);
-  const int bonds_soil = soil_intact();
-  say("pull " + num(spec.speed) + " m/s (" + clamp_mode_name(spec.mode) + "): " + std::to_string(P.size()) +
-      " particles (" + std::to_string(nsoil) + " soil), " + std::to_string(ledger.size()) + " bonds (" +
-      std::to_string(bonds_soil) + " soil-plant), dt " + num(w.dt()) + " s");
-
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto last_say = wall0;
+  const bool snapshots = !spec.run_dir.empty() && spec.snapshot_interval > 0.0;
+  double next_snapshot = spec.snapshot_interval;
+  long last_snapshot_step = -1;
+  double next_checkpoint = spec.checkpoint_interval;
+  double t_hang_end = 0.0;
+  int bonds_soil = 0;
   auto set_plates = [&](double vx, double vz) {
     for (int side = 0; side < 2; ++side) {
       auto& g = w.geometries_mutable()[plate[side]];
@@ -304,7 +366,126 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
       g.def.velocity_profile = {{0.0, Vec3(sign * vx, 0.0, vz)}};
     }
   };
-  double t_hang_end = 0.0;
+  const std::filesystem::path ckpt_file = std::filesystem::path(spec.run_dir) / "checkpoint.bin";
+  const std::string ckpt_where = ckpt_file.string();
+  // The protocol's own state, in one order for writing and reading.
+  auto protocol_state = [&](auto& io_raw, auto& io_vec) {
+    int ph = static_cast<int>(phase);
+    io_raw(ph);
+    phase = static_cast<Phase>(ph);
+    io_vec(win_plate);
+    io_vec(win_plant);
+    io_raw(sum_plate);
+    io_raw(sum_plant);
+    io_raw(win_pos);
+    io_raw(win_fill);
+    io_raw(eta);
+    io_raw(acc_fl1);
+    io_raw(acc_fl2);
+    io_raw(acc_fc);
+    io_raw(acc_eta);
+    io_raw(acc_vp);
+    io_raw(acc_vq);
+    io_raw(acc_n);
+    io_raw(next_sample);
+    io_raw(next_snapshot);
+    io_raw(last_snapshot_step);
+    io_raw(next_checkpoint);
+    io_raw(t_hang_end);
+    io_raw(bonds_soil);
+    io_vec(res.samples);
+    io_raw(res.t_touch);
+    io_raw(res.t_pull_start);
+    io_raw(res.t_slip_stop);
+    io_raw(res.f_c_slip_stop);
+    io_raw(res.f_l_peak);
+    io_raw(res.t_peak);
+    io_raw(res.t_detach);
+    io_raw(res.detached);
+  };
+  auto write_checkpoint = [&]() {
+    out->flush();  // the outputs hold at least what the checkpoint says they do
+    write_atomically(ckpt_file, [&](const std::filesystem::path& tmp) {
+      std::ofstream o(tmp, std::ios::binary);
+      o.write(kPullCheckpointMagic, sizeof kPullCheckpointMagic);
+      put_raw(o, kPullCheckpointVersion);
+      put_raw(o, spec.speed);
+      put_raw(o, static_cast<int>(spec.mode));
+      put_raw(o, w.dt());
+      put_raw(o, static_cast<std::int64_t>(P.size()));
+      put_raw(o, static_cast<std::int64_t>(out->rows()));
+      put_raw(o, static_cast<std::int64_t>(out->snapshots()));
+      auto r = [&](auto& v) { put_raw(o, v); };
+      auto v = [&](auto& x) { put_vec(o, x); };
+      protocol_state(r, v);
+      ledger.save_state(o);
+      w.save_state(o);
+      o.close();
+      if (!o) throw StageError("checkpoint", tmp.string() + ": writing failed (disk full?)");
+    });
+  };
+  if (spec.resume) {
+    std::ifstream in(ckpt_file, std::ios::binary);
+    char magic[sizeof kPullCheckpointMagic] = {};
+    in.read(magic, sizeof magic);
+    if (!in || std::memcmp(magic, kPullCheckpointMagic, sizeof magic) != 0)
+      throw InputError(ckpt_where, "is not a plantdem pull checkpoint (wrong magic bytes)",
+                       "give the run folder a `plantdem pull --checkpoint-interval` wrote, or leave out --resume");
+    std::uint32_t version = 0;
+    double speed = 0.0, dt = 0.0;
+    int mode = -1;
+    std::int64_t n = 0, rows = 0, snaps = 0;
+    get_raw(in, version);
+    if (version != kPullCheckpointVersion)
+      throw InputError(ckpt_where, "has checkpoint version " + std::to_string(version) + "; this plantdem reads " +
+                       std::to_string(kPullCheckpointVersion), "resume with the plantdem that wrote it, or leave out --resume");
+    get_raw(in, speed);
+    get_raw(in, mode);
+    get_raw(in, dt);
+    get_raw(in, n);
+    get_raw(in, rows);
+    get_raw(in, snaps);
+    if (!in || speed != spec.speed || mode != static_cast<int>(spec.mode) || dt != w.dt() || n != static_cast<std::int64_t>(P.size()))
+      throw InputError(ckpt_where, "was written by another pull (speed " + num(speed) + " m/s, " + std::to_string(n) +
+                       " particles, dt " + num(dt) + " s; this one: " + num(spec.speed) + " m/s, " +
+                       std::to_string(P.size()) + " particles, dt " + num(w.dt()) + " s)",
+                       "resume with the plant, options and bed that wrote it, or leave out --resume");
+    auto r = [&](auto& v) { get_raw(in, v); };
+    auto v = [&](auto& x) { get_vec(in, x, ckpt_where); };
+    protocol_state(r, v);
+    if (!in) throw InputError(ckpt_where, "is truncated (protocol state)", "rerun without --resume");
+    ledger.load_state(in, ckpt_where);
+    w.load_state(in);
+    // The plates' kinematics of the saved phase (the transitions in the loop below).
+    if (phase == Phase::slip) set_plates(spec.clamp_speed, spec.speed);
+    else if (phase == Phase::pulling || phase == Phase::hanging) set_plates(0.0, spec.speed);
+    if (!spec.run_dir.empty()) {
+      out = std::make_unique<io::RunOutput>(io::RunOutput::resume(spec.run_dir, channels, rows, snaps));
+      label_organs();
+    }
+    say("pull " + num(spec.speed) + " m/s: resumed at t = " + num(w.time(), "%.4f") + " s (step " +
+        std::to_string(w.step_count()) + ") from " + ckpt_where);
+  } else {
+    if (!spec.run_dir.empty()) {
+      out = std::make_unique<io::RunOutput>(io::RunOutput::create(
+          spec.run_dir, channels,
+          std::string("pull ") + num(spec.speed) + " m/s " + clamp_mode_name(spec.mode) + " (" + cfg.name + ")", w.dt()));
+      label_organs();
+    }
+    sample_now(false);
+    if (snapshots) {
+      out->snapshot(w);
+      last_snapshot_step = w.step_count();
+    }
+    bonds_soil = soil_intact();
+  }
+  say("pull " + num(spec.speed) + " m/s (" + clamp_mode_name(spec.mode) + "): " + std::to_string(P.size()) +
+      " particles (" + std::to_string(nsoil) + " soil), " + std::to_string(ledger.size()) + " bonds (" +
+      std::to_string(bonds_soil) + " soil-plant), dt " + num(w.dt()) + " s");
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double t_wall0 = w.time();
+  auto last_say = wall0;
   const double min_gap = 0.1 * (site.xmax - site.xmin);
   while (true) {
     ledger.before_step(w);
@@ -374,6 +555,11 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
         break;
     }
 
+    if (snapshots && t + 1e-12 >= next_snapshot) {
+      out->snapshot(w);
+      last_snapshot_step = w.step_count();
+      while (next_snapshot <= t + 1e-12) next_snapshot += spec.snapshot_interval;
+    }
     if (t + 1e-12 >= next_sample) {
       sample_now(true);
       next_sample += spec.sample_interval;
@@ -404,13 +590,24 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
         if (phase == Phase::approach) left_sim = std::max(0.0, t_approach - t) + depth / spec.speed + spec.hang_time;
         else if (phase == Phase::hanging) left_sim = t_hang_end - t;
         else left_sim = std::max(0.0, spec.clearance - s.corm_bottom) / spec.speed + spec.hang_time;
-        const double eta_wall = left_sim * wall / t;
+        const double eta_wall = left_sim * wall / std::max(t - t_wall0, 1e-12);
         say("  [" + num(spec.speed) + " m/s] t = " + num(t, "%.3f") + " s " + phase_name[static_cast<int>(phase)] +
             ": F_C " + num(s.f_c, "%.1f") + " N, F_L " + num(f_l, "%.1f") + " N, eta " + num(s.eta, "%.2f") +
             ", corm bottom " + num(s.corm_bottom * 1e3, "%.0f") + " mm, soil bonds " + std::to_string(s.soil_bonds) +
             "/" + std::to_string(bonds_soil) + " (" + std::to_string(s.anchoring_bonds) + " in the bed); about " + num(eta_wall, "%.0f") + " s left");
       }
     }
+    if (spec.checkpoint_interval > 0.0 && t + 1e-12 >= next_checkpoint) {
+      while (next_checkpoint <= t + 1e-12) next_checkpoint += spec.checkpoint_interval;
+      write_checkpoint();
+      if (spec.interrupt_at > 0.0 && t + 1e-12 >= spec.interrupt_at)
+        throw StageError("pull", "interrupted at t = " + num(t) + " s after the checkpoint " + ckpt_where +
+                         " (interrupt_at); continue with --resume");
+    }
+  }
+  if (out) {
+    if (snapshots && last_snapshot_step != w.step_count()) out->snapshot(w);  // the final state
+    out->finish();
   }
   res.steps = w.step_count();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -26,6 +26,15 @@
 // - Bad input is refused before anything runs (validate_pull): speed <= 0, plates above the petioles,
 //   a clamp force the plates cannot reach (Hertz force of the petiole spheres facing the plates at an
 //   overlap of 10 % of their radius, the law's small-strain range), a plant that does not fit the trough.
+// - run.h5 / run.xdmf (when run_dir is set): the writer of `plantdem run` (solver/io/run_output.hpp)
+//   with the CSV's channels as sensor series and a snapshot at t = 0, every snapshot_interval and at the
+//   end; each particle carries its organ index (the model's PlantParticle::organ; soil: the organ count,
+//   named "soil"), the plates are the geometries "plate_left" and "plate_right".
+// - Checkpoints (checkpoint_interval): the world (World::save_state), the bond ledger and the protocol's
+//   own state (phase, slip-ratio window, sample accumulators, the samples so far, touch / slip-stop /
+//   peak / detach times, F_C, the next sample, snapshot and checkpoint times, the output's row and
+//   snapshot counts) after a whole step; resume rebuilds the same world from the plant and the bed,
+//   loads them, re-applies the plate kinematics of the saved phase, and continues bit-identically.
 #include <string>
 #include <vector>
 
@@ -59,6 +68,15 @@ struct PullSpec {
   double max_time = 0.0;          ///< s, simulated; 0: derived from the depth and the speed
   double sample_interval = 0.001; ///< s, CSV rows (1000 Hz)
   int threads = 1;                ///< OpenMP threads of this run (0: leave the OpenMP default)
+  /// Run folder of run.h5 (sensor series and particle snapshots) and run.xdmf; empty: neither written.
+  std::string run_dir;
+  double snapshot_interval = 0.005;  ///< s, between particle snapshots in run.h5 (0: none)
+  /// s, simulated time between checkpoints (run_dir/checkpoint.bin, written atomically; 0: none).
+  double checkpoint_interval = 0.0;
+  bool resume = false;            ///< continue from run_dir/checkpoint.bin (and run.h5.tmp)
+  /// s; > 0: stop with StageError right after the first checkpoint at or after this simulated time, as an
+  /// interrupted run would (leaves the checkpoint and run.h5.tmp; used to test resume)
+  double interrupt_at = 0.0;
 };
 
 /// One CSV row.

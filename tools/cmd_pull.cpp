@@ -1,7 +1,8 @@
 // `plantdem pull PLANT.h5 --speed 0.3[,0.5,...] [--clamp-force N] [--quick] -o RUN_DIR [--json F]`:
 // the simulated clamp-and-pull bench (paper 2.3, 3.2-3.3) on a plant model. The soil bed is settled once
 // per set of inputs and reused from the bed cache; several speeds run in parallel on that bed, each in
-// its own run folder (RUN_DIR itself for one speed, RUN_DIR/pull_<v>_m_s for several).
+// its own run folder (RUN_DIR itself for one speed, RUN_DIR/pull_<v>_m_s for several), which holds
+// sensors.csv, summary.json, pull.png and run.h5 + run.xdmf (particle snapshots, --snapshot-interval).
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -31,6 +32,10 @@ struct Args {
   double plate_height = 0.05;
   double gap = -1.0;
   double sample_rate = 1000.0;
+  double snapshot_interval = 0.005;
+  double checkpoint_interval = 0.0;
+  bool resume = false;
+  double interrupt_at = 0.0;
   int threads = 0;
   int seed = 1;
   std::string command;
@@ -80,6 +85,13 @@ void run(const Args& a) {
     if (a.gap >= 0.0) s.plates.gap = a.gap;
     if (!(a.sample_rate > 0.0)) throw InputError("--sample-rate", "must be positive", "e.g. 1000");
     s.sample_interval = 1.0 / a.sample_rate;
+    s.snapshot_interval = a.snapshot_interval;
+    s.checkpoint_interval = a.checkpoint_interval;
+    s.resume = a.resume;
+    s.interrupt_at = a.interrupt_at;
+    s.run_dir = (speeds.size() == 1 ? std::filesystem::path(a.out)
+                                    : std::filesystem::path(a.out) / ("pull_" + speed_label(v) + "_m_s"))
+                    .string();
     specs.push_back(s);
   }
   const Model plant = io::read_model(a.plant);
@@ -129,8 +141,7 @@ void run(const Args& a) {
   nlohmann::json all = nlohmann::json::array();
   std::vector<std::string> not_out;
   for (size_t k = 0; k < specs.size(); ++k) {
-    const std::filesystem::path dir = specs.size() == 1 ? std::filesystem::path(a.out)
-                                                        : std::filesystem::path(a.out) / ("pull_" + speed_label(speeds[k]) + "_m_s");
+    const std::filesystem::path dir = specs[k].run_dir;
     const pull::PullResult& r = results[k];
     const bool plotted = pull::write_run(dir, r, bed, cfg, info);
     all.push_back(nlohmann::json::parse(pull::summary_json(r, bed, cfg, info, plotted)));
@@ -169,6 +180,17 @@ void register_pull(CLI::App& app) {
   cmd->add_option("--plate-height", args->plate_height, "Plate bottom edge above the soil, m (paper: 0.05)")->default_val(0.05);
   cmd->add_option("--gap", args->gap, "Initial plate clearance to the petiole on each side, m (default 0.005; quick 0.001)");
   cmd->add_option("--sample-rate", args->sample_rate, "Rows of sensors.csv per second, Hz")->default_val(1000.0);
+  cmd->add_option("--snapshot-interval", args->snapshot_interval,
+                  "Simulated time between particle snapshots in run.h5 (run.xdmf for ParaView), s; 0: none")
+      ->default_val(0.005);
+  cmd->add_option("--checkpoint-interval", args->checkpoint_interval,
+                  "Simulated time between checkpoints (checkpoint.bin in each run folder), s; 0: none")
+      ->default_val(0.0);
+  cmd->add_flag("--resume", args->resume,
+                "Continue an interrupted run from its checkpoint.bin (same plant, options and -o)");
+  // Stops each run right after its first checkpoint at or after this simulated time, as an interrupted
+  // run would: used to test --resume.
+  cmd->add_option("--interrupt-at", args->interrupt_at, "")->group("");
   cmd->add_option("--threads", args->threads, "Threads in all (0: every core); split among the speeds");
   cmd->add_option("--seed", args->seed, "Seed of the soil bed (radii, lattice jitter)")->default_val(1);
   cmd->callback([args, force]() {
@@ -178,7 +200,10 @@ void register_pull(CLI::App& app) {
     c << "plantdem pull " << args->plant << " --speed " << args->speeds;
     if (args->fixed_force) c << " --clamp-force " << args->clamp_force;
     if (args->quick) c << " --quick";
-    c << " --plate-height " << args->plate_height << " --seed " << args->seed << " -o " << args->out;
+    c << " --plate-height " << args->plate_height << " --seed " << args->seed
+      << " --snapshot-interval " << args->snapshot_interval;
+    if (args->checkpoint_interval > 0.0) c << " --checkpoint-interval " << args->checkpoint_interval;
+    c << " -o " << args->out;
     args->command = c.str();
     run(*args);
   });

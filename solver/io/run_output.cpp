@@ -4,7 +4,9 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <mutex>
 #include <sstream>
 #include <system_error>
 
@@ -103,6 +105,13 @@ std::string snapshot_name(long k) {
   return buf;
 }
 
+// The serial HDF5 library is not thread-safe: one lock for every call into it from this file.
+std::recursive_mutex& hdf5_mutex() {
+  static std::recursive_mutex m;
+  return m;
+}
+using Lock = std::lock_guard<std::recursive_mutex>;
+
 std::vector<std::string> children(const H5::Group& g) {
   std::vector<std::string> out;
   const hsize_t n = g.getNumObjs();
@@ -133,6 +142,9 @@ struct RunOutput::Impl {
   hsize_t rows_written = 0;
   long snapshots = 0;
   bool closed = false;
+  std::string label_name;  // set_particle_label
+  std::vector<int> label_values;
+  std::vector<std::string> label_names;
 
   void write_rows() {
     const hsize_t add = buf_time.size();
@@ -157,11 +169,26 @@ struct RunOutput::Impl {
 
 RunOutput::RunOutput(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RunOutput::RunOutput(RunOutput&&) noexcept = default;
-RunOutput& RunOutput::operator=(RunOutput&&) noexcept = default;
-RunOutput::~RunOutput() = default;
+RunOutput& RunOutput::operator=(RunOutput&& o) noexcept {
+  Lock lock(hdf5_mutex());
+  impl_ = std::move(o.impl_);
+  return *this;
+}
+RunOutput::~RunOutput() {
+  Lock lock(hdf5_mutex());
+  impl_.reset();
+}
+
+void RunOutput::set_particle_label(const std::string& name, std::vector<int> values, std::vector<std::string> names) {
+  Impl& im = *impl_;
+  im.label_name = dataset_name(name);
+  im.label_values = std::move(values);
+  im.label_names = std::move(names);
+}
 
 RunOutput RunOutput::create(const fs::path& run_dir, const std::vector<std::string>& channels,
                             const std::string& scenario, double time_step) {
+  Lock lock(hdf5_mutex());
   auto im = std::make_unique<Impl>();
   im->dir = run_dir;
   im->tmp = run_dir / "run.h5.tmp";
@@ -195,6 +222,7 @@ RunOutput RunOutput::create(const fs::path& run_dir, const std::vector<std::stri
 
 RunOutput RunOutput::resume(const fs::path& run_dir, const std::vector<std::string>& channels, long rows,
                             long snapshots) {
+  Lock lock(hdf5_mutex());
   auto im = std::make_unique<Impl>();
   im->dir = run_dir;
   im->tmp = run_dir / "run.h5.tmp";
@@ -262,6 +290,7 @@ void RunOutput::append_row(double time, long step, const std::vector<double>& va
 }
 
 void RunOutput::flush() {
+  Lock lock(hdf5_mutex());
   try {
     impl_->write_rows();
     impl_->file.flush(H5F_SCOPE_GLOBAL);
@@ -271,6 +300,7 @@ void RunOutput::flush() {
 }
 
 void RunOutput::snapshot(const dem::World& w) {
+  Lock lock(hdf5_mutex());
   Impl& im = *impl_;
   const dem::Particles& p = w.particles();
   const hsize_t n = static_cast<hsize_t>(p.size());
@@ -296,6 +326,21 @@ void RunOutput::snapshot(const dem::World& w) {
     put_array(g, "radius_m", D, p.r.data(), n, 1, "m");
     put_array(g, "material", I, p.material.data(), n, 1, "");
     put_array(g, "body", I, p.body.data(), n, 1, "");
+    if (!im.label_name.empty()) {
+      if (im.label_values.size() != n)
+        throw StageError("run output", im.tmp.string() + ": the particle label '" + im.label_name + "' has " +
+                         std::to_string(im.label_values.size()) + " values for " + std::to_string(n) + " particles");
+      put_array(g, im.label_name, I, im.label_values.data(), n, 1, "");
+      const std::string names = im.label_name + "_names";
+      if (!root.nameExists(names)) {
+        std::vector<const char*> v;
+        for (const auto& s : im.label_names) v.push_back(s.c_str());
+        const hsize_t nn = v.size();
+        H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+        H5::DataSet d = root.createDataSet(names, t, H5::DataSpace(1, &nn));
+        if (nn > 0) d.write(v.data(), t);
+      }
+    }
     const auto& bi = w.bond_i();
     const auto& bj = w.bond_j();
     const auto& broken = w.bond_broken();
@@ -329,6 +374,7 @@ long RunOutput::rows() const { return static_cast<long>(impl_->rows_written + im
 long RunOutput::snapshots() const { return impl_->snapshots; }
 
 void RunOutput::finish() {
+  Lock lock(hdf5_mutex());
   Impl& im = *impl_;
   flush();
   im.series.clear();
@@ -340,11 +386,13 @@ void RunOutput::finish() {
 }
 
 void write_run_xdmf(const fs::path& xdmf_file, const fs::path& h5_file) {
+  Lock lock(hdf5_mutex());
   const std::string h5 = h5_file.filename().string();
   struct Snap {
     std::string name;
     double time;
     hsize_t n, nb, ng;
+    std::vector<std::string> labels;  // integer per-particle datasets beyond the fixed layout
   };
   std::vector<Snap> snaps;
   try {
@@ -353,7 +401,17 @@ void write_run_xdmf(const fs::path& xdmf_file, const fs::path& h5_file) {
     for (const auto& name : children(s)) {
       H5::Group g = s.openGroup(name);
       auto rows = [&](const char* d) { return extent(g.openDataSet(d)); };
-      snaps.push_back({name, get_num(g, "time_s"), rows("position_m"), rows("bond_intact"), rows("geometry_position_m")});
+      snaps.push_back({name, get_num(g, "time_s"), rows("position_m"), rows("bond_intact"), rows("geometry_position_m"), {}});
+      static const char* fixed[] = {"position_m", "velocity_m_s", "angular_velocity_rad_s", "radius_m", "material",
+                                    "body", "bond_pair", "bond_intact", "geometry_position_m", "geometry_force_N"};
+      for (const auto& c : children(g)) {
+        if (std::find(std::begin(fixed), std::end(fixed), c) != std::end(fixed)) continue;
+        if (g.childObjType(c) != H5O_TYPE_DATASET) continue;
+        H5::DataSet d = g.openDataSet(c);
+        if (d.getTypeClass() == H5T_INTEGER && d.getSpace().getSimpleExtentNdims() == 1 &&
+            extent(d) == snaps.back().n)
+          snaps.back().labels.push_back(c);
+      }
     }
   } catch (const H5::Exception& e) {
     throw StageError("run output", h5_file.string() + ": cannot be read for the XDMF sidecar: " + e.getDetailMsg());
@@ -389,7 +447,9 @@ void write_run_xdmf(const fs::path& xdmf_file, const fs::path& h5_file) {
       << attr("angular_velocity_rad_s", "Vector", base + "angular_velocity_rad_s", n + " 3", "Float", 8, "Node")
       << attr("radius_m", "Scalar", base + "radius_m", n, "Float", 8, "Node")
       << attr("material", "Scalar", base + "material", n, "Int", 4, "Node")
-      << attr("body", "Scalar", base + "body", n, "Int", 4, "Node") << "        </Grid>\n";
+      << attr("body", "Scalar", base + "body", n, "Int", 4, "Node");
+    for (const auto& l : s.labels) x << attr(l, "Scalar", base + l, n, "Int", 4, "Node");
+    x << "        </Grid>\n";
     if (s.nb > 0 && s.n > 0) {
       const std::string nb = std::to_string(s.nb);
       x << "        <Grid Name=\"bonds\" GridType=\"Uniform\">\n"

@@ -47,6 +47,11 @@ class RunOutput {
   void append_row(double time, long step, const std::vector<double>& values);
   /// Writes a snapshot of the world (/snapshots/NNNNNN) and flushes the file.
   void snapshot(const dem::World& w);
+  /// A per-particle integer label written with every later snapshot as /snapshots/NNNNNN/<name> (and
+  /// shown by the XDMF sidecar as a particle attribute), e.g. the organ of each particle; `names[k]`
+  /// names the value k and is stored once as the root dataset <name>_names. The world's particle count
+  /// must equal values.size() at each snapshot (StageError otherwise).
+  void set_particle_label(const std::string& name, std::vector<int> values, std::vector<std::string> names);
   /// Writes the buffered rows and flushes the file to disk.
   void flush();
   long rows() const;       ///< sensor rows written or buffered
@@ -60,8 +65,12 @@ class RunOutput {
   std::unique_ptr<Impl> impl_;
 };
 
+// Thread safety: the HDF5 library is the serial build, so every RunOutput call (and write_run_xdmf)
+// holds one process-wide lock; runs in parallel threads (several pull speeds) may each own a RunOutput.
+
 /// Writes the XDMF 3 sidecar of a run file: a temporal collection with, per snapshot, the particles
-/// (Polyvertex with velocity, angular velocity, radius, material and body), the bonds (Polyline cells
+/// (Polyvertex with velocity, angular velocity, radius, material, body and any particle label set with
+/// RunOutput::set_particle_label), the bonds (Polyline cells
 /// of two particles with their intact flag) and the geometry reference points. The arrays stay in the
 /// HDF5 file, referenced by its file name relative to the sidecar's folder.
 void write_run_xdmf(const std::filesystem::path& xdmf_file, const std::filesystem::path& h5_file);
