@@ -57,17 +57,19 @@ double volume_below(double z, double r) {
 
 // Plant volume below the soil surface (plant frame z < 0), m^3: an organ entirely below counts its
 // real volume (spheres overlap inside a clump), any other its spheres' parts below the surface.
+// The organ's real volume (mesh, tube) times the fraction of its particles' volume below the surface.
+// Summing the spheres alone would count the overlaps of a sphere-filled corm several times over (a
+// 58-sphere corm's spheres add up to several corm volumes) and leave the bin short of soil.
 double plant_volume_below(const Model& m) {
   const PlantData& p = m.plant;
-  std::vector<double> sum(p.organs.size(), 0.0);
-  std::vector<unsigned char> all_below(p.organs.size(), 1);
+  std::vector<double> below(p.organs.size(), 0.0), all(p.organs.size(), 0.0);
   for (const PlantParticle& q : p.particles) {
-    sum[q.organ] += volume_below(q.position.z(), q.radius);
-    if (q.position.z() + q.radius > 0.0) all_below[q.organ] = 0;
+    below[q.organ] += volume_below(q.position.z(), q.radius);
+    all[q.organ] += 4.0 / 3.0 * M_PI * q.radius * q.radius * q.radius;
   }
   double v = 0.0;
   for (size_t o = 0; o < p.organs.size(); ++o)
-    v += (all_below[o] && p.organs[o].volume > 0.0) ? p.organs[o].volume : sum[o];
+    v += (p.organs[o].volume > 0.0 && all[o] > 0.0) ? p.organs[o].volume * below[o] / all[o] : below[o];
   return v;
 }
 

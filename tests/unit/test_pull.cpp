@@ -152,6 +152,18 @@ TEST(SoilBed, QuickCountFillsTheDepth) {
   EXPECT_EQ(soil_count(m, paper_bin()), 37875);
 }
 
+TEST(SoilBed, OverlappingCormSpheresDoNotShrinkTheSoilCount) {
+  // A sphere-filled corm overlaps itself: the same corm given as ten copies of each of its spheres has
+  // the same real volume, so the bin gets the same soil (the count follows the organ's volume, not the
+  // spheres' sum, which would be ten times too large).
+  const Model m = compact_plant();
+  Model dup = m;
+  for (const PlantParticle& q : m.plant.particles)
+    for (int c = 0; c < 9; ++c) dup.plant.particles.push_back(q);
+  const BinConfig q = quick_bin();
+  EXPECT_EQ(soil_count(dup, q), soil_count(m, q));
+}
+
 TEST(Planting, RefusesTwoBondKindsOnOneOrganPair) {
   Model m = compact_plant();
   m.plant.bond_kinds.push_back({"other", 1e9, 1e9, 1e8, 1e8});
