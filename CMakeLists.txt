@@ -47,6 +47,7 @@ add_subdirectory(solver)
 add_subdirectory(builder)
 add_subdirectory(pull)
 add_subdirectory(analysis)
+add_subdirectory(effects)
 add_subdirectory(tools)
 
 if(PLANTDEM_BUILD_TESTS)

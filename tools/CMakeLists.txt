@@ -13,12 +13,15 @@ add_library(plantdem_tools
   cmd_compare.cpp
   report_compare.cpp
   cmd_pull.cpp
+  cmd_effects.cpp
 )
 target_link_libraries(plantdem_tools
   PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE plantdem_warnings)
 # Plant builder and model library (issue 4); the library verb is an MPI task farm when MPI is found.
 target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend)
+# Effects library (issue 6).
+target_link_libraries(plantdem_tools PUBLIC plantdem_effects)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   target_link_libraries(plantdem_tools PRIVATE MPI::MPI_CXX)

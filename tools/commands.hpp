@@ -16,6 +16,7 @@ void register_bend(CLI::App& app);
 void register_library(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_pull(CLI::App& app);
+void register_effects(CLI::App& app);
 
 inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
   static const std::vector<std::function<void(CLI::App&)>> table = {
@@ -29,6 +30,7 @@ inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
       register_library,
       register_compare,
       register_pull,
+      register_effects,
   };
   return table;
 }

@@ -19,6 +19,9 @@ add_dependencies(test_bend_cli plantdem)
 # Pull-out force cross-check against LIGGGHTS (issue 5); skips the comparison without `liggghts`.
 plantdem_add_test(NAME test_pull_liggghts LABELS e2e SOURCES test_pull_liggghts.cpp LIBS plantdem_crosscheck TIMEOUT 900)
 target_compile_definitions(test_pull_liggghts PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
+# Effects library (issue 6): `plantdem effects --json` lists every effect of the table.
+plantdem_add_test(NAME test_effects_cli LABELS e2e SOURCES test_effects_cli.cpp LIBS plantdem_effects)
+add_dependencies(test_effects_cli plantdem)
 # Pull run file (issue 5 "Output"): run.h5 snapshots with organs and the run.xdmf sidecar.
 plantdem_add_test(NAME test_pull_snapshots LABELS e2e slow SOURCES test_pull_snapshots.cpp
   LIBS plantdem_pull plantdem_io HDF5::HDF5 TIMEOUT 1800)

@@ -17,3 +17,4 @@ plantdem_add_test(NAME test_contact_kernels LABELS unit SOURCES test_contact_ker
 plantdem_add_test(NAME test_scenario LABELS unit SOURCES test_scenario.cpp LIBS plantdem_scenario)
 plantdem_add_test(NAME test_mesh_geometry LABELS unit SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario plantdem_io)
 plantdem_add_test(NAME test_pull LABELS unit SOURCES test_pull.cpp LIBS plantdem_pull)
+plantdem_add_test(NAME test_effects LABELS unit SOURCES test_effects.cpp LIBS plantdem_effects plantdem_analysis)
