@@ -16,39 +16,15 @@
 
 #include "plantdem/version.hpp"
 #include "solver/atomic_file.hpp"
+#include "solver/io/h5_attributes.hpp"
 #include "solver/error.hpp"
 
 namespace plantdem::io {
 
 namespace {
 
-H5::Group make_group(H5::Group& parent, const std::string& name) {
-  // C API for the creation property (the C++ wrappers cannot set link creation order); the wrapper
-  // constructed from a raw id takes a reference of its own, so ours is released right away or the
-  // file would stay open (and locked) after the writer closes it.
-  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
-  H5Pset_link_creation_order(gcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
-  const hid_t gid = H5Gcreate2(parent.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
-  H5Pclose(gcpl);
-  if (gid < 0) throw H5::GroupIException("make_group", "cannot create group '" + name + "'");
-  H5::Group g(gid);
-  H5Idec_ref(gid);
-  return g;
-}
-
-void put(H5::H5Object& obj, const std::string& key, const std::string& value) {
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  H5::Attribute a = obj.createAttribute(key, t, H5::DataSpace(H5S_SCALAR));
-  a.write(t, value);
-}
-void put(H5::H5Object& obj, const std::string& key, double value) {
-  H5::Attribute a = obj.createAttribute(key, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
-  a.write(H5::PredType::NATIVE_DOUBLE, &value);
-}
-void put(H5::H5Object& obj, const std::string& key, int value) {
-  H5::Attribute a = obj.createAttribute(key, H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
-  a.write(H5::PredType::NATIVE_INT, &value);
-}
+using h5::make_group;
+using h5::put;
 
 void put_matrix(H5::Group& g, const std::string& name, const std::vector<double>& rowmajor, hsize_t rows,
                 hsize_t cols) {
