@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "pull/effect_hooks.hpp"
 #include "pull/soil_bed.hpp"
 
 namespace plantdem::pull {
@@ -77,6 +78,8 @@ struct PullSpec {
   /// s; > 0: stop with StageError right after the first checkpoint at or after this simulated time, as an
   /// interrupted run would (leaves the checkpoint and run.h5.tmp; used to test resume)
   double interrupt_at = 0.0;
+  /// Candidate effects switched on in this pull (besides any the plant model carries); none by default.
+  std::vector<EffectSetting> effects;
 };
 
 /// One CSV row.
