@@ -1,4 +1,5 @@
 // Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8; see liggghts_crosscheck.hpp for the rationale.
+#include "solver/find_program.hpp"
 #include "pull/liggghts_crosscheck.hpp"
 
 #include <omp.h>
@@ -435,14 +436,7 @@ ForceCurve run_plantdem_crosscheck(const Model& corm_plant, const CrosscheckBed&
 }
 
 bool liggghts_available(const std::string& exe) {
-  if (exe.find('/') != std::string::npos) return access(exe.c_str(), X_OK) == 0;
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':'))
-    if (!dir.empty() && access((fs::path(dir) / exe).c_str(), X_OK) == 0) return true;
-  return false;
+  return !find_program(exe).empty();
 }
 
 ForceCurve run_liggghts_crosscheck(const CrosscheckBed& bed, const CrosscheckPlan& plan,

@@ -1,17 +1,95 @@
 #pragma once
-// Rayleigh time step (EDEM theory manual; Li, Xu & Thornton 2005): the time a Rayleigh surface wave
-// needs to cross a sphere, T_R = pi R sqrt(rho / G) / (0.1631 v + 0.8766), G = E / (2 (1 + v)).
-// The paper ran at 4.6 % of T_R of the smallest particle.
+// Stable time steps: the Rayleigh step of the contacts and the critical step of the parallel bonds.
+//
+// Rayleigh step (EDEM theory manual; Li, Xu & Thornton 2005): the time a Rayleigh surface wave needs to
+// cross a sphere, T_R = pi R sqrt(rho / G) / (0.1631 v + 0.8766), G = E / (2 (1 + v)). The paper ran at
+// 4.6 % of T_R of the smallest particle.
+//
+// Bond step. Rationale.
+// - A parallel bond (solver/contact/parallel_bond.hpp) is six linear springs between two rigid bodies:
+//   normal k_n = S_n A and two tangential k_t = S_t A on the relative velocity at the contact point c,
+//   twist S_t J and two bending S_n J / 2 on the relative angular velocity. Its stiffness matrix is
+//   K = G^T diag(k) G, G the 6 x 12 map from the two bodies' (v, w) to the six spring rates; a row of
+//   a translational spring along e is (e, (c - X_a) x e, -e, -(c - X_b) x e), of a rotational one
+//   (0, e, 0, -e). The bodies are what moves: a free sphere with m and 2/5 m r^2 about its centre, a
+//   clump member with the clump's mass and inertia tensor about the clump's centre of mass (so a small
+//   sphere of a heavy corm counts as heavy, and a lever arm from the corm's centre counts), a
+//   prescribed particle as immovable.
+// - Per bond and end e, mu_e = lambda_max(diag(sqrt k) G_e M_e^-1 G_e^T diag(sqrt k)): the bond's
+//   stiffest mode with the other end held. With |u + v|^2 <= (1 + t)|u|^2 + (1 + 1/t)|v|^2 and
+//   t = sqrt(mu_b / mu_a), a bond adds at most mu_a + sqrt(mu_a mu_b) to the Rayleigh quotient of
+//   end a per unit of its mass-weighted motion, so the network's omega_max^2 is at most the largest
+//   sum of these over the bonds of one body. The bound is exact for a body bonded to a fixed one and
+//   for the shortest axial wave of a uniform chain (4 k / m); for two equal touching spheres it gives
+//   7.93 k_t / m against the exact 7 k_t / m (shear with equal rotations), a step 6 % short. The uneven
+//   split matters at a hub: a corm bonded to hundreds of light pseudostem spheres gets
+//   mu_corm + sqrt(mu_corm mu_sphere) from each, not the light sphere's mu (which an even split,
+//   lambda_bond on both ends, would give it hundreds of times).
+// - Velocity Verlet is stable for omega dt < 2: the critical bond step is 2 / omega_max. A chosen step
+//   takes kBondStepFraction = 1/2 of it (omega_max dt <= 1, ~6 steps per period of the stiffest mode,
+//   where the bound is tight; Verlet's frequency error (omega dt)^2 / 24 <= 4 % on that mode, the local
+//   rattle of one bonded sphere on its neighbours, not the bending and pulling a run measures, whose
+//   frequencies are far lower). A set step above the critical one is refused unless forced.
+#include <Eigen/Eigenvalues>
 #include <cmath>
+
+#include "solver/contact/parallel_bond.hpp"
+#include "solver/vec.hpp"
 
 namespace plantdem::dem {
 
 inline constexpr double kDefaultRayleighFraction = 0.046;
+/// Fraction of the critical bond step a chosen step takes (omega_max dt = 1).
+inline constexpr double kBondStepFraction = 0.5;
 
 /// @param radius m, @param density kg/m^3, @param youngs Pa, @param poisson non-dimensional. @return s
 inline double rayleigh_time_step(double radius, double density, double youngs, double poisson) {
   const double g = youngs / (2.0 * (1.0 + poisson));
   return M_PI * radius * std::sqrt(density / g) / (0.1631 * poisson + 0.8766);
 }
+
+/// The rigid body a bond end moves: inverse mass and inverse inertia in space (zero: immovable) about
+/// its centre of mass.
+struct BondEnd {
+  double inv_mass = 0.0;                ///< 1/kg
+  Mat3 inv_inertia = Mat3::Zero();      ///< 1/(kg m^2), space frame
+  Vec3 center = Vec3::Zero();           ///< m, centre of mass (a free sphere's centre)
+};
+
+/// Largest omega^2 of one bond with its other end held, 1/s^2 (mu_e above). @param n unit normal
+/// (either sign), @param contact m, the bond's contact point (where the relative velocity is taken).
+inline double bond_end_omega_squared(const BondParams& p, const BondSection& s, const Vec3& n, const Vec3& contact,
+                                     const BondEnd& e) {
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  // Two unit tangents completing n.
+  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3(Vec3::UnitX()) : Vec3(Vec3::UnitY());
+  const Vec3 t1 = n.cross(helper).normalized(), t2 = n.cross(t1);
+  const Vec3 dir[6] = {n, t1, t2, n, t1, t2};
+  const double kn = p.normal_stiffness * s.area, kt = p.shear_stiffness * s.area;
+  const double ktw = p.shear_stiffness * s.polar, kb = 0.5 * p.normal_stiffness * s.polar;
+  const double k[6] = {kn, kt, kt, ktw, kb, kb};
+  // Rows of G for this end (the sign of the other end's rows does not enter): (e, arm x e) or (0, e).
+  const Vec3 arm = contact - e.center;
+  Mat6 g;
+  for (int r = 0; r < 6; ++r) {
+    const double sk = std::sqrt(k[r]);
+    if (r < 3) {
+      g.block<1, 3>(r, 0) = sk * dir[r].transpose();
+      g.block<1, 3>(r, 3) = sk * arm.cross(dir[r]).transpose();
+    } else {
+      g.block<1, 3>(r, 0).setZero();
+      g.block<1, 3>(r, 3) = sk * dir[r].transpose();
+    }
+  }
+  Mat6 minv = Mat6::Zero();
+  minv.block<3, 3>(0, 0) = e.inv_mass * Mat3::Identity();
+  minv.block<3, 3>(3, 3) = e.inv_inertia;
+  const Mat6 m = g * minv * g.transpose();
+  Eigen::SelfAdjointEigenSolver<Mat6> eig(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
+  return std::max(0.0, eig.eigenvalues().maxCoeff());
+}
+
+/// Velocity Verlet's critical step for a largest angular frequency^2 omega2, s (infinite for 0).
+inline double verlet_critical_step(double omega2) { return omega2 > 0.0 ? 2.0 / std::sqrt(omega2) : 1e300; }
 
 }  // namespace plantdem::dem

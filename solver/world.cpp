@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <tuple>
 
 #include "solver/contact/pair_force.hpp"
 #include "solver/contact/rolling_cdt.hpp"
@@ -173,7 +174,13 @@ void World::initialize() {
                          g.def.name + "' by " + fmt("%.6g", -gap.distance) + " m",
                          "move the particle or the geometry");
     }
-  // Time step from the smallest Rayleigh step.
+  // Bonds with their sections and parameters (before the time step: their stiffness bounds it).
+  for (size_t k = 0; k < bi.size(); ++k) {
+    const int i = std::min(bi[k], bj[k]), j = std::max(bi[k], bj[k]);
+    const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
+    append_bond(i, j, pp);
+  }
+  // Time step from the smallest Rayleigh step and the critical bond step (solver/timestep.hpp).
   rayleigh_ = 1e300;
   double rmin = 1e300;
   for (int i = 0; i < n; ++i) {
@@ -185,25 +192,21 @@ void World::initialize() {
     rayleigh_ = 1e-3;
     rmin = 1e-3;
   }
+  update_bond_step();
   if (settings_.time_step > 0.0) {
     if (settings_.time_step > rayleigh_ && !settings_.force_time_step)
       throw InputError("simulation.time_step", "is " + fmt("%.6g", settings_.time_step) +
                        " s, above the Rayleigh step " + fmt("%.6g", rayleigh_) + " s of the smallest particle",
                        "use a smaller step (the paper used 4.6 % of it) or set force_time_step = true");
     dt_ = settings_.time_step;
+    check_bond_step("simulation.time_step");
   } else {
-    dt_ = settings_.rayleigh_fraction * rayleigh_;
+    dt_ = std::min(settings_.rayleigh_fraction * rayleigh_, kBondStepFraction * bond_step_);
   }
   skin_ = settings_.skin > 0.0 ? settings_.skin : 0.5 * rmin;
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   margin_ = skin_ + table_.max_jkr_reach(rmax);
-  // Bonds with their sections and parameters.
-  for (size_t k = 0; k < bi.size(); ++k) {
-    const int i = std::min(bi[k], bj[k]), j = std::max(bi[k], bj[k]);
-    const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
-    append_bond(i, j, pp);
-  }
   for (Geometry& g : geoms_) g.velocity = profile_velocity(g.def.velocity_profile, 0.0);
   initialized_ = true;
   rebuild_lists();
@@ -303,7 +306,84 @@ int World::form_bonds() {
       ++formed;
     }
   bonds_formed_ = true;
+  update_bond_step();
+  if (initialized_) check_bond_step("simulation.bond_formation_time");
   return formed;
+}
+
+World::BondEndInfo World::bond_end(int i) const {
+  BondEndInfo e;
+  const int b = p_.body[i];
+  if (b >= 0) {
+    const Mat3 rot = b_.q[b].toRotationMatrix();
+    e.end.inv_mass = 1.0 / b_.m[b];
+    e.end.inv_inertia = rot * b_.inertia[b].cwiseInverse().asDiagonal() * rot.transpose();
+    e.end.center = b_.x[b];
+    e.node = p_.size() + b;
+  } else {
+    e.end.inv_mass = p_.inv_m[i];
+    e.end.inv_inertia = p_.inv_i[i] * Mat3::Identity();
+    e.end.center = p_.x[i];
+    e.node = i;
+  }
+  e.moves = e.end.inv_mass > 0.0;
+  return e;
+}
+
+void World::update_bond_step() {
+  // Per moving body (a free sphere or a clump), the sum of mu_e + sqrt(mu_a mu_b) over its intact bonds.
+  const int nodes = p_.size() + b_.size();
+  std::vector<double> sum(static_cast<size_t>(nodes), 0.0), top(static_cast<size_t>(nodes), 0.0);
+  std::vector<int> top_bond(static_cast<size_t>(nodes), -1), top_particle(static_cast<size_t>(nodes), -1);
+  for (size_t b = 0; b < bond_i_.size(); ++b) {
+    if (bond_broken_[b]) continue;
+    const int i = bond_i_[b], j = bond_j_[b];
+    const BondEndInfo a = bond_end(i), c = bond_end(j);
+    if (a.node == c.node || (!a.moves && !c.moves)) continue;  // inside one rigid body, or nothing moves
+    const Vec3 d = p_.x[i] - p_.x[j];
+    const double len = d.norm();
+    if (!(len > 0.0)) continue;
+    const Vec3 nrm = d / len;
+    const Vec3 contact = p_.x[i] - (len * p_.r[i] / (p_.r[i] + p_.r[j])) * nrm;
+    const double mu_a = a.moves ? bond_end_omega_squared(bond_par_[b], bond_sec_[b], nrm, contact, a.end) : 0.0;
+    const double mu_c = c.moves ? bond_end_omega_squared(bond_par_[b], bond_sec_[b], nrm, contact, c.end) : 0.0;
+    const double shared = std::sqrt(mu_a * mu_c);
+    for (const auto& [e, own, mu] : {std::tuple{a, i, mu_a}, std::tuple{c, j, mu_c}}) {
+      if (!e.moves) continue;
+      const auto k = static_cast<size_t>(e.node);
+      const double w2 = mu + shared;
+      sum[k] += w2;
+      if (w2 > top[k]) {
+        top[k] = w2;
+        top_bond[k] = static_cast<int>(b);
+        top_particle[k] = own;
+      }
+    }
+  }
+  bond_step_ = 1e300;
+  bond_step_bond_ = bond_step_particle_ = -1;
+  for (int k = 0; k < nodes; ++k) {
+    const double step = verlet_critical_step(sum[static_cast<size_t>(k)]);
+    if (step < bond_step_) {
+      bond_step_ = step;
+      bond_step_bond_ = top_bond[static_cast<size_t>(k)];
+      bond_step_particle_ = top_particle[static_cast<size_t>(k)];
+    }
+  }
+}
+
+void World::check_bond_step(const std::string& where) const {
+  if (dt_ <= bond_step_ || settings_.force_time_step) return;
+  const int b = bond_step_bond_, i = bond_step_particle_;
+  const int other = bond_i_[static_cast<size_t>(b)] == i ? bond_j_[static_cast<size_t>(b)] : bond_i_[static_cast<size_t>(b)];
+  throw InputError(where, "time step " + fmt("%.6g", dt_) + " s is above the critical bond step " +
+                   fmt("%.6g", bond_step_) + " s of " + describe(i) + ", whose stiffest bond is bonds[" +
+                   std::to_string(b) + "] to " + describe(other) + " (bond radius " +
+                   fmt("%.3g", bond_sec_[static_cast<size_t>(b)].radius * 1e3) + " mm, S_n " +
+                   fmt("%.3g", bond_par_[static_cast<size_t>(b)].normal_stiffness) + " N/m^3): it would blow up",
+                   "use a step below " + fmt("%.3g", bond_step_) + " s (or leave time_step unset: " +
+                   fmt("%.0f", kBondStepFraction * 100.0) + " % of it is chosen), soften the bond, or set "
+                   "force_time_step = true");
 }
 
 void World::compute_forces(double dt) {
@@ -540,6 +620,7 @@ void World::compute_forces(double dt) {
       g.force -= wforce_[k];
       g.torque -= (wpoint_[k] - g.position).cross(wforce_[k]) + wroll_[k];
     }
+  for (size_t g = 0; g < geom_load_.size(); ++g) geoms_[g].force += geom_load_[g];
 
   if (bad != INT_MAX) {
     bad_particle_ = bad;
@@ -555,8 +636,9 @@ std::string World::describe(int i) const {
 void World::check_blow_up() {
   const int i = bad_particle_;
   const std::string when = "step " + std::to_string(steps_) + " (t = " + fmt("%.6g", time_) + " s)";
-  const std::string step_info = "dt = " + fmt("%.4g", dt_) + " s = " + fmt("%.3g", dt_ / rayleigh_ * 100.0) +
-                                " % of the Rayleigh step";
+  std::string step_info = "dt = " + fmt("%.4g", dt_) + " s = " + fmt("%.3g", dt_ / rayleigh_ * 100.0) +
+                          " % of the Rayleigh step";
+  if (bond_step_ < 1e299) step_info += " and " + fmt("%.3g", dt_ / bond_step_ * 100.0) + " % of the critical bond step";
   if (!std::isfinite(p_.f[i].squaredNorm()) || !std::isfinite(p_.x[i].squaredNorm()) ||
       !std::isfinite(p_.v[i].squaredNorm()))
     throw BlowUpError("blow-up at " + when + ": force or state of " + describe(i) +
@@ -672,6 +754,27 @@ void World::step() {
   compute_forces(dt_);
   kick(h);
   update_members(false);
+}
+
+void World::set_pair_friction(int a, int b, double mu_s) {
+  const int nm = table_.material_count();
+  if (a < 0 || a >= nm || b < 0 || b >= nm)
+    throw InputError("set_pair_friction", "material ids " + std::to_string(a) + ", " + std::to_string(b) +
+                     " out of range (" + std::to_string(nm) + " materials)", "pass ids add_material returned");
+  if (!(mu_s >= 0.0) || !std::isfinite(mu_s))
+    throw InputError("set_pair_friction", "friction " + fmt("%.6g", mu_s) + "; it must be >= 0 and finite", "");
+  InteractionParams p = table_.interaction(a, b);
+  if (p.static_friction == mu_s) return;
+  p.static_friction = mu_s;
+  table_.set(a, b, p);
+  table_.finalize();
+}
+
+void World::set_geometry_load(int g, const Vec3& f) {
+  if (g < 0 || g >= static_cast<int>(geoms_.size()))
+    throw InputError("set_geometry_load", "geometry " + std::to_string(g) + " does not exist", "");
+  if (geom_load_.size() != geoms_.size()) geom_load_.assign(geoms_.size(), Vec3::Zero());
+  geom_load_[static_cast<size_t>(g)] = f;
 }
 
 void World::run_steps(long count) {

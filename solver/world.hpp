@@ -12,9 +12,13 @@
 //   hash is the same at any thread count (tests/validation/test_determinism.cpp).
 // - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
 //   breaks, the pair's ordinary contact law takes over (DESIGN.md).
-// - Safety: the step is a fraction of the Rayleigh step of the smallest sphere and a user step above
-//   the Rayleigh step is refused unless forced; a NaN or an overlap beyond a fraction (default half) of
-//   a radius stops the run with a BlowUpError naming the particle, the step and the likely cause.
+// - Safety: the step is the smaller of a fraction of the Rayleigh step of the smallest sphere and
+//   kBondStepFraction of the critical bond step (bond stiffness against the masses and inertias of the
+//   bodies it joins, clumps as wholes; solver/timestep.hpp). A user step above the Rayleigh step or the
+//   critical bond step is refused unless forced, naming the bond and the particle; so is a step that
+//   bonds formed at bond_formation_time would make unstable. A NaN or an overlap beyond a fraction
+//   (default half) of a radius stops the run with a BlowUpError naming the particle, the step and the
+//   likely cause.
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -29,6 +33,7 @@
 #include "solver/model.hpp"
 #include "solver/neighbor.hpp"
 #include "solver/particles.hpp"
+#include "solver/timestep.hpp"
 
 namespace plantdem::dem {
 
@@ -48,9 +53,9 @@ class BlowUpError : public StageError {
 struct WorldSettings {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< m/s^2
   double skin = 0.0;               ///< m, Verlet skin; <= 0 picks half the smallest radius
-  double time_step = 0.0;          ///< s; <= 0 picks rayleigh_fraction x the Rayleigh step
+  double time_step = 0.0;          ///< s; <= 0 picks min(rayleigh_fraction x Rayleigh, bond step / 2)
   double rayleigh_fraction = 0.046;  ///< non-dimensional, in (0, 1]
-  bool force_time_step = false;    ///< accept a time_step above the Rayleigh step
+  bool force_time_step = false;    ///< accept a time_step above the Rayleigh or the critical bond step
   double global_damping = 0.0;     ///< 1/s, viscous background damping F = -c m v (0: none)
   double max_overlap_fraction = 0.5;  ///< non-dimensional: blow-up when an overlap exceeds this x radius
   std::optional<double> bond_formation_time;  ///< s: form bonds where contact radii overlap, once
@@ -121,6 +126,11 @@ class World {
   long step_count() const { return steps_; }
   double dt() const { return dt_; }
   double rayleigh_step() const { return rayleigh_; }
+  /// Critical step of the intact bonds, s (1e300 without bonds): 2 / omega_max (solver/timestep.hpp).
+  double bond_step() const { return bond_step_; }
+  /// The bond and the particle that set bond_step() (-1 without bonds).
+  int bond_step_bond() const { return bond_step_bond_; }
+  int bond_step_particle() const { return bond_step_particle_; }
   double skin() const { return skin_; }
   long rebuild_count() const { return rebuilds_; }
   const WorldSettings& settings() const { return settings_; }
@@ -131,6 +141,14 @@ class World {
   const Bodies& bodies() const { return b_; }
   const std::vector<Geometry>& geometries() const { return geoms_; }
   std::vector<Geometry>& geometries_mutable() { return geoms_; }
+  /// Static friction of the material pair (a, b) from the next step on (velocity-dependent friction set
+  /// between steps; pull/hooks/velocity_friction.cpp). Not part of save_state: the caller sets it again.
+  void set_pair_friction(int a, int b, double mu_s);
+  /// Force added to geometry g's sensed force (Geometry::force, which servos read) in every force pass
+  /// from the next step on, N: the reaction of a force a caller puts on particles through external_force
+  /// on the geometry's behalf (pull/hooks/petiole_viscoelasticity.cpp). Zero unless set; not part of
+  /// save_state (the caller sets it before every step).
+  void set_geometry_load(int g, const Vec3& f);
 
   Energies energies() const;
   BondCounts bond_counts() const;
@@ -166,6 +184,16 @@ class World {
   void check_blow_up();
   std::string describe(int i) const;
   void append_bond(int i, int j, const PairParams& pp);
+  /// The body particle i moves with, as the bond step sees it; node: particle index, or size() + clump.
+  struct BondEndInfo {
+    BondEnd end;
+    int node = -1;
+    bool moves = false;
+  };
+  BondEndInfo bond_end(int i) const;
+  void update_bond_step();
+  /// Throws InputError (at `where`) when dt_ is above the critical bond step and the step is not forced.
+  void check_bond_step(const std::string& where) const;
   /// The list of dynamic members save_state/load_state visit (world_state.cpp): a new member is one line.
   template <class Self, class Archive>
   static void state_fields(Self& self, Archive& ar);
@@ -175,6 +203,7 @@ class World {
   Particles p_;
   Bodies b_;
   std::vector<Geometry> geoms_;
+  std::vector<Vec3> geom_load_;  // set_geometry_load(); empty unless used
   Vec3 gravity_;
 
   // Pair list and per-pair slots.
@@ -213,6 +242,8 @@ class World {
   bool bonds_formed_ = false;
 
   double dt_ = 0.0, rayleigh_ = 0.0, skin_ = 0.0, margin_ = 0.0, time_ = 0.0;
+  double bond_step_ = 1e300;
+  int bond_step_bond_ = -1, bond_step_particle_ = -1;
   long steps_ = 0, rebuilds_ = 0;
   bool initialized_ = false;
   int bad_particle_ = -1;

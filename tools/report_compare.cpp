@@ -8,6 +8,7 @@
 //
 // index.html carries one small script: it counts the plots that decoded and writes the count into
 // <body data-plots-loaded>, so a headless-browser check can tell that every image really loaded.
+#include "solver/find_program.hpp"
 #include "tools/report_compare.hpp"
 
 #include <fcntl.h>
@@ -370,20 +371,7 @@ std::string index_html(const CompareResult& r, const ReportInputs& in, const Plo
 }  // namespace
 
 fs::path find_gnuplot() {
-  const char* path = std::getenv("PATH");
-  std::string p = path ? path : "";
-  std::size_t start = 0;
-  while (start <= p.size()) {
-    const auto end = p.find(':', start);
-    const std::string dir = p.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    if (!dir.empty()) {
-      const fs::path cand = fs::path(dir) / "gnuplot";
-      std::error_code ec;
-      if (fs::is_regular_file(cand, ec) && ::access(cand.c_str(), X_OK) == 0) return cand;
-    }
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
+  if (auto g = find_program("gnuplot"); !g.empty()) return g;
   throw InputError("--report", "gnuplot not found on PATH; the report's plots are drawn with it",
                    "install gnuplot (apt-get install gnuplot-nox) or leave out --report");
 }
