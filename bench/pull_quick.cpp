@@ -3,7 +3,8 @@
 // folder. Prints wall time, particles, steps, particle-steps per second and peak memory as a table;
 // with --max-time T the pull stops after T s simulated and the table extrapolates the wall time of the
 // paper's 3 s (the time per step is flat once the pull is under way).
-// Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [SPEED...]
+// --effect NAME[:PARAM=VALUE,...] (repeatable) switches on an effect of the effects library in every pull.
+// Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]... [SPEED...]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -25,12 +26,24 @@ int main(int argc, char** argv) {
   bool paper = false;
   double max_time = 0.0;
   std::vector<double> speeds;
+  std::vector<EffectSetting> effects;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--paper") paper = true;
     else if (a == "--max-time" && k + 1 < argc) max_time = std::atof(argv[++k]);
     else if (a == "--cache" && k + 1 < argc) cache = argv[++k];
     else if (a == "--out" && k + 1 < argc) run = argv[++k];
+    else if (a == "--effect" && k + 1 < argc) {
+      const std::string e = argv[++k];
+      EffectSetting s;
+      s.name = e.substr(0, e.find(':'));
+      for (size_t at = e.find(':'); at != std::string::npos;) {
+        const size_t end = e.find(',', at + 1), eq = e.find('=', at + 1);
+        s.params[e.substr(at + 1, eq - at - 1)] = std::atof(e.substr(eq + 1, end - eq - 1).c_str());
+        at = end;
+      }
+      effects.push_back(s);
+    }
     else speeds.push_back(std::atof(argv[k]));
   }
   if (speeds.empty()) speeds.push_back(0.3);
@@ -47,6 +60,7 @@ int main(int argc, char** argv) {
     spec.speed = v;
     if (!paper) apply_quick(spec);
     spec.max_time = max_time;
+    spec.effects = effects;
     spec.threads = 0;  // OMP_NUM_THREADS
     const PullResult r = run_pull(plant, bed, cfg, spec, "compact_plant", say);
     write_run(run + "/" + cfg.name + "_v" + std::to_string(v), r, bed, cfg, {"compact_plant", "", "plantdem_pull_quick"});

@@ -9,10 +9,20 @@ add_library(plantdem_pull
   bond_ledger.cpp
   protocol.cpp
   pull_output.cpp
+  simulate.cpp
+  effect_hooks.cpp
+  hooks/root_anchorage.cpp
+  hooks/capillary_cohesion.cpp
+  hooks/viscous_drag.cpp
+  hooks/petiole_viscoelasticity.cpp
+  hooks/velocity_friction.cpp
+  hooks/measurement_chain.cpp
 )
 target_link_libraries(plantdem_pull
   PUBLIC plantdem_solver plantdem_io
   PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)
+# Model variants and batches of pulls (pull/simulate.hpp): recordings for analysis, the effects table.
+target_link_libraries(plantdem_pull PUBLIC plantdem_analysis plantdem_effects)
 
 # Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5): exporter, deck and both runs.
 add_library(plantdem_crosscheck liggghts_crosscheck.cpp)

@@ -1,17 +1,15 @@
 #pragma once
 // Which bonds are intact, by kind: the run's ledger of the engine's parallel bonds.
 //
-// Rationale. The pull needs per-bond state that the engine (solver/world.hpp) does not expose: the
-// detachment criterion is "no soil bond left" (issue 5), and the summary reports bonds broken by kind
-// (corm-soil, petiole-soil, the plant's own kinds). The engine reports only totals (bond_counts()).
-// Every bond stays inside the engine, so forces, torques and the bonded-pair contact rule are the
-// engine's; the ledger repeats the engine's bond update for each bond with the same kernel
-// (solver/contact/parallel_bond.hpp) and the same inputs - positions after the drift, velocities after
-// the first half kick (velocity Verlet), recomputed from the state saved before the step with the
-// engine's own expressions - so it reaches the same break decisions. After every step its broken total
-// is compared with the engine's; a difference (an engine change the ledger does not follow) is flagged
-// in `consistent()` and in the run's summary rather than silently trusted. An engine accessor for the
-// per-bond state would replace this file.
+// Rationale. The pull needs per-bond state by kind: the detachment criterion is "no soil bond left"
+// (issue 5), and the summary reports bonds broken by kind (corm-soil, petiole-soil, the plant's own
+// kinds). The engine keeps every bond (forces, torques, the bonded-pair contact rule) and exposes each
+// bond's particles and broken flag in its own order (World::bond_i/bond_j/bond_broken), which is the
+// order of World::add_bond. The ledger adds the kind: it checks at attach() that its bonds are the
+// engine's, one for one, and after each step reads the engine's flags (one pass over a byte array,
+// where an earlier ledger repeated the engine's whole bond update). Its broken total is still compared
+// with the engine's bond_counts() every step; a difference is flagged in `consistent()` and in the
+// run's summary rather than silently trusted.
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -26,12 +24,10 @@ class BondLedger {
   int add_kind(const std::string& name);
   /// Records a bond in the same order as World::add_bond is called.
   void add(int i, int j, int kind);
-  /// After World::initialize(): takes sections and parameters from the world's table and repeats the
-  /// bond increment of initialize()'s force pass.
+  /// After World::initialize(): checks that the engine holds the recorded bonds in the recorded order
+  /// (StageError otherwise) and reads their state.
   void attach(const dem::World& w);
-  /// Saves the state the engine's kick starts from. Call right before World::step().
-  void before_step(const dem::World& w);
-  /// Repeats the engine's bond update of the step just taken. Call right after World::step().
+  /// Reads the engine's broken flags of the step just taken. Call right after World::step().
   void after_step(const dem::World& w);
 
   int kinds() const { return static_cast<int>(names_.size()); }
@@ -47,26 +43,15 @@ class BondLedger {
   /// False once the ledger's broken total differed from the engine's; `mismatch_time()` says when.
   bool consistent() const { return consistent_; }
   double mismatch_time() const { return mismatch_time_; }
-  /// Checkpoint of the ledger's own state (bond loads, broken flags, consistency), binary; load_state()
+  /// Checkpoint of the ledger's own state (broken flags, consistency), binary; load_state()
   /// expects a ledger built and attached like the one saved and throws InputError (`where`) otherwise.
   void save_state(std::ostream& out) const;
   void load_state(std::istream& in, const std::string& where);
 
  private:
-  void update(const dem::World& w, bool from_snapshot);
-
   std::vector<std::string> names_;
   std::vector<int> bi_, bj_, kind_;
-  std::vector<dem::BondSection> sec_;
-  std::vector<dem::BondParams> par_;
-  std::vector<dem::BondLoad> load_;
   std::vector<unsigned char> broken_;
-  // Particles and bodies the bonds touch, and their state before the step.
-  std::vector<int> free_, bodies_;
-  std::vector<int> member_body_, member_slot_;  // per world particle: body and slot in its member list (-1)
-  std::vector<dem::Vec3> v0_, w0_, f0_, t0_;    // per world particle (only the free ones used)
-  std::vector<dem::Vec3> bv0_, bl0_, bf0_, bt0_;  // per body
-  std::vector<dem::Vec3> vh_, wh_;              // per world particle: velocities the engine's bond pass sees
   bool consistent_ = true;
   double mismatch_time_ = -1.0;
 };

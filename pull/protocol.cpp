@@ -79,7 +79,8 @@ ClampSite clamp_site(const Model& m, const PlateSpec& p) {
 
 // Checkpoint file: magic, version, then raw little-endian values (one machine's checkpoint, as World's).
 constexpr char kPullCheckpointMagic[8] = {'P', 'D', 'P', 'U', 'L', 'L', 'C', 'K'};
-constexpr std::uint32_t kPullCheckpointVersion = 1;
+// 2: the ledger keeps flags only; 3: the effects' identity after the header, their hook state after the world.
+constexpr std::uint32_t kPullCheckpointVersion = 3;
 
 template <class T>
 void put_raw(std::ostream& o, const T& v) {
@@ -118,6 +119,8 @@ void apply_quick(PullSpec& spec) { spec.plates.gap = 0.0005; }
 const char* clamp_mode_name(ClampMode m) { return m == ClampMode::fixed_force ? "fixed_force" : "until_no_slip"; }
 
 void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s, const std::string& model_where) {
+  validate_effects(plant.effects, s.sample_interval, model_where + " (effects)");
+  validate_effects(pull_effects(plant, s.effects), s.sample_interval, "effects");
   if (!(s.speed > 0.0) || !std::isfinite(s.speed))
     throw InputError("--speed", "pull speed " + num(s.speed) + " m/s; it must be positive",
                      "give the platform's rise speed in m/s, e.g. --speed 0.3 (paper: 0.1-0.5)");
@@ -244,6 +247,7 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
   ledger.attach(w);
   res.dt = w.dt();
   res.rayleigh = w.rayleigh_step();
+  res.bond_step = w.bond_step();
 
   // Monitors.
   const dem::Particles& P = w.particles();
@@ -253,6 +257,30 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
   for (size_t m = 0; m < pidx.size(); ++m)
     if (mats.organ_kind[plant.plant.particles[m].organ] == OrganKind::corm) corm.push_back(pidx[m]);
   if (corm.empty()) corm = pidx;
+  // Effects (pull/effect_hooks.hpp): the plant's and the spec's, each through its hook; none: no hook.
+  EffectHooks hooks;
+  {
+    HookSite hs;
+    hs.corm = corm;
+    hs.clamp = group;
+    for (size_t m = 0; m < pidx.size(); ++m)
+      if (mats.organ_kind[plant.plant.particles[m].organ] == OrganKind::petiole) hs.petiole.push_back(pidx[m]);
+    hs.is_soil.assign(static_cast<size_t>(P.size()), 0);
+    for (int k = 0; k < nsoil; ++k) hs.is_soil[static_cast<size_t>(first_soil + k)] = 1;
+    hs.plates = {plate[0], plate[1]};
+    hs.plate_normals = {Vec3::UnitX(), -Vec3::UnitX()};
+    for (size_t o = 0; o < mats.organ_kind.size(); ++o)
+      if (mats.organ_kind[o] == OrganKind::petiole &&
+          std::find(hs.petiole_materials.begin(), hs.petiole_materials.end(), mats.organ_material[o]) ==
+              hs.petiole_materials.end())
+        hs.petiole_materials.push_back(mats.organ_material[o]);
+    hs.plate_material = mats.steel;
+    hs.surface = surface;
+    hs.sample_interval = spec.sample_interval;
+    hs.seed = cfg.soil.seed;
+    hooks = EffectHooks(pull_effects(plant, spec.effects), hs, w);
+    if (!hooks.empty()) res.notes.push_back("effects: " + hooks.key());
+  }
   double group_mass = 0.0;
   for (int i : group) group_mass += P.m[i];
   auto total_mass = [&]() {
@@ -339,6 +367,13 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
       s.f_l2 = -fr.z();
       s.f_c = 0.5 * (-fl.x() + fr.x());
     }
+    if (!hooks.empty()) {  // sensor effects: what the load cells record
+      ForceReading reading{s.f_l1, s.f_l2, s.f_c};
+      hooks.on_sample(reading);
+      s.f_l1 = reading.f_l1;
+      s.f_l2 = reading.f_l2;
+      s.f_c = reading.f_c;
+    }
     const auto& g = w.geometries();
     s.rise = g[plate[0]].position.z() - z_plate0;
     s.gap = (g[plate[1]].position.x() - 0.5 * ps.thickness) - (g[plate[0]].position.x() + 0.5 * ps.thickness);
@@ -415,11 +450,14 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
       put_raw(o, static_cast<std::int64_t>(P.size()));
       put_raw(o, static_cast<std::int64_t>(out->rows()));
       put_raw(o, static_cast<std::int64_t>(out->snapshots()));
+      put_raw(o, static_cast<std::uint64_t>(hooks.key().size()));
+      o.write(hooks.key().data(), static_cast<std::streamsize>(hooks.key().size()));
       auto r = [&](auto& v) { put_raw(o, v); };
       auto v = [&](auto& x) { put_vec(o, x); };
       protocol_state(r, v);
       ledger.save_state(o);
       w.save_state(o);
+      hooks.save_state(o);
       o.close();
       if (!o) throw StageError("checkpoint", tmp.string() + ": writing failed (disk full?)");
     });
@@ -450,12 +488,21 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
                        " particles, dt " + num(dt) + " s; this one: " + num(spec.speed) + " m/s, " +
                        std::to_string(P.size()) + " particles, dt " + num(w.dt()) + " s)",
                        "resume with the plant, options and bed that wrote it, or leave out --resume");
+    std::uint64_t key_size = 0;
+    get_raw(in, key_size);
+    std::string key(static_cast<size_t>(std::min<std::uint64_t>(key_size, 1u << 20)), '\0');
+    in.read(key.data(), static_cast<std::streamsize>(key.size()));
+    if (!in || key != hooks.key())
+      throw InputError(ckpt_where, "was written by a pull with other effects (" + (key.empty() ? std::string("none") : key) +
+                       "; this one: " + (hooks.key().empty() ? std::string("none") : hooks.key()) + ")",
+                       "resume with the effects that wrote it, or leave out --resume");
     auto r = [&](auto& v) { get_raw(in, v); };
     auto v = [&](auto& x) { get_vec(in, x, ckpt_where); };
     protocol_state(r, v);
     if (!in) throw InputError(ckpt_where, "is truncated (protocol state)", "rerun without --resume");
     ledger.load_state(in, ckpt_where);
     w.load_state(in);
+    hooks.load_state(in, ckpt_where);
     // The plates' kinematics of the saved phase (the transitions in the loop below).
     if (phase == Phase::slip) set_plates(spec.clamp_speed, spec.speed);
     else if (phase == Phase::pulling || phase == Phase::hanging) set_plates(0.0, spec.speed);
@@ -488,7 +535,7 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
   auto last_say = wall0;
   const double min_gap = 0.1 * (site.xmax - site.xmin);
   while (true) {
-    ledger.before_step(w);
+    hooks.before_step(w);
     w.step();
     ledger.after_step(w);
     const double t = w.time();

@@ -126,6 +126,7 @@ struct PullResult {
   double energy_kinetic_end = 0.0, energy_elastic_end = 0.0;  ///< J
   long steps = 0;
   double dt = 0.0, rayleigh = 0.0;  ///< s
+  double bond_step = 0.0;           ///< s, critical step of the bonds (World::bond_step)
   double wall_seconds = 0.0;
   double surface = 0.0;           ///< m, soil surface in the trough frame
   std::vector<std::string> notes;

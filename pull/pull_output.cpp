@@ -40,6 +40,7 @@ std::string sensors_csv(const PullResult& r, const SettledBed& bed, const BinCon
   if (r.t_slip_stop >= 0) o << "# t_slip_stop_s = " << g(r.t_slip_stop) << "\n";
   if (r.detached) o << "# t_detach_s = " << g(r.t_detach) << "\n";
   o << "# time_step_s = " << g(r.dt) << "\n";
+  o << "# critical_bond_step_s = " << g(r.bond_step) << "\n";
   o << "# soil_bed = " << bed.key << "\n";
   o << "# soil_spheres = " << r.soil_particles << "\n";
   o << "# soil_surface_energy_J_m2 = " << g(cfg.soil.contact.surface_energy) << "\n";
@@ -91,6 +92,7 @@ std::string summary_json(const PullResult& r, const SettledBed& bed, const BinCo
   j["steps"] = r.steps;
   j["time_step_s"] = r.dt;
   j["rayleigh_step_s"] = r.rayleigh;
+  j["bond_step_s"] = r.bond_step;
   j["simulated_s"] = r.samples.empty() ? 0.0 : r.samples.back().t;
   j["wall_s"] = r.wall_seconds;
   j["soil_bed"] = {{"key", bed.key},

@@ -15,6 +15,7 @@
 //   the same variant is never simulated twice.
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,10 +35,13 @@ struct Variant {
 
 /// A model parameter a variant may change: X1-X5 (paper 3.1.2; SI, X5 as printed) and contact parameters.
 struct ModelParam {
-  std::string name;         ///< "X1", ..., "X5", "petiole_steel.friction", ...
+  std::string name;         ///< "X1", ..., "X5", "petiole_steel.static_friction", ...
   std::string unit;         ///< SI unit ("N/m^3", "Pa", "-")
-  double min = 0.0, max = 0.0;  ///< physical range (and the calibration bound); paper Table 3 where it has one
+  double min = 0.0, max = 0.0;  ///< physical range (and the calibration bound); paper Table 4 for X1-X5
   std::string description;
+  /// The parameter acts while the bed settles (a soil contact), so a change settles a new bed; the
+  /// others (bonds, cohesion, plate friction) act from the pull on and reuse the bed as given.
+  bool shapes_bed = false;
 };
 const std::vector<ModelParam>& model_params();
 /// The parameter called `name`; InputError (where) listing the known names when there is none.
@@ -52,6 +56,16 @@ void apply_variant(const Variant& v, Model& plant, BinConfig& cfg, const std::st
 /// A stable text key of the variant (sorted names, values to 17 digits): part of the cache key.
 std::string variant_key(const Variant& v);
 
+/// One `--set` assignment added to the variant: "X3=7e6" or "soil_soil.static_friction=0.4" (a model
+/// parameter, model_params()), or "EFFECT.PARAM=VALUE" for an effect the variant already switches on.
+/// InputError naming `where` (the option) for a malformed assignment, an unknown name, an effect not
+/// switched on, or a value out of range.
+void add_assignment(Variant& v, const std::string& assignment, const std::string& where);
+
+/// The effects a pull of `plant` under variant `v` runs with: the plant's own (Model::effects), then the
+/// variant's; a variant effect of the same name as a plant effect replaces it (a recalibration).
+std::vector<EffectSetting> merged_effects(const Model& plant, const Variant& v);
+
 struct SimJob {
   Variant variant;
   PullSpec spec;  ///< condition (speed, mode, clamp_force) and sample interval; run_dir is ignored
@@ -60,9 +74,24 @@ struct SimJob {
 struct SimOptions {
   bool quick = true;                  ///< quick_bin() and apply_quick(), or the paper's bin
   int threads = 0;                    ///< cores for the batch (0: all); one pull per core
-  std::filesystem::path cache_dir;    ///< finished pulls (empty: no cache); beds go to default_bed_cache()
+  std::filesystem::path cache_dir;    ///< finished pulls (empty: no cache)
+  std::filesystem::path bed_cache;    ///< settled beds (empty: default_bed_cache())
   Progress progress;                  ///< progress lines (may be empty)
 };
+
+/// The default folder of finished pulls: pulls/ inside default_bed_cache().
+std::filesystem::path default_pull_cache();
+
+/// The cache key of one job (64 hex digits): SHA-256 of the plant's content (provenance excluded), the
+/// variant key, the merged effects, the spec and the bin configuration as simulate() runs them (after
+/// apply_quick when quick), the engine version and the engine build (SHA-256 of the running executable).
+std::string job_key(const Model& plant, const SimJob& job, const SimOptions& opt);
+
+/// The cache file's text of a finished pull (JSON: summary scalars and the sample columns; doubles
+/// round-trip exactly) and its reading back. `spec` is the job's spec (the key already fixes it);
+/// parse_result returns nullopt for a file that is not a complete cache entry of this format.
+std::string result_cache_text(const PullResult& r, const std::string& key);
+std::optional<PullResult> parse_result_cache(const std::string& text, const std::string& key, const PullSpec& spec);
 
 /// Runs every job (cached ones are read back), in parallel; results in job order. Throws InputError for
 /// a bad variant or spec before any job runs.

@@ -126,11 +126,22 @@ struct PlantData {
 };
 // ---- end of plant assembly ---------------------------------------------------------------------------
 
+/// A candidate physical effect (effects/effect_table.hpp) that the model carries, switched on in every
+/// pull of it: the effect's table name and parameter values by name (SI, as in the effects table); a
+/// parameter not named takes its table default. Names are checked against the table where the effect
+/// is applied (pull/), so the solver and the model file do not depend on the effects library.
+struct EffectSetting {
+  std::string name;                       ///< e.g. "root_anchorage"
+  std::map<std::string, double> params;   ///< parameter name -> value (SI)
+};
+
 struct Model {
   std::vector<Material> materials;
   std::vector<ClumpTemplate> templates;
   Provenance provenance;
   PlantData plant;  ///< plant assembly (schema version 2); empty for a corm-only model
+  /// Effects switched on in this model (schema version 3; `plantdem add-effect`); none by default.
+  std::vector<EffectSetting> effects;
 
   const Material* find_material(const std::string& name) const {
     for (const auto& m : materials)

@@ -5,6 +5,9 @@
 // and per-bond quantities are stored as one dataset per field (structure of arrays) rather than a
 // compound type: each array is directly usable by ParaView through the XDMF sidecar and by h5py, and a
 // later field is one more dataset that an older reader simply ignores.
+//
+// Schema 3 adds /effects: the candidate effects the model carries, one group per effect with one double
+// attribute per parameter (names are checked against the effects table where they are applied).
 #include "solver/io/model_file.hpp"
 
 #include <H5Cpp.h>
@@ -196,6 +199,15 @@ void write_plant(H5::Group& root, const PlantData& p) {
   put_column(bonds, "kind", kind);
 }
 
+/// /effects/<name>/: one group per effect in creation order, one double attribute per parameter.
+void write_effects(H5::Group& root, const std::vector<EffectSetting>& effects) {
+  H5::Group all = make_group(root, "effects");
+  for (const auto& e : effects) {
+    H5::Group g = make_group(all, e.name);
+    for (const auto& [k, v] : e.params) put(g, k, v);
+  }
+}
+
 /// Index checks: a model that names a particle, organ or kind it does not hold is refused on read.
 void check_index(const Reader& r, int v, std::size_t n, bool allow_none, const std::string& path) {
   if ((allow_none && v == -1) || (v >= 0 && static_cast<std::size_t>(v) < n)) return;
@@ -296,6 +308,25 @@ void read_plant(const Reader& r, const H5::Group& root, Model& model) {
   }
 }
 
+/// Effects of a schema-3 file; a file without the group (schema 1-2) carries none.
+void read_effects(const Reader& r, const H5::Group& root, Model& model) {
+  if (!root.nameExists("effects")) return;
+  H5::Group all = root.openGroup("effects");
+  for (const auto& name : children(all)) {
+    H5::Group g = all.openGroup(name);
+    const std::string path = "/effects/" + name;
+    EffectSetting e{name, {}};
+    for (int i = 0, n = g.getNumAttrs(); i < n; ++i) {
+      H5::Attribute a = g.openAttribute(static_cast<unsigned>(i));
+      if (a.getTypeClass() != H5T_FLOAT) r.fail(path + "/" + a.getName(), "is not a number");
+      double v = 0.0;
+      a.read(H5::PredType::NATIVE_DOUBLE, &v);
+      e.params[a.getName()] = v;
+    }
+    model.effects.push_back(std::move(e));
+  }
+}
+
 /// Child names of a group in creation order.
 std::vector<std::string> children(const H5::Group& g) {
   std::vector<std::string> names;
@@ -347,6 +378,7 @@ void write_model(const std::filesystem::path& file, const Model& model) {
       }
 
       write_plant(root, model.plant);
+      write_effects(root, model.effects);
 
       H5::Group prov = make_group(root, "provenance");
       const auto& p = model.provenance;
@@ -417,6 +449,7 @@ Model read_model(const std::filesystem::path& file) {
       model.templates.push_back(std::move(t));
     }
     if (version >= 2) read_plant(r, root, model);
+    if (version >= 3) read_effects(r, root, model);
     H5::Group prov = root.openGroup("provenance");
     auto& p = model.provenance;
     p.source_file = r.str(prov, "source_file", "/provenance");

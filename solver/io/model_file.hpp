@@ -9,8 +9,10 @@
 namespace plantdem::io {
 
 /// Version 2 adds the plant assembly (Model::plant). Version-1 files (corm templates only) are still
-/// read, with an empty plant.
-inline constexpr int kModelSchemaVersion = 2;
+/// read, with an empty plant. Version 3 adds the effects the model carries (Model::effects, group
+/// /effects); files of versions 1-2 are read with no effects. The version was raised because a
+/// version-2 reader would silently run a version-3 model without its effects.
+inline constexpr int kModelSchemaVersion = 3;
 inline constexpr int kOldestReadableModelSchemaVersion = 1;
 inline constexpr const char* kModelFormatName = "plantdem-model";
 

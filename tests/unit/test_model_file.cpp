@@ -1,4 +1,5 @@
-// The model file round-trips exactly (schema 2: templates and the plant), still reads schema 1, refuses
+// The model file round-trips exactly (schema 3: templates, the plant and its effects), still reads
+// schemas 1 and 2 (no effects), refuses
 // other schema versions, and a failed write leaves any earlier file untouched.
 #include <gtest/gtest.h>
 
@@ -141,6 +142,39 @@ TEST(ModelFile, SchemaOneFileIsStillRead) {
   const Model r = io::read_model(f);
   EXPECT_EQ(r.templates.size(), 2u);
   EXPECT_TRUE(r.plant.particles.empty());
+}
+
+TEST(ModelFile, EffectsRoundTripInOrderWithExactValues) {
+  const fs::path f = temp_dir() / "effects.h5";
+  Model a = sample_plant();
+  // Out of alphabetical order on purpose: the file keeps the order they were switched on in.
+  a.effects = {{"viscous_drag", {{"coefficient", 12.5}}},
+               {"root_anchorage", {{"fibres", 40.0}, {"strain_scale", 1.0 / 3.0}}},
+               {"measurement_chain", {}}};
+  io::write_model(f, a);
+  const Model b = io::read_model(f);
+  ASSERT_EQ(b.effects.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(b.effects[k].name, a.effects[k].name);
+    EXPECT_EQ(b.effects[k].params, a.effects[k].params);  // doubles bit-exact: HDF5 stores them as written
+  }
+}
+
+TEST(ModelFile, SchemaTwoFileIsReadWithNoEffects) {
+  const fs::path f = temp_dir() / "v2.h5";
+  Model a = sample_plant();
+  a.effects = {{"viscous_drag", {{"coefficient", 12.5}}}};
+  io::write_model(f, a);
+  {
+    // What a schema-2 writer produced: no /effects group, version 2.
+    H5::H5File h(f.string(), H5F_ACC_RDWR);
+    H5Ldelete(h.getId(), "effects", H5P_DEFAULT);
+    const int v = 2;
+    h.openGroup("/").openAttribute("schema_version").write(H5::PredType::NATIVE_INT, &v);
+  }
+  const Model b = io::read_model(f);
+  EXPECT_TRUE(b.effects.empty());
+  EXPECT_EQ(b.plant.particles.size(), a.plant.particles.size());
 }
 
 TEST(ModelFile, BondNamingAMissingParticleIsRefused) {

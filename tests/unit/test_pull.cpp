@@ -172,8 +172,8 @@ TEST(Planting, RefusesTwoBondKindsOnOneOrganPair) {
   expect_input_error([&] { setup_materials(w, m, {1.0, 1e6, 1e5}, "two.h5"); }, "two.h5: /plant/bonds", "two kinds");
 }
 
-// The ledger's break decisions equal the engine's: a free sphere and a two-sphere clump, bonded to a
-// third sphere and pulled apart by opposite loads until their bonds break.
+// The ledger follows the engine's break decisions by kind: a free sphere and a two-sphere clump, bonded
+// to a third sphere and pulled apart by opposite loads until their bonds break.
 TEST(BondLedger, FollowsTheEngineThroughBreakage) {
   dem::WorldSettings ws;
   ws.gravity = Vec3::Zero();
@@ -217,7 +217,6 @@ TEST(BondLedger, FollowsTheEngineThroughBreakage) {
   ledger.attach(w);
   int steps_with_one = 0;
   for (int n = 0; n < 200000 && w.bond_counts().broken < 2; ++n) {
-    ledger.before_step(w);
     w.step();
     ledger.after_step(w);
     ASSERT_TRUE(ledger.consistent()) << "step " << n;

@@ -5,6 +5,7 @@ plantdem_add_test(NAME test_validation_impact LABELS validation SOURCES test_imp
 plantdem_add_test(NAME test_validation_friction LABELS validation SOURCES test_friction.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_jkr LABELS validation SOURCES test_jkr.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_bonds LABELS validation SOURCES test_bonds.cpp LIBS plantdem_solver)
+plantdem_add_test(NAME test_validation_bond_timestep LABELS validation SOURCES test_bond_timestep.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_clump LABELS validation SOURCES test_clump.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_energy LABELS validation SOURCES test_energy.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_determinism LABELS validation SOURCES test_determinism.cpp LIBS plantdem_solver)
@@ -23,3 +24,5 @@ if(EXPAT_FOUND)
 endif()
 plantdem_add_test(NAME test_validation_mesh_geometry LABELS validation SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario)
 plantdem_add_test(NAME test_validation_effects LABELS validation SOURCES test_effects.cpp LIBS plantdem_effects)
+# The effects' pull hooks (pull/hooks/) on small worlds against closed forms (issue 6).
+plantdem_add_test(NAME test_validation_effect_hooks LABELS validation SOURCES test_effect_hooks.cpp LIBS plantdem_pull)

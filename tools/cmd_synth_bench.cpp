@@ -1,0 +1,319 @@
+// `plantdem synth-bench --model PLANT.h5 [--quick] --speed 0.1,0.3,0.5 [--effect NAME]...
+// [--set NAME=VALUE]... [--clamp-force N] --noise N --offset N --rate HZ --shift S --seed K -o DIR
+// [--json F]`: SYNTHETIC bench curves from a truth model, for testing the diagnosis loop on data whose
+// hidden effect is known. Not measurements: every file says so in its header (`# synthetic = true`).
+//
+// Rationale.
+// - The truth is a variant (pull/simulate.hpp): the model as given, the effects named by --effect
+//   switched on (table defaults unless --set EFFECT.PARAM=VALUE), model parameters changed by
+//   --set X3=VALUE or --set soil_soil.static_friction=VALUE (model_params()). It runs through
+//   simulate(), so its pulls are cached and reused like every other pull of the loop.
+// - Sensor artefacts, as a bench's data acquisition adds them: the file's clock starts `shift` s before
+//   the simulated pull (file time = simulated time + shift; the bench idles, all forces 0, before the
+//   simulation starts), rows at `rate` Hz from file time 0 by linear interpolation of the simulated
+//   samples, then every force sensor (F_L1, F_L2, F_C) reads its value + `offset` + Gaussian noise of sd
+//   `noise`. F_L is not written: the reader sums the two load cells (F_L = F_L1 + F_L2, so its offset is
+//   2 x offset and its noise sd sqrt(2) x noise). eta is written without noise (derived, not a load cell).
+// - Noise is reproducible on every machine: a splitmix64 stream per file (seed, file index) and
+//   Box-Muller, not std::normal_distribution (whose algorithm the standard leaves to the library).
+// - Everything is checked before anything runs; files are written atomically, and only once every
+//   pull has finished.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "effects/effect_table.hpp"
+#include "plantdem/version.hpp"
+#include "pull/simulate.hpp"
+#include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
+#include "solver/io/model_file.hpp"
+#include "solver/io/sha256.hpp"
+#include "tools/commands.hpp"
+
+namespace plantdem::tools {
+
+namespace {
+
+struct Args {
+  std::string model, out, json_path, speeds, cache, bed_cache;
+  std::vector<std::string> effects, sets;
+  double clamp_force = 0.0;
+  bool fixed_force = false;
+  bool quick = false;
+  double noise = 0.0, offset = 0.0, rate = 1000.0, shift = 0.0;
+  std::uint64_t seed = 1;
+  int threads = 0;
+};
+
+std::string g(double v, const char* f = "%.9g") {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+/// The shortest text that reads back as exactly `v` (truth values in the header: exact, and legible).
+std::string exact(double v) {
+  char buf[40];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::vector<double> parse_speeds(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    double s = 0.0;
+    try {
+      std::size_t used = 0;
+      s = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError("--speed", "'" + item + "' is not a number", "give speeds in m/s, e.g. --speed 0.1,0.3,0.5");
+    }
+    if (!(s > 0.0) || !std::isfinite(s))
+      throw InputError("--speed", "pull speed " + item + " m/s is not positive", "give speeds above 0 m/s, e.g. 0.3");
+    for (double w : v)
+      if (w == s) throw InputError("--speed", "speed " + item + " m/s given twice", "give each speed once");
+    v.push_back(s);
+  }
+  if (v.empty()) throw InputError("--speed", "no speed given", "e.g. --speed 0.1,0.3,0.5");
+  return v;
+}
+
+/// splitmix64 (Steele, Lea, Flood 2014): the same stream on every machine.
+struct Stream {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  /// Uniform in (0, 1): 53 random bits, never 0 (log below).
+  double uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+  /// Standard normal by Box-Muller (one of the pair used: simpler to reproduce than caching the other).
+  double normal() {
+    const double u1 = uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+};
+
+/// Linear interpolation of the simulated samples at simulated time tau; the bench idles (0) before the
+/// simulation starts, so the series starts from a zero sample at tau = 0.
+struct Channel {
+  const std::vector<double>& t;
+  std::vector<double> v;
+  double at(double tau) const {
+    if (tau <= 0.0 || t.empty()) return 0.0;
+    if (tau <= t.front()) return v.front() * tau / t.front();
+    const auto it = std::upper_bound(t.begin(), t.end(), tau);
+    if (it == t.end()) return v.back();
+    const std::size_t j = static_cast<std::size_t>(it - t.begin());
+    const double w = (tau - t[j - 1]) / (t[j] - t[j - 1]);
+    return v[j - 1] + w * (v[j] - v[j - 1]);
+  }
+};
+
+std::string speed_label(double v) { return g(v, "%g"); }
+
+/// The truth's effects with every parameter (table defaults filled in), for the header and the JSON.
+std::vector<pull::EffectSetting> complete(const std::vector<pull::EffectSetting>& list) {
+  std::vector<pull::EffectSetting> out = list;
+  for (auto& e : out)
+    for (const auto& p : effects::find_effect(e.name).params)
+      e.params.emplace(std::string(p.name), p.default_value);
+  return out;
+}
+
+void run(const Args& a) {
+  // ---- everything checked before anything runs ----
+  const std::vector<double> speeds = parse_speeds(a.speeds);
+  if (!(a.rate > 0.0) || !std::isfinite(a.rate))
+    throw InputError("--rate", "sample rate " + g(a.rate, "%g") + " Hz is not positive", "e.g. --rate 1000");
+  if (!(a.noise >= 0.0) || !std::isfinite(a.noise))
+    throw InputError("--noise", "noise sd " + g(a.noise, "%g") + " N is negative or not finite", "e.g. --noise 0.5");
+  if (!std::isfinite(a.offset)) throw InputError("--offset", "offset is not finite", "e.g. --offset 1.5");
+  if (!(a.shift >= 0.0) || !std::isfinite(a.shift))
+    throw InputError("--shift", "shift " + g(a.shift, "%g") + " s is negative or not finite",
+                     "give how long the bench recorded before the pull started, s (>= 0)");
+  if (a.fixed_force && !(a.clamp_force > 0.0))
+    throw InputError("--clamp-force", "clamp force must be positive", "paper 3.3: 300");
+  pull::Variant truth;
+  for (const std::string& name : a.effects) {
+    effects::find_effect(name, "--effect");
+    for (const auto& e : truth.effects)
+      if (e.name == name) throw InputError("--effect", "effect '" + name + "' given twice", "name each effect once");
+    truth.effects.push_back({name, {}});
+  }
+  for (const std::string& s : a.sets) pull::add_assignment(truth, s, "--set");
+  const Model plant = io::read_model(a.model);
+  const std::string plant_sha = io::sha256_file(a.model);
+
+  std::vector<pull::SimJob> jobs;
+  for (double v : speeds) {
+    pull::SimJob j;
+    j.variant = truth;
+    j.spec.speed = v;
+    if (a.fixed_force) {
+      j.spec.mode = pull::ClampMode::fixed_force;
+      j.spec.clamp_force = a.clamp_force;
+    }
+    // Simulated at 1 kHz (the pull's default) or finer when the bench rate is higher: never upsampled.
+    j.spec.sample_interval = std::min(0.001, 1.0 / a.rate);
+    jobs.push_back(j);
+  }
+  pull::SimOptions opt;
+  opt.quick = a.quick;
+  opt.threads = a.threads;
+  opt.bed_cache = a.bed_cache;
+  opt.cache_dir = a.cache.empty() ? pull::default_pull_cache() : std::filesystem::path(a.cache);
+  opt.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+  // Validates the variant and every spec (InputError) before any pull runs.
+  const std::vector<pull::PullResult> results = pull::simulate(plant, a.model, jobs, opt);
+
+  // ---- the truth, once, for every header ----
+  Model truth_plant = plant;
+  pull::BinConfig truth_cfg = a.quick ? pull::quick_bin() : pull::paper_bin();
+  pull::apply_variant(truth, truth_plant, truth_cfg, "--set");
+  const auto truth_effects = complete(pull::merged_effects(plant, truth));
+  std::ostringstream th;
+  th << "# synthetic = true\n";
+  th << "# plant = " << a.model << "\n# plant_sha256 = " << plant_sha << "\n";
+  th << "# quick = " << (a.quick ? "true" : "false") << "\n";
+  std::string names;
+  for (const auto& e : truth_effects) names += (names.empty() ? "" : ",") + e.name;
+  th << "# truth_effects = " << (names.empty() ? "none" : names) << "\n";
+  for (const auto& e : truth_effects)
+    for (const auto& [k, v] : e.params) th << "# truth." << e.name << "." << k << " = " << exact(v) << "\n";
+  std::string set_names;
+  for (const auto& [k, v] : truth.params) set_names += (set_names.empty() ? "" : ",") + k;
+  for (const auto& e : truth.effects)
+    for (const auto& [k, v] : e.params) set_names += (set_names.empty() ? "" : ",") + e.name + "." + k;
+  th << "# truth_set = " << (set_names.empty() ? "none" : set_names) << "\n";
+  for (const pull::ModelParam& p : pull::model_params())
+    th << "# truth." << p.name << " = " << exact(pull::model_param_value(truth_plant, truth_cfg, p.name))
+       << "  (" << p.unit << ")\n";
+  th << "# noise_sd_N = " << exact(a.noise) << "  (each of F_L1, F_L2, F_C; F_L = F_L1 + F_L2 has sqrt(2) x)\n";
+  th << "# offset_N = " << exact(a.offset) << "  (each of F_L1, F_L2, F_C; F_L has 2 x)\n";
+  th << "# shift_s = " << exact(a.shift) << "  (file time = simulated time + shift)\n";
+  th << "# seed = " << a.seed << "\n";
+  th << "# plantdem_version = " << kVersion << "\n";
+
+  // ---- one file per speed, all composed before any is written ----
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  nlohmann::json jfiles = nlohmann::json::array();
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const pull::PullResult& r = results[k];
+    std::vector<double> t;
+    Channel l1{t, {}}, l2{t, {}}, fc{t, {}}, eta{t, {}};
+    for (const pull::Sample& s : r.samples) {
+      t.push_back(s.t);
+      l1.v.push_back(s.f_l1);
+      l2.v.push_back(s.f_l2);
+      fc.v.push_back(s.f_c);
+      eta.v.push_back(s.eta);
+    }
+    if (t.empty()) throw StageError("synth-bench", "the pull at " + speed_label(r.spec.speed) + " m/s has no samples");
+    Stream rng{a.seed * 0x9E3779B97F4A7C15ull + 0xD1B54A32D192ED03ull * (k + 1)};
+    std::ostringstream o;
+    o << "# plantdem synth-bench: SYNTHETIC bench curves from a truth model, not measurements\n";
+    o << "# pull_speed_m_s = " << exact(r.spec.speed) << "\n";
+    o << "# clamp_mode = " << pull::clamp_mode_name(r.spec.mode) << "\n";
+    if (r.spec.mode == pull::ClampMode::fixed_force) o << "# clamp_force_N = " << exact(r.spec.clamp_force) << "\n";
+    o << "# sample_rate_Hz = " << exact(a.rate) << "\n";
+    o << th.str();
+    o << "# truth_detached = " << (r.detached ? "true" : "false") << "\n";
+    o << "time_s,F_L1_N,F_L2_N,F_C_N,eta\n";
+    const double t_end = t.back() + a.shift;
+    std::size_t rows = 0;
+    for (std::size_t i = 0;; ++i) {
+      const double ft = static_cast<double>(i) / a.rate;
+      if (ft > t_end + 1e-12) break;
+      const double tau = ft - a.shift;
+      const double f1 = l1.at(tau) + a.offset + a.noise * rng.normal();
+      const double f2 = l2.at(tau) + a.offset + a.noise * rng.normal();
+      const double c = fc.at(tau) + a.offset + a.noise * rng.normal();
+      o << g(ft) << ',' << g(f1) << ',' << g(f2) << ',' << g(c) << ',' << g(eta.at(tau)) << '\n';
+      ++rows;
+    }
+    const std::filesystem::path f =
+        std::filesystem::path(a.out) / ("bench_" + speed_label(r.spec.speed) + "_m_s.csv");
+    files.emplace_back(f, o.str());
+    jfiles.push_back({{"pull_speed_m_s", r.spec.speed},
+                      {"file", f.string()},
+                      {"rows", rows},
+                      {"truth_F_L_peak_N", r.f_l_peak},
+                      {"truth_detached", r.detached}});
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) throw InputError(a.out, "cannot create the output folder: " + ec.message(), "give a writable folder");
+  for (const auto& [f, text] : files) {
+    write_text_atomically(f, text);
+    std::cout << "synth-bench: " << f.string() << "\n";
+  }
+  if (!a.json_path.empty()) {
+    nlohmann::json j;
+    j["synthetic"] = true;
+    j["model"] = a.model;
+    j["quick"] = a.quick;
+    nlohmann::json je = nlohmann::json::array();
+    for (const auto& e : truth_effects) je.push_back({{"name", e.name}, {"params", e.params}});
+    j["truth_effects"] = je;
+    nlohmann::json jp = nlohmann::json::object();
+    for (const pull::ModelParam& p : pull::model_params())
+      jp[p.name] = pull::model_param_value(truth_plant, truth_cfg, p.name);
+    j["truth_params"] = jp;
+    j["noise_N"] = a.noise;
+    j["offset_N"] = a.offset;
+    j["rate_Hz"] = a.rate;
+    j["shift_s"] = a.shift;
+    j["seed"] = a.seed;
+    j["files"] = jfiles;
+    write_text_atomically(a.json_path, j.dump(2) + "\n");
+  }
+}
+
+}  // namespace
+
+void register_synth_bench(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "synth-bench", "SYNTHETIC bench curves from a truth model with hidden effects, noise, offset and time shift");
+  cmd->add_option("--model", args->model, "Plant model (HDF5, `plantdem build`)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--speed", args->speeds, "Pull speed(s), m/s, comma list: one bench CSV each")->required();
+  cmd->add_option("--effect", args->effects, "Effect switched on in the truth (repeat; `plantdem effects` lists them)");
+  cmd->add_option("--set", args->sets,
+                  "Truth value (repeat): EFFECT.PARAM=VALUE for an effect given by --effect, or a model parameter "
+                  "X1..X5 / PAIR.static_friction / soil_soil.restitution=VALUE (SI; X5 as the paper prints it)");
+  auto* force = cmd->add_option("--clamp-force", args->clamp_force,
+                                "Hold this clamp force, N (paper 3.3: 300); default: close until no slip (paper 3.2)");
+  cmd->add_flag("--quick", args->quick, "Quick configuration: smaller trough, larger soil spheres (docs/pull.md)");
+  cmd->add_option("--noise", args->noise, "Gaussian noise sd on each force sensor, N")->default_val(0.0);
+  cmd->add_option("--offset", args->offset, "Zero offset of each force sensor, N")->default_val(0.0);
+  cmd->add_option("--rate", args->rate, "Bench sample rate, Hz")->default_val(1000.0);
+  cmd->add_option("--shift", args->shift, "Bench recording starts this long before the pull, s (>= 0)")->default_val(0.0);
+  cmd->add_option("--seed", args->seed, "Seed of the noise")->default_val(1);
+  cmd->add_option("-o,--output", args->out, "Folder of the bench CSVs (bench_<speed>_m_s.csv)")->required();
+  cmd->add_option("--json", args->json_path, "Write the truth and the files as JSON to this file");
+  cmd->add_option("--cache", args->cache, "Folder of finished pulls (default: pulls/ in the bed cache)");
+  cmd->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: $PLANTDEM_CACHE or ~/.cache/plantdem/beds)");
+  cmd->add_option("--threads", args->threads, "Threads in all (0: every core); one pull per thread");
+  cmd->callback([args, force]() {
+    args->fixed_force = force->count() > 0;
+    run(*args);
+  });
+}
+
+}  // namespace plantdem::tools
