@@ -1,0 +1,16 @@
+# The diagnosis loop (issue 6): which candidate effect or model parameter explains the residual, the
+# residual described, add-effect's calibration (NLopt) and the error ledger. Pure functions over curves;
+# simulations come in through a Simulator (pull/simulate.hpp behind make_simulator).
+find_package(NLopt REQUIRED)  # libnlopt-cxx-dev (tools/install-deps.sh): NLopt::nlopt
+add_library(plantdem_diagnosis
+  candidates.cpp
+  diagnose.cpp
+  residual.cpp
+  calibrate.cpp
+  ledger.cpp
+  simulator.cpp
+  inputs.cpp
+)
+target_link_libraries(plantdem_diagnosis
+  PUBLIC plantdem_analysis plantdem_pull plantdem_effects
+  PRIVATE NLopt::nlopt Eigen3::Eigen nlohmann_json::nlohmann_json plantdem_warnings)

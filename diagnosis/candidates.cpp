@@ -1,0 +1,155 @@
+// Candidate effects and model parameters as variants to simulate (see candidates.hpp for the rationale).
+#include "diagnosis/candidates.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "effects/effect_table.hpp"
+#include "solver/error.hpp"
+
+namespace plantdem::diagnosis {
+
+namespace {
+
+// One row per effect whose table defaults leave it switched off or too weak to see. Probe values sit
+// well inside each range, strong enough to stand above bench noise in a quick pull:
+// - root_anchorage: the default 20 fibres (about 10 N each at the Weibull strain scale); force is
+//   proportional to the number of fibres, so the amplitude estimates it linearly from 0.
+// - capillary_cohesion: the default saturation 0.1 (mid pendular regime).
+// - viscous_drag: c = 40 N s/m, 12 N at 0.3 m/s (a fifth of the range's 200).
+// - petiole_viscoelasticity: half the stiffness relaxing in 0.1 s, the time scale of a breakout.
+// - velocity_friction: mu_k = 0.4 against the paper's mu_s = 0.6135 (the null).
+// - measurement_chain: a 20 Hz load-cell low-pass; it vanishes as the cut-off goes to the range's 5 kHz.
+const std::vector<EffectProbe>& probe_table() {
+  static const std::vector<EffectProbe> t = {
+      {"root_anchorage", "fibres", 0.0, {}, {"fibres"}},
+      {"capillary_cohesion", "saturation", 0.0, {}, {"saturation"}},
+      {"viscous_drag", "coefficient", 0.0, {{"coefficient", 40.0}}, {"coefficient"}},
+      {"petiole_viscoelasticity", "relaxed_ratio", 1.0, {{"relaxed_ratio", 0.5}, {"relaxation_time", 0.1}},
+       {"relaxed_ratio", "relaxation_time"}},
+      {"velocity_friction", "kinetic_friction", 0.6135, {{"kinetic_friction", 0.4}}, {"kinetic_friction"}},
+      {"measurement_chain", "cutoff", 5000.0, {{"cutoff", 20.0}}, {"cutoff"}},
+  };
+  return t;
+}
+
+bool has_effect(const pull::Variant& v, const std::string& name) {
+  return std::any_of(v.effects.begin(), v.effects.end(), [&](const auto& e) { return e.name == name; });
+}
+
+}  // namespace
+
+EffectProbe effect_probe(const std::string& effect) {
+  const auto& entry = effects::find_effect(effect, "effect name");
+  for (const auto& p : probe_table())
+    if (effect == p.effect) return p;
+  EffectProbe p{};
+  p.effect = entry.name.data();  // table names are string literals: NUL-terminated
+  p.strength = entry.params.empty() ? "" : entry.params.front().name.data();
+  p.null_value = entry.params.empty() ? 0.0 : entry.params.front().min;
+  for (const auto& q : entry.params) p.calibrate.emplace_back(q.name);
+  return p;
+}
+
+bool spans_decades(double min, double max) { return min > 0 && max >= 100.0 * min; }
+
+double Candidate::estimate(double amplitude) const {
+  if (estimate_param.empty()) return 0.0;
+  double v;
+  if (log_scale && null_value > 0 && probe_value > 0)
+    v = std::exp(std::log(null_value) + amplitude * (std::log(probe_value) - std::log(null_value)));
+  else
+    v = null_value + amplitude * (probe_value - null_value);
+  return std::clamp(v, min, max);
+}
+
+std::vector<Candidate> effect_candidates(const pull::Variant& base, const std::vector<std::string>& names,
+                                         const std::map<std::string, std::map<std::string, double>>& probe_overrides,
+                                         const std::string& where) {
+  std::vector<std::string> list = names;
+  if (list.empty())
+    for (const auto& e : effects::effect_table()) list.emplace_back(e.name);
+  for (const auto& [eff, _] : probe_overrides)
+    if (std::find(list.begin(), list.end(), eff) == list.end())
+      throw InputError(where, "a probe is set for " + eff + ", which is not among the candidates",
+                       "add it to --effects or drop the --probe");
+  std::vector<Candidate> out;
+  std::set<std::string> seen;
+  for (const auto& name : list) {
+    const auto& entry = effects::find_effect(name, where);
+    if (!seen.insert(name).second) continue;
+    if (has_effect(base, name)) continue;  // the model has it already: not a missing effect
+    const EffectProbe probe = effect_probe(name);
+    pull::EffectSetting s{name, probe.probe};
+    if (auto it = probe_overrides.find(name); it != probe_overrides.end())
+      for (const auto& [k, v] : it->second) {
+        const auto& prm = effects::find_param(entry, k, where);
+        effects::check_param_value(entry, prm, v, where);
+        s.params[k] = v;
+      }
+    Candidate c;
+    c.name = name;
+    c.kind = CandidateKind::effect;
+    c.target = name;
+    c.variant = base;
+    c.variant.effects.push_back(s);
+    if (probe.strength && *probe.strength) {
+      const auto& prm = effects::find_param(entry, probe.strength, where);
+      c.estimate_param = prm.name;
+      c.unit = prm.unit;
+      c.min = prm.min, c.max = prm.max;
+      c.null_value = probe.null_value;
+      c.probe_value = s.params.count(c.estimate_param) ? s.params.at(c.estimate_param) : prm.default_value;
+      // Log coordinates only where the null is itself a positive value (a cut-off frequency going to its
+      // upper bound); a strength that vanishes at 0 (fibre count, drag coefficient) scales linearly.
+      c.log_scale = spans_decades(prm.min, prm.max) && c.null_value > 0;
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::vector<Candidate> param_candidates(const pull::Variant& base, const std::vector<pull::ModelParam>& params,
+                                        const std::map<std::string, double>& values) {
+  std::vector<Candidate> out;
+  for (const auto& p : params) {
+    if (base.params.count(p.name)) continue;  // already changed by the base variant: its value is the model's
+    const auto it = values.find(p.name);
+    if (it == values.end()) continue;
+    const double v = it->second;
+    double probe = v * 1.25;
+    if (probe > p.max || probe < p.min) probe = v * 0.8;
+    if (probe > p.max || probe < p.min || probe == v) continue;  // no room to move: cannot be a cause
+    Candidate c;
+    c.name = "param:" + p.name;
+    c.kind = CandidateKind::param;
+    c.target = p.name;
+    c.variant = base;
+    c.variant.params[p.name] = probe;
+    c.estimate_param = p.name;
+    c.unit = p.unit;
+    c.min = p.min, c.max = p.max;
+    c.null_value = v;
+    c.probe_value = probe;
+    c.log_scale = spans_decades(p.min, p.max) && v > 0;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+analysis::CompareOptions loop_compare_options() {
+  analysis::CompareOptions o;
+  o.align.shift_resolution = 1e-4;
+  return o;
+}
+
+std::vector<analysis::PullCondition> conditions_of(const std::vector<analysis::Recording>& measured) {
+  std::vector<analysis::PullCondition> out;
+  for (const auto& m : measured)
+    if (std::find(out.begin(), out.end(), m.condition) == out.end()) out.push_back(m.condition);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace plantdem::diagnosis

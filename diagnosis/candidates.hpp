@@ -1,0 +1,89 @@
+#pragma once
+// What diagnose and add-effect may blame for a residual: candidate effects (effects/effect_table.hpp)
+// and the model's own parameters (pull::model_params()), each turned into a variant to simulate, and
+// the simulator interface through which every simulation of the loop runs.
+//
+// Rationale.
+// - Several effects are switched off by their table defaults (viscous drag with c = 0, a petiole that
+//   keeps all its stiffness, kinetic = static friction): their signature at the defaults would be zero.
+//   So each effect has a probe: one row below naming the parameter that sets its strength, the value
+//   at which it vanishes (`null`) and the value at which its signature is taken (`probe`), plus the
+//   parameters add-effect calibrates by default. An effect without a row is probed at its table
+//   defaults and calibrates all its parameters, so a new effect works without touching this file.
+// - The signature of a candidate is taken at one probe and fitted by one amplitude a (the residual is
+//   explained by a times the signature), so the strength estimate is null + a (probe - null), in log
+//   coordinates where the parameter's range spans two decades or more.
+// - A model parameter is probed at its value times 1.25 (times 0.8 where that leaves its range); its
+//   amplitude may have either sign (a parameter can be off either way), an effect's only a >= 0.
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "analysis/compare.hpp"
+#include "pull/simulate.hpp"
+
+namespace plantdem::diagnosis {
+
+/// One simulation the loop asks for: a variant at the condition of a measured curve.
+struct SimRequest {
+  pull::Variant variant;
+  analysis::PullCondition condition;
+};
+
+/// Runs a batch of simulations (in parallel where it can) and returns the sensor curves (pull::to_recording)
+/// in request order. make_simulator() (diagnosis/simulator.hpp) wraps pull::simulate(); tests pass closed forms.
+using Simulator = std::function<std::vector<analysis::Recording>(const std::vector<SimRequest>&)>;
+
+/// Where an effect's signature is taken and what add-effect calibrates by default.
+struct EffectProbe {
+  const char* effect;
+  const char* strength;          ///< parameter that sets the effect's size
+  double null_value;             ///< strength at which the effect vanishes
+  std::map<std::string, double> probe;  ///< parameter values of the probe (the rest: table defaults)
+  std::vector<std::string> calibrate;   ///< parameters add-effect fits by default
+};
+
+/// The probe of `effect`: its row, or (no row) the table defaults with every parameter calibrated.
+EffectProbe effect_probe(const std::string& effect);
+
+enum class CandidateKind { effect, param };
+
+struct Candidate {
+  std::string name;              ///< "viscous_drag" or "param:X1": the verdict when it wins
+  CandidateKind kind = CandidateKind::effect;
+  std::string target;            ///< effect or model parameter name
+  pull::Variant variant;         ///< the base variant with this candidate at its probe
+  std::string estimate_param;    ///< parameter whose value the amplitude estimates ("" for none)
+  std::string unit;              ///< of estimate_param
+  double null_value = 0.0;       ///< estimate_param where the amplitude is 0
+  double probe_value = 0.0;      ///< estimate_param at the probe (amplitude 1)
+  double min = 0.0, max = 0.0;   ///< range of estimate_param
+  bool log_scale = false;        ///< estimate in log coordinates
+  /// null + a (probe - null) (log coordinates where log_scale), clamped to [min, max].
+  double estimate(double amplitude) const;
+};
+
+/// True where a range spans two decades or more (and is positive): fitted in log coordinates.
+bool spans_decades(double min, double max);
+
+/// Candidates for the effects `names` (empty: every effect of the table) that the base variant does
+/// not switch on already. `probe_overrides` (effect -> parameter -> value) replaces probe values.
+/// InputError (where) for an unknown effect name or an out-of-range override.
+std::vector<Candidate> effect_candidates(const pull::Variant& base, const std::vector<std::string>& names,
+                                         const std::map<std::string, std::map<std::string, double>>& probe_overrides,
+                                         const std::string& where);
+
+/// Candidates for model parameters, with the model's current value of each (`values`, by name).
+std::vector<Candidate> param_candidates(const pull::Variant& base, const std::vector<pull::ModelParam>& params,
+                                        const std::map<std::string, double>& values);
+
+/// Alignment of the loop (diagnose, add-effect): compare's, with the time shift resolved to 0.1 ms. At
+/// compare's 1 ms a shift off by half a sample on the clamp ramp (300 N in 0.1 s) alone leaves a 1.5 N
+/// error, several bench noise sigmas, which would be read as model error.
+analysis::CompareOptions loop_compare_options();
+
+/// The distinct conditions of `measured`, sorted.
+std::vector<analysis::PullCondition> conditions_of(const std::vector<analysis::Recording>& measured);
+
+}  // namespace plantdem::diagnosis

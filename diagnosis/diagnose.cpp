@@ -1,0 +1,414 @@
+// Signatures, the explained residual and the verdict (see diagnose.hpp for the rationale).
+#include "diagnosis/diagnose.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <numeric>
+
+#include "analysis/phases.hpp"
+#include "solver/error.hpp"
+
+namespace plantdem::diagnosis {
+
+namespace {
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+/// Removes from `v` (within [begin, begin+size)) its projection on the orthonormal columns `q`.
+void project_out(std::vector<double>& v, const std::vector<std::vector<double>>& q, std::size_t begin) {
+  for (const auto& c : q) {
+    double p = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) p += c[i] * v[begin + i];
+    for (std::size_t i = 0; i < c.size(); ++i) v[begin + i] -= p * c[i];
+  }
+}
+
+/// Orthonormal basis (Gram-Schmidt) of the block's nuisance: a constant and the base curve's slope.
+std::vector<std::vector<double>> nuisance_basis(const AlignedChannel& ch) {
+  const std::size_t n = ch.t.size();
+  std::vector<std::vector<double>> raw(2, std::vector<double>(n, 1.0));
+  const auto sm = analysis::smooth(analysis::Series{ch.t, ch.base}, 0.01);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 >= n ? n - 1 : i + 1;
+    raw[1][i] = b > a ? (sm[b] - sm[a]) / (ch.t[b] - ch.t[a]) / std::max(ch.noise, 1e-300) : 0.0;
+  }
+  std::vector<std::vector<double>> q;
+  for (auto& c : raw) {
+    for (const auto& e : q) {
+      const double p = dot(c, e);
+      for (std::size_t i = 0; i < n; ++i) c[i] -= p * e[i];
+    }
+    const double norm = std::sqrt(dot(c, c));
+    if (norm < 1e-9 * std::sqrt(static_cast<double>(n))) continue;  // flat base: no slope to absorb
+    for (auto& v : c) v /= norm;
+    q.push_back(std::move(c));
+  }
+  return q;
+}
+
+/// Lawson-Hanson on the normal equations G x = c, x >= 0.
+Eigen::VectorXd nnls_gram(const Eigen::MatrixXd& g, const Eigen::VectorXd& c) {
+  const auto m = static_cast<int>(c.size());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
+  std::vector<bool> passive(static_cast<std::size_t>(m), false);
+  const double tol = 1e-12 * std::max(1.0, c.cwiseAbs().maxCoeff());
+  for (int outer = 0; outer < 3 * m + 10; ++outer) {
+    const Eigen::VectorXd w = c - g * x;
+    int j = -1;
+    double best = tol;
+    for (int i = 0; i < m; ++i)
+      if (!passive[static_cast<std::size_t>(i)] && w[i] > best) best = w[i], j = i;
+    if (j < 0) break;
+    passive[static_cast<std::size_t>(j)] = true;
+    for (int inner = 0; inner < 3 * m + 10; ++inner) {
+      std::vector<int> p;
+      for (int i = 0; i < m; ++i)
+        if (passive[static_cast<std::size_t>(i)]) p.push_back(i);
+      const auto np = static_cast<int>(p.size());
+      Eigen::MatrixXd gp(np, np);
+      Eigen::VectorXd cp(np);
+      for (int a = 0; a < np; ++a) {
+        cp[a] = c[p[static_cast<std::size_t>(a)]];
+        for (int b = 0; b < np; ++b) gp(a, b) = g(p[static_cast<std::size_t>(a)], p[static_cast<std::size_t>(b)]);
+      }
+      const Eigen::VectorXd zp = gp.completeOrthogonalDecomposition().solve(cp);
+      Eigen::VectorXd z = Eigen::VectorXd::Zero(m);
+      for (int a = 0; a < np; ++a) z[p[static_cast<std::size_t>(a)]] = zp[a];
+      bool feasible = true;
+      for (int i : p) feasible = feasible && z[i] > 0;
+      if (feasible) {
+        x = z;
+        break;
+      }
+      double alpha = 1.0;
+      for (int i : p)
+        if (z[i] <= 0) alpha = std::min(alpha, x[i] / (x[i] - z[i]));
+      x += alpha * (z - x);
+      for (int i : p)
+        if (x[i] <= 1e-15) passive[static_cast<std::size_t>(i)] = false, x[i] = 0.0;
+    }
+  }
+  return x;
+}
+
+/// The base run plus `a` times the candidate's change, on the base run's times: the model the candidate
+/// proposes, for aligning the measured curve against it.
+analysis::Recording combined(const analysis::Recording& base, const analysis::Recording& cand, double a) {
+  analysis::Recording r = base;
+  for (auto& [q, y] : r.channels) {
+    if (!cand.has(q)) continue;
+    const auto c = analysis::resample(cand.series(q), base.t);
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += a * (c[i] - y[i]);
+  }
+  return r;
+}
+
+}  // namespace
+
+AlignedCurve align_curve(const analysis::Recording& measured, const analysis::Recording& base,
+                         const analysis::CompareOptions& opt) {
+  const analysis::CurveComparison cc = analysis::compare_curve(measured, base, opt);
+  AlignedCurve a;
+  a.source = measured.source;
+  a.condition = measured.condition;
+  a.shift = cc.shift;
+  a.phases = cc.phases;
+  a.t_pull = cc.phases.t_pull;
+  for (const auto& ch : cc.channels) {
+    AlignedChannel c;
+    c.quantity = ch.quantity;
+    c.t = ch.measured.t;
+    c.measured = ch.measured.y;
+    c.base = ch.simulated.y;
+    c.scale = ch.scale;
+    c.noise = std::max(ch.noise, 1e-4 * ch.scale);
+    if (!(c.noise > 0)) c.noise = 1e-12;
+    a.channels.push_back(std::move(c));
+  }
+  if (a.channels.empty())
+    throw InputError(measured.source, "shares no force channel with the simulation (" + base.source + ")",
+                     "give F_L_N (or F_L1_N and F_L2_N) in the measured file");
+  return a;
+}
+
+std::vector<double> signature_on(const AlignedChannel& ch, const analysis::Recording& candidate) {
+  if (!candidate.has(ch.quantity))
+    throw InputError(candidate.source, "simulated run has no " + ch.quantity + " channel",
+                     "simulate with the standard sensors (F_L, F_C)");
+  std::vector<double> s = analysis::resample(candidate.series(ch.quantity), ch.t);
+  for (std::size_t i = 0; i < s.size(); ++i) s[i] -= ch.base[i];
+  return s;
+}
+
+Stacked stack(const std::vector<AlignedCurve>& curves, const std::vector<std::vector<analysis::Recording>>& sims,
+              bool nuisance) {
+  Stacked st;
+  st.signatures.resize(sims.size());
+  for (std::size_t ci = 0; ci < curves.size(); ++ci) {
+    const auto& cv = curves[ci];
+    for (std::size_t hi = 0; hi < cv.channels.size(); ++hi) {
+      const auto& ch = cv.channels[hi];
+      Stacked::Block b{ci, hi, st.residual.size(), ch.t.size(), ch.noise};
+      for (std::size_t i = 0; i < ch.t.size(); ++i) st.residual.push_back((ch.measured[i] - ch.base[i]) / ch.noise);
+      for (std::size_t k = 0; k < sims.size(); ++k) {
+        if (cv.condition_index >= sims[k].size())
+          throw InputError(cv.source, "no simulated run for its condition " + cv.condition.label(true),
+                           "simulate every measured condition");
+        const auto s = signature_on(ch, sims[k][cv.condition_index]);
+        for (double v : s) st.signatures[k].push_back(v / ch.noise);
+      }
+      if (nuisance) {
+        const auto q = nuisance_basis(ch);
+        project_out(st.residual, q, b.begin);
+        for (auto& s : st.signatures) project_out(s, q, b.begin);
+        st.nuisance += q.size();
+      }
+      st.blocks.push_back(b);
+    }
+  }
+  return st;
+}
+
+std::vector<double> nnls(const std::vector<std::vector<double>>& columns, const std::vector<double>& b) {
+  const auto m = static_cast<int>(columns.size());
+  Eigen::MatrixXd g(m, m);
+  Eigen::VectorXd c(m);
+  for (int i = 0; i < m; ++i) {
+    c[i] = dot(columns[static_cast<std::size_t>(i)], b);
+    for (int j = 0; j < m; ++j) g(i, j) = dot(columns[static_cast<std::size_t>(i)], columns[static_cast<std::size_t>(j)]);
+  }
+  const Eigen::VectorXd x = nnls_gram(g, c);
+  return std::vector<double>(x.data(), x.data() + x.size());
+}
+
+Explanation explain(const Stacked& data, const std::vector<Candidate>& candidates, const ExplainOptions& opt,
+                    const std::vector<Stacked>* own, const Stacked* joint) {
+  if (data.signatures.size() != candidates.size())
+    throw StageError("diagnose", "signatures and candidates differ in number");
+  Explanation ex;
+  const auto& r = data.residual;
+  const std::size_t n_eff = r.size() > data.nuisance ? r.size() - data.nuisance : 1;
+  ex.samples = r.size();
+  const double rss0 = dot(r, r);
+  ex.residual_chi2_per_sample = rss0 / static_cast<double>(n_eff);
+  const double ln_n = std::log(static_cast<double>(std::max<std::size_t>(n_eff, 2)));
+
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const auto& cand = candidates[k];
+    const bool has_own = own && k < own->size() && !(*own)[k].signatures.empty();
+    const Stacked& src = has_own ? (*own)[k] : data;
+    const auto& s = has_own ? src.signatures.front() : data.signatures[k];
+    const auto& rk = src.residual;
+    RankEntry e;
+    e.name = cand.name;
+    e.kind = cand.kind;
+    const double ss = dot(s, s), sr = dot(s, rk);
+    double a = ss > 0 ? sr / ss : 0.0;
+    if (cand.kind == CandidateKind::effect) a = std::max(0.0, a);
+    e.amplitude = a;
+    // RSS0 of the base alignment minus the candidate's RSS in its own alignment.
+    e.delta_chi2 = rss0 - (dot(rk, rk) - 2 * a * sr + a * a * ss);
+    e.explained_fraction = rss0 > 0 ? e.delta_chi2 / rss0 : 0.0;
+    e.score = e.delta_chi2 - e.fitted_parameters * ln_n;
+    e.delta_aic = e.delta_chi2 - 2.0 * e.fitted_parameters;
+    e.beats_noise = e.score > 0 && e.explained_fraction >= opt.min_explained;
+    e.estimate_param = cand.estimate_param;
+    e.unit = cand.unit;
+    e.estimate = cand.estimate(a);
+    e.probe_value = cand.probe_value;
+    e.null_value = cand.null_value;
+    // Per measured curve: the same amplitude, the curve's own blocks.
+    std::map<std::size_t, std::pair<double, double>> per;  // curve -> (rr, rss)
+    for (const auto& b : src.blocks) {
+      auto& [rr, rs] = per[b.curve];
+      for (std::size_t i = b.begin; i < b.begin + b.size; ++i) {
+        const double d = rk[i] - a * s[i];
+        rr += rk[i] * rk[i], rs += d * d;
+      }
+    }
+    for (const auto& [_, v] : per) e.explained_by_curve.push_back(v.first > 0 ? 1.0 - v.second / v.first : 0.0);
+    ex.ranking.push_back(std::move(e));
+  }
+  std::stable_sort(ex.ranking.begin(), ex.ranking.end(),
+                   [](const RankEntry& x, const RankEntry& y) { return x.score > y.score; });
+
+  // Verdict.
+  const RankEntry* best_effect = nullptr;
+  const RankEntry* best_param = nullptr;
+  double max_param_score = -std::numeric_limits<double>::infinity();
+  for (const auto& e : ex.ranking) {
+    if (e.kind == CandidateKind::param) {
+      max_param_score = std::max(max_param_score, e.score);
+      if (!best_param && e.beats_noise) best_param = &e;
+    } else if (!best_effect && e.beats_noise) {
+      best_effect = &e;
+    }
+  }
+  auto pct = [](double f) { return fmt("%.0f %%", 100.0 * f); };
+  if (best_effect && best_effect->score > max_param_score + opt.evidence_margin) {
+    ex.verdict = best_effect->name;
+    ex.reason = best_effect->name + " explains " + pct(best_effect->explained_fraction) +
+                " of the residual (delta BIC " + fmt("%.1f", best_effect->score) + "), more than any parameter change";
+  } else if (best_param) {
+    ex.verdict = best_param->name;
+    ex.reason = "a change of " + best_param->estimate_param + " explains " + pct(best_param->explained_fraction) +
+                " of the residual (delta BIC " + fmt("%.1f", best_param->score) + ")" +
+                (best_effect ? "; the best effect, " + best_effect->name + ", does not beat it by " +
+                                   fmt("%.0f", opt.evidence_margin)
+                             : std::string());
+  } else {
+    ex.verdict = "none";
+    if (best_effect)
+      ex.reason = "no candidate explains the residual unambiguously: " + best_effect->name + " explains " +
+                  pct(best_effect->explained_fraction) + " but a parameter change scores within " +
+                  fmt("%.0f", opt.evidence_margin) + " of it";
+    else if (!ex.ranking.empty())
+      ex.reason = "no candidate explains the residual beyond the noise (best: " + ex.ranking.front().name + ", " +
+                  pct(std::max(0.0, ex.ranking.front().explained_fraction)) + ", delta BIC " +
+                  fmt("%.1f", ex.ranking.front().score) + ")";
+    else
+      ex.reason = "no candidates";
+  }
+
+  // Forward selection, joint non-negative fit (a parameter enters as +s and -s).
+  if (!joint || joint->signatures.size() != candidates.size()) joint = &data;
+  {
+    const auto& jr = joint->residual;
+    const double rss_start = dot(jr, jr);
+    std::vector<std::size_t> chosen;
+    double rss_prev = rss_start, score_prev = rss0 - rss_start;  // the alignment alone, no term yet
+    while (chosen.size() < std::min(opt.max_terms, candidates.size())) {
+      std::size_t best_k = candidates.size();
+      double best_rss = rss_prev;
+      std::vector<double> best_coef;
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        if (std::find(chosen.begin(), chosen.end(), k) != chosen.end()) continue;
+        std::vector<std::size_t> set = chosen;
+        set.push_back(k);
+        std::vector<std::vector<double>> cols;
+        std::vector<std::pair<std::size_t, double>> owner;  // column -> (candidate, sign)
+        for (auto j : set) {
+          cols.push_back(joint->signatures[j]);
+          owner.emplace_back(j, 1.0);
+          if (candidates[j].kind == CandidateKind::param) {
+            auto neg = joint->signatures[j];
+            for (auto& v : neg) v = -v;
+            cols.push_back(std::move(neg));
+            owner.emplace_back(j, -1.0);
+          }
+        }
+        const auto x = nnls(cols, jr);
+        std::vector<double> res = jr;
+        for (std::size_t c = 0; c < cols.size(); ++c)
+          for (std::size_t i = 0; i < res.size(); ++i) res[i] -= x[c] * cols[c][i];
+        const double rss = dot(res, res);
+        if (rss < best_rss) {
+          best_rss = rss, best_k = k;
+          best_coef.assign(set.size(), 0.0);
+          for (std::size_t c = 0; c < cols.size(); ++c) {
+            const auto pos = std::find(set.begin(), set.end(), owner[c].first) - set.begin();
+            best_coef[static_cast<std::size_t>(pos)] += owner[c].second * x[c];
+          }
+        }
+      }
+      if (best_k == candidates.size()) break;
+      const double score = (rss0 - best_rss) - static_cast<double>(chosen.size() + 1) * ln_n;
+      if (score <= score_prev) break;
+      chosen.push_back(best_k);
+      SelectionStep step;
+      step.name = candidates[best_k].name;
+      step.coefficient = best_coef.back();
+      step.explained_fraction = rss0 > 0 ? 1.0 - best_rss / rss0 : 0.0;
+      step.score = score;
+      ex.selection.push_back(step);
+      rss_prev = best_rss, score_prev = score;
+    }
+  }
+  return ex;
+}
+
+Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
+                   const std::vector<Candidate>& candidates, const Simulator& sim, const DiagnoseOptions& opt) {
+  if (measured.empty()) throw InputError("--measured", "no measured curve", "give at least one bench CSV");
+  Diagnosis d;
+  d.conditions = conditions_of(measured);
+  d.candidates = candidates;
+  std::vector<SimRequest> req;
+  for (const auto& c : d.conditions) req.push_back({base, c});
+  for (const auto& cand : candidates)
+    for (const auto& c : d.conditions) req.push_back({cand.variant, c});
+  d.simulations = req.size();
+  const auto runs = sim(req);
+  if (runs.size() != req.size())
+    throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
+                                     std::to_string(req.size()) + " requests");
+  const std::size_t nc = d.conditions.size();
+  for (const auto& m : measured) {
+    const auto it = std::find(d.conditions.begin(), d.conditions.end(), m.condition);
+    const auto ci = static_cast<std::size_t>(it - d.conditions.begin());
+    AlignedCurve a = align_curve(m, runs[ci], opt.compare);
+    a.condition_index = ci;
+    d.curves.push_back(std::move(a));
+  }
+  std::vector<std::vector<analysis::Recording>> sims(candidates.size());
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    sims[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)),
+                   runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 2)));
+  const Stacked st = stack(d.curves, sims, opt.nuisance);
+
+  // Each candidate in its own alignment: measured against base + a x signature, a refitted each round.
+  std::vector<Stacked> own(candidates.size());
+  std::vector<std::vector<AlignedCurve>> own_curves(candidates.size());
+  for (std::size_t k = 0; k < candidates.size() && opt.realign_iterations > 0; ++k) {
+    const auto& sk = st.signatures[k];
+    const double ss = dot(sk, sk);
+    double a = ss > 0 ? dot(sk, st.residual) / ss : 0.0;
+    if (candidates[k].kind == CandidateKind::effect) a = std::max(0.0, a);
+    for (int it = 0; it < opt.realign_iterations && a != 0.0; ++it) {
+      std::vector<AlignedCurve> cur;
+      for (std::size_t i = 0; i < measured.size(); ++i) {
+        const std::size_t ci = d.curves[i].condition_index;
+        AlignedCurve ac = align_curve(measured[i], combined(runs[ci], sims[k][ci], a), opt.compare);
+        ac.condition_index = ci;
+        for (auto& ch : ac.channels) ch.base = analysis::resample(runs[ci].series(ch.quantity), ch.t);
+        cur.push_back(std::move(ac));
+      }
+      own[k] = stack(cur, {sims[k]}, opt.nuisance);
+      own_curves[k] = cur;
+      const auto& s1 = own[k].signatures.front();
+      const double s1s = dot(s1, s1);
+      a = s1s > 0 ? dot(s1, own[k].residual) / s1s : 0.0;
+      if (candidates[k].kind == CandidateKind::effect) a = std::max(0.0, a);
+    }
+  }
+  d.explanation = explain(st, candidates, opt.explain, &own);
+  // The joint fit in the best candidate's alignment, so its fractions compare with the ranking's.
+  if (!d.explanation.ranking.empty()) {
+    const auto top = static_cast<std::size_t>(
+        std::find_if(candidates.begin(), candidates.end(),
+                     [&](const Candidate& c) { return c.name == d.explanation.ranking.front().name; }) -
+        candidates.begin());
+    if (top < candidates.size() && !own_curves[top].empty()) {
+      const Stacked joint = stack(own_curves[top], sims, opt.nuisance);
+      d.explanation = explain(st, candidates, opt.explain, &own, &joint);
+    }
+  }
+  d.residual = describe_residual(d.curves);
+  return d;
+}
+
+}  // namespace plantdem::diagnosis

@@ -1,0 +1,154 @@
+#pragma once
+// Which candidate explains the residual between measured curves and the model (issue 6 "Diagnose").
+//
+// Rationale.
+// - Alignment is compare's (analysis/compare): one time shift per measured curve from F_L and a zero
+//   offset per channel, estimated against the base simulation; every candidate's simulated curve is
+//   read on the same shifted measured times, so signature = candidate - base and residual =
+//   measured - base share one time base and the offsets cancel.
+// - Every channel block is divided by its noise sigma (analysis::noise_sigma of the measured channel,
+//   from second differences), so F_L and F_C add up as chi-square and "beats the noise" has a scale.
+//   A noise-free curve gets a floor of 1e-4 of its scale (a 16-bit load cell's resolution).
+// - Nuisance first: per block a constant (what is left of the zero offset) and the base curve's time
+//   derivative (what is left of the time shift) are projected out of the residual and of every
+//   signature, so no candidate is credited for what the alignment itself can absorb (a low-pass looks
+//   like a delay to first order). The shift itself is estimated for each candidate against the base plus
+//   the candidate's fitted signature (diagnose()), since a missing effect pulls the base's best shift away.
+// - Ranking: each candidate alone, by one amplitude (>= 0 for an effect, either sign for a parameter);
+//   explained fraction = 1 - RSS / RSS0 and score = delta BIC = (RSS0 - RSS) / sigma^2 - k ln n with
+//   k = 1 fitted amplitude and n the number of samples (Schwarz 1978; with the noise sigma known, the
+//   Gaussian log-likelihood difference is the chi-square difference / 2). delta AIC = ... - 2k is
+//   reported beside it. A candidate beats the noise when its delta BIC > 0 and it explains at least
+//   `min_explained` of the residual.
+// - Verdict: the best candidate that beats the noise. An effect is named only where its score exceeds
+//   every parameter's by `evidence_margin` (6: "strong" evidence on the BIC scale of Kass & Raftery
+//   1995); otherwise the best parameter that beats the noise (param:NAME); "none" when nothing does.
+// - Forward selection with non-negative least squares (Lawson & Hanson 1974) adds candidates while
+//   delta BIC improves, to show combinations; the verdict stays the single best explanation.
+#include <string>
+#include <vector>
+
+#include "analysis/compare.hpp"
+#include "diagnosis/candidates.hpp"
+#include "diagnosis/residual.hpp"
+
+namespace plantdem::diagnosis {
+
+/// One channel of one measured curve, aligned with the base simulation.
+struct AlignedChannel {
+  std::string quantity;          ///< "F_L", "F_C"
+  std::vector<double> t;         ///< s, simulated-run clock (measured time - shift)
+  std::vector<double> measured;  ///< zero offset removed
+  std::vector<double> base;      ///< base simulation at t
+  double noise = 0.0;            ///< measured noise sigma (channel unit), floored as above
+  double scale = 0.0;            ///< max |measured|
+};
+
+struct AlignedCurve {
+  std::string source;
+  analysis::PullCondition condition;
+  std::size_t condition_index = 0;  ///< into the condition list the simulations were run for
+  double shift = 0.0;               ///< s
+  double t_pull = 0.0;              ///< s, simulated-run clock: F_L starts to rise (phases)
+  analysis::PhaseSegmentation phases;
+  std::vector<AlignedChannel> channels;
+};
+
+/// Aligns a measured curve with the base run of its condition (compare_curve) on `opt.channels`.
+AlignedCurve align_curve(const analysis::Recording& measured, const analysis::Recording& base,
+                         const analysis::CompareOptions& opt);
+
+/// A simulated curve read on an aligned channel's times, minus the base: the candidate's signature there.
+std::vector<double> signature_on(const AlignedChannel& ch, const analysis::Recording& candidate);
+
+/// Residual and signatures stacked over every aligned channel, divided by each channel's noise sigma.
+struct Stacked {
+  std::vector<double> residual;
+  std::vector<std::vector<double>> signatures;  ///< one per candidate
+  struct Block {
+    std::size_t curve = 0, channel = 0, begin = 0, size = 0;
+    double noise = 1.0;
+  };
+  std::vector<Block> blocks;
+  std::size_t nuisance = 0;  ///< columns projected out (2 per block when enabled)
+};
+
+/// Stacks the residual and the signatures (`sims[k][c]`: candidate k's run at condition c, in the order of
+/// the curves' condition_index) and projects out the nuisance columns when `nuisance`.
+Stacked stack(const std::vector<AlignedCurve>& curves, const std::vector<std::vector<analysis::Recording>>& sims,
+              bool nuisance);
+
+struct ExplainOptions {
+  double min_explained = 0.3;    ///< fraction of the residual a verdict must explain
+  double evidence_margin = 6.0;  ///< delta BIC by which an effect must beat every parameter
+  std::size_t max_terms = 3;     ///< forward selection stops after this many candidates
+};
+
+struct RankEntry {
+  std::string name;              ///< verdict name: effect or "param:NAME"
+  CandidateKind kind = CandidateKind::effect;
+  double amplitude = 0.0;        ///< fitted multiple of the probe's signature
+  double explained_fraction = 0.0;
+  double delta_chi2 = 0.0;       ///< (RSS0 - RSS) / sigma^2
+  double score = 0.0;            ///< delta BIC (> 0: better than no change, after the penalty)
+  double delta_aic = 0.0;
+  int fitted_parameters = 1;
+  bool beats_noise = false;
+  std::string estimate_param, unit;
+  double estimate = 0.0;         ///< estimate_param from the amplitude (Candidate::estimate)
+  double probe_value = 0.0, null_value = 0.0;
+  std::vector<double> explained_by_curve;  ///< explained fraction within each measured curve
+};
+
+struct SelectionStep {
+  std::string name;
+  double coefficient = 0.0;      ///< amplitude in the joint fit
+  double explained_fraction = 0.0;  ///< cumulative, with the steps before
+  double score = 0.0;            ///< cumulative delta BIC
+};
+
+struct Explanation {
+  std::string verdict;           ///< effect name, "param:NAME" or "none"
+  std::string reason;            ///< one line
+  std::vector<RankEntry> ranking;  ///< best score first
+  std::vector<SelectionStep> selection;
+  std::size_t samples = 0;
+  double residual_chi2_per_sample = 0.0;  ///< ~1 when the residual is noise
+};
+
+/// Ranks the candidates by how much of the stacked residual each explains, and names the verdict.
+/// `own` (optional, one per candidate): the residual and the candidate's signature (signatures[0]) in the
+/// candidate's own alignment (see diagnose()); a candidate's RSS is then taken there, against the RSS0 of
+/// `data`. An empty entry means the candidate is read in `data`.
+/// `joint` (optional): every signature in one alignment (diagnose(): the best candidate's) for the forward
+/// selection; its fractions are taken against the RSS0 of `data` as well.
+Explanation explain(const Stacked& data, const std::vector<Candidate>& candidates, const ExplainOptions& opt,
+                    const std::vector<Stacked>* own = nullptr, const Stacked* joint = nullptr);
+
+/// Non-negative least squares min |A x - b|^2, x >= 0 (Lawson-Hanson active set), A given by columns.
+std::vector<double> nnls(const std::vector<std::vector<double>>& columns, const std::vector<double>& b);
+
+struct DiagnoseOptions {
+  analysis::CompareOptions compare = loop_compare_options();
+  ExplainOptions explain{};
+  bool nuisance = true;
+  int realign_iterations = 3;  ///< shift re-estimated against base + amplitude x signature (0: base shift only)
+};
+
+struct Diagnosis {
+  Explanation explanation;
+  ResidualDescription residual;
+  std::vector<analysis::PullCondition> conditions;
+  std::vector<AlignedCurve> curves;
+  std::vector<Candidate> candidates;
+  std::size_t simulations = 0;   ///< requests sent to the simulator (base included)
+};
+
+/// Simulates the base and every candidate at each measured condition (one batch), aligns, explains and
+/// describes the residual. The bench clock's shift is a nuisance of every model compared: a large missing
+/// effect biases the shift estimated against the base, so each candidate is re-aligned against
+/// base + a x signature with its fitted amplitude a (a few fixed-point rounds), and its RSS read there. Throws InputError when a simulation is missing or has too few samples.
+Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
+                   const std::vector<Candidate>& candidates, const Simulator& sim, const DiagnoseOptions& opt);
+
+}  // namespace plantdem::diagnosis

@@ -1,0 +1,188 @@
+// `plantdem add-effect NAME --model PLANT.h5 --measured CSV... [--quick] -o PLANT2.h5 [--json F]`: switch a
+// candidate effect on, calibrate its parameters against the bench curves (diagnosis/calibrate: NLopt
+// BOBYQA within the effects table's ranges, through pull::simulate), write the new model version with
+// the effect carried in it (Model::effects), and append both versions' errors to the ledger beside it
+// (diagnosis/ledger; default ledger.json in the new model's folder). Every input is checked before the
+// first simulation; the model and the ledger are written only after the calibration has finished.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "diagnosis/calibrate.hpp"
+#include "diagnosis/inputs.hpp"
+#include "diagnosis/ledger.hpp"
+#include "diagnosis/simulator.hpp"
+#include "effects/effect_table.hpp"
+#include "plantdem/version.hpp"
+#include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
+#include "solver/io/model_file.hpp"
+#include "solver/io/sha256.hpp"
+#include "tools/commands.hpp"
+
+namespace plantdem::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Args {
+  std::string effect, model, output, json_path, cache, bed_cache, ledger;
+  std::vector<std::string> measured, params, start;
+  bool quick = false;
+  int threads = 0, max_evaluations = 40;
+};
+
+std::string f(const char* fm, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, fm, v);
+  return b;
+}
+
+std::string command_line(const Args& a) {
+  std::string s = "plantdem add-effect " + a.effect + " --model " + a.model + " --measured";
+  for (const auto& m : a.measured) s += " " + m;
+  if (a.quick) s += " --quick";
+  return s + " -o " + a.output;
+}
+
+diagnosis::LedgerEntry entry_of(const std::string& model, const std::vector<EffectSetting>& effects,
+                                const diagnosis::ErrorSummary& e, const std::vector<analysis::PullCondition>& conds,
+                                const Args& a) {
+  diagnosis::LedgerEntry l;
+  l.model = model;
+  std::error_code ec;
+  if (fs::is_regular_file(model, ec)) l.model_sha256 = io::sha256_file(model);
+  l.effects = effects;
+  l.rmse = e.rmse;
+  l.noise = e.noise;
+  for (std::size_t i = 0; i < conds.size(); ++i)
+    l.conditions.push_back({e.labels[i], conds[i].pull_speed, e.rmse_by_condition[i], e.noise_by_condition[i]});
+  l.measured = a.measured;
+  l.date = diagnosis::utc_now();
+  l.command = command_line(a);
+  return l;
+}
+
+void run(const Args& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& entry = effects::find_effect(a.effect, "add-effect NAME");
+  std::error_code ec;
+  if (fs::exists(a.output, ec) && fs::equivalent(a.output, a.model, ec))
+    throw InputError("-o", "is the model itself (" + a.model + ")", "write the new version to a new file, e.g. PLANT2.h5");
+  const auto measured = diagnosis::load_measured(a.measured);
+  const Model plant = io::read_model(a.model);
+  pull::Variant base;
+  base.effects = plant.effects;
+  diagnosis::CalibrationOptions opt;
+  opt.params = a.params;
+  opt.max_evaluations = a.max_evaluations;
+  for (const auto& s : a.start) {
+    const auto eq = s.find('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0.0 : std::strtod(s.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || eq == 0 || end == s.c_str() + eq + 1 || *end != '\0')
+      throw InputError("--start", "'" + s + "' is not PARAM=VALUE", "write e.g. coefficient=40");
+    opt.start[s.substr(0, eq)] = v;
+  }
+  for (const auto& p : a.params) effects::find_param(entry, p, "--params");
+  opt.progress = [](const std::string& s) { std::cerr << "add-effect: " << s << "\n"; };
+
+  pull::SimOptions so;
+  so.quick = a.quick;
+  so.threads = a.threads;
+  so.bed_cache = a.bed_cache;
+  so.cache_dir = a.cache.empty() ? pull::default_pull_cache() : fs::path(a.cache);
+  so.progress = [](const std::string& s) { std::cerr << s << "\n"; };
+  const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, so);
+  const auto r = diagnosis::calibrate_effect(measured, base, a.effect, sim, opt);
+
+  // The new version: the parent with the calibrated effect, its provenance pointing at the parent.
+  Model out = plant;
+  out.effects.push_back(r.setting);
+  out.provenance.parameters["parent.source_file"] = plant.provenance.source_file;
+  out.provenance.parameters["parent.command"] = plant.provenance.command;
+  out.provenance.source_file = a.model;
+  out.provenance.source_sha256 = io::sha256_file(a.model);
+  out.provenance.command = "add-effect " + a.effect;
+  out.provenance.plantdem_version = kVersion;
+  out.provenance.created_utc = diagnosis::utc_now();
+  for (const auto& p : entry.params)
+    out.provenance.parameters[a.effect + "." + std::string(p.name) + " [" + std::string(p.unit) + "]"] =
+        f("%.17g", r.setting.params.at(std::string(p.name)));
+  io::write_model(a.output, out);
+
+  const auto conds = diagnosis::conditions_of(measured);
+  const fs::path ledger = a.ledger.empty() ? fs::path(a.output).parent_path() / "ledger.json" : fs::path(a.ledger);
+  auto parent = entry_of(a.model, plant.effects, r.before, conds, a);
+  auto child = entry_of(a.output, out.effects, r.after, conds, a);
+  parent.command = "(parent of) " + parent.command;
+  child.parent = a.model;
+  child.added_effect = a.effect;
+  const auto written = diagnosis::append_to_ledger(ledger, {parent, child});
+
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "add-effect " << a.effect << ": RMSE " << f("%.4g", r.before.rmse) << " N -> " << f("%.4g", r.after.rmse)
+            << " N (" << f("%+.1f", r.before.rmse > 0 ? 100 * (r.after.rmse / r.before.rmse - 1) : 0.0)
+            << " %), noise " << f("%.3g", r.after.noise) << " N, " << r.evaluations << " evaluations ("
+            << r.stop_reason << ")\n";
+  for (const auto& [k, v] : r.params) std::cout << "  " << a.effect << "." << k << " = " << f("%.6g", v) << "\n";
+  for (std::size_t i = 0; i < conds.size(); ++i)
+    std::cout << "  " << r.before.labels[i] << ": " << f("%.4g", r.before.rmse_by_condition[i]) << " N -> "
+              << f("%.4g", r.after.rmse_by_condition[i]) << " N\n";
+  std::cout << "model: " << a.output << "\nledger: " << ledger.string() << " (" << written.entries.size()
+            << " versions)\n";
+
+  if (!a.json_path.empty()) {
+    json by = json::array();
+    for (std::size_t i = 0; i < conds.size(); ++i)
+      by.push_back({{"condition", r.before.labels[i]}, {"pull_speed_m_s", conds[i].pull_speed},
+                    {"rmse_before", r.before.rmse_by_condition[i]}, {"rmse_after", r.after.rmse_by_condition[i]},
+                    {"noise", r.after.noise_by_condition[i]}});
+    const json j = {{"effect", a.effect},
+                    {"rmse_before", r.before.rmse},
+                    {"rmse_after", r.after.rmse},
+                    {"noise", r.after.noise},
+                    {"params", r.params},
+                    {"effect_params", r.setting.params},
+                    {"conditions", by},
+                    {"evaluations", r.evaluations},
+                    {"stop_reason", r.stop_reason},
+                    {"model", a.output},
+                    {"parent", a.model},
+                    {"ledger", ledger.string()},
+                    {"configuration", a.quick ? "quick" : "paper"},
+                    {"wall_s", wall},
+                    {"units", "SI: RMSE in N over all measured curves and channels"}};
+    write_text_atomically(a.json_path, j.dump(2) + "\n");
+  }
+}
+
+}  // namespace
+
+void register_add_effect(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand(
+      "add-effect", "Switch an effect on, calibrate it against bench curves, write the new model and its ledger entry");
+  c->add_option("name", args->effect, "Effect to add (plantdem effects lists them)")->required();
+  c->add_option("--model", args->model, "Plant model (HDF5) the effect is added to")->required()->check(CLI::ExistingFile);
+  c->add_option("--measured", args->measured, "Measured bench CSVs (time_s, F_L_N, ...; conditions in the header)")
+      ->required();
+  c->add_option("-o,--output", args->output, "The new model version (HDF5)")->required();
+  c->add_flag("--quick", args->quick, "Simulate in the quick configuration (small bin; tests, first looks)");
+  c->add_option("--params", args->params, "Effect parameters to calibrate (default: the effect's main ones)")
+      ->delimiter(',');
+  c->add_option("--start", args->start, "Start value of a parameter, PARAM=VALUE (repeatable)");
+  c->add_option("--max-evaluations", args->max_evaluations, "Simulation rounds the optimiser may use");
+  c->add_option("--ledger", args->ledger, "Ledger file (default: ledger.json beside the new model)");
+  c->add_option("--cache", args->cache, "Folder of finished pulls (default: pulls/ in the bed cache, shared with synth-bench)");
+  c->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: the pull's bed cache)");
+  c->add_option("--threads", args->threads, "Cores for the simulations (0: all)");
+  c->add_option("--json", args->json_path, "Write rmse_before, rmse_after and the calibrated params as JSON");
+  c->callback([args] { run(*args); });
+}
+
+}  // namespace plantdem::tools

@@ -1,0 +1,207 @@
+// `plantdem diagnose --model PLANT.h5 --measured CSV... [--quick] [--effects a,b,...] [--json F]`: which
+// candidate effect, or which model parameter, explains the residual between the bench curves and the
+// model, or that none does (issue 6). Every input is read and checked before the first simulation; the
+// simulations (base + one probe per candidate, at every measured condition) run as one batch of
+// pull::simulate and are cached, so a second diagnosis, or add-effect after it, reuses them.
+// The analysis is diagnosis/diagnose; this file is the command line, the console summary and the JSON.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "diagnosis/diagnose.hpp"
+#include "diagnosis/inputs.hpp"
+#include "diagnosis/simulator.hpp"
+#include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
+#include "solver/io/model_file.hpp"
+#include "tools/commands.hpp"
+
+namespace plantdem::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Args {
+  std::string model, json_path, cache, bed_cache;
+  std::vector<std::string> measured, effects, params, probes;
+  bool quick = false, no_params = false;
+  int threads = 0;
+};
+
+std::string f(const char* fm, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, fm, v);
+  return b;
+}
+
+json residual_json(const diagnosis::ResidualDescription& d) {
+  json speeds = json::array();
+  for (const auto& s : d.by_speed)
+    speeds.push_back({{"pull_speed_m_s", s.speed}, {"curves", s.curves}, {"bias_N", s.bias}, {"rms_N", s.rms},
+                      {"relative_rms", s.relative_rms}, {"noise_N", s.noise}});
+  auto bins = [](const std::vector<diagnosis::BinRow>& v, const char* lo, const char* hi) {
+    json a = json::array();
+    for (const auto& b : v)
+      a.push_back({{"label", b.label}, {lo, b.lo}, {hi, b.hi}, {"samples", b.samples}, {"bias_N", b.bias}, {"rms_N", b.rms}});
+    return a;
+  };
+  json peaks = json::array();
+  for (const auto& p : d.peaks) peaks.push_back({{"frequency_Hz", p.frequency}, {"power_fraction", p.power_fraction}});
+  return {{"channel", "F_L"},
+          {"rms_N", d.rms},
+          {"noise_N", d.noise},
+          {"by_speed", speeds},
+          {"speed_slope_N_per_m_s", d.speed_slope},
+          {"speed_correlation", d.speed_correlation},
+          {"by_phase", bins(d.by_phase, "t_begin_s", "t_end_s")},
+          {"by_displacement", bins(d.by_displacement, "rise_begin_m", "rise_end_m")},
+          {"force_slope", d.force_slope},
+          {"force_correlation", d.force_correlation},
+          {"spectrum", {{"peaks", peaks},
+                        {"below_5_Hz", d.low_fraction},
+                        {"5_to_50_Hz", d.mid_fraction},
+                        {"above_50_Hz", d.high_fraction}}},
+          {"text", d.text}};
+}
+
+json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
+  json ranking = json::array();
+  for (const auto& e : d.explanation.ranking) {
+    json j = {{"effect", e.name},
+              {"kind", e.kind == diagnosis::CandidateKind::effect ? "effect" : "param"},
+              {"explained_fraction", e.explained_fraction},
+              {"score", e.score},
+              {"delta_bic", e.score},
+              {"delta_aic", e.delta_aic},
+              {"delta_chi2", e.delta_chi2},
+              {"fitted_parameters", e.fitted_parameters},
+              {"beats_noise", e.beats_noise},
+              {"amplitude", e.amplitude},
+              {"explained_by_curve", e.explained_by_curve}};
+    if (!e.estimate_param.empty())
+      j["estimate"] = {{"param", e.estimate_param}, {"value", e.estimate}, {"unit", e.unit},
+                       {"probe", e.probe_value}, {"null", e.null_value}};
+    else
+      j["estimate"] = nullptr;
+    ranking.push_back(j);
+  }
+  json sel = json::array();
+  for (const auto& s : d.explanation.selection)
+    sel.push_back({{"effect", s.name}, {"coefficient", s.coefficient},
+                   {"explained_fraction", s.explained_fraction}, {"score", s.score}});
+  json conds = json::array();
+  for (const auto& c : d.conditions) conds.push_back(c.label(true));
+  json curves = json::array();
+  for (const auto& c : d.curves) curves.push_back({{"measured", c.source}, {"condition", c.condition.label(true)}, {"shift_s", c.shift}});
+  return {{"verdict", d.explanation.verdict},
+          {"reason", d.explanation.reason},
+          {"ranking", ranking},
+          {"selection", sel},
+          {"residual", residual_json(d.residual)},
+          {"samples", d.explanation.samples},
+          {"residual_chi2_per_sample", d.explanation.residual_chi2_per_sample},
+          {"conditions", conds},
+          {"curves", curves},
+          {"model", a.model},
+          {"configuration", a.quick ? "quick" : "paper"},
+          {"simulations", d.simulations},
+          {"wall_s", wall},
+          {"score", "delta BIC against no change, noise-whitened: (RSS0 - RSS)/sigma^2 - k ln n"}};
+}
+
+void print(const diagnosis::Diagnosis& d) {
+  const auto& ex = d.explanation;
+  std::cout << "verdict: " << ex.verdict << "\n  " << ex.reason << "\n";
+  std::cout << "  candidate                          explained  delta BIC  estimate\n";
+  for (const auto& e : ex.ranking) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-34s %7.1f %%  %9.1f  %s%s\n", e.name.c_str(), 100 * e.explained_fraction,
+                  e.score,
+                  e.estimate_param.empty() ? "-" : (e.estimate_param + " = " + f("%.4g", e.estimate) + " " + e.unit).c_str(),
+                  e.beats_noise ? "" : "  (not beyond noise)");
+    std::cout << line;
+  }
+  if (!ex.selection.empty()) {
+    std::cout << "  joint fit (forward selection):";
+    for (const auto& s : ex.selection) std::cout << " + " << s.name << " (" << f("%.0f", 100 * s.explained_fraction) << " %)";
+    std::cout << "\n";
+  }
+  std::cout << "the residual:\n";
+  for (const auto& t : d.residual.text) std::cout << "  " << t << "\n";
+}
+
+void run(const Args& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto measured = diagnosis::load_measured(a.measured);
+  const Model plant = io::read_model(a.model);
+  const auto probes = diagnosis::parse_effect_assignments(a.probes, "--probe");
+  pull::Variant base;
+  base.effects = plant.effects;  // the model's own effects: not candidates, and part of every variant
+  auto candidates = diagnosis::effect_candidates(base, a.effects, probes, "--effects");
+  if (!a.no_params) {
+    std::vector<pull::ModelParam> params;
+    if (a.params.empty())
+      params = pull::model_params();
+    else
+      for (const auto& p : a.params) params.push_back(pull::find_model_param(p, "--params"));
+    const pull::BinConfig cfg = a.quick ? pull::quick_bin() : pull::paper_bin();
+    std::map<std::string, double> values;
+    for (const auto& p : params) {
+      try {
+        values[p.name] = pull::model_param_value(plant, cfg, p.name);
+      } catch (const InputError& e) {
+        if (!a.params.empty()) throw;  // named by the user: the model must have it
+        std::cerr << "diagnose: not a candidate: " << e.what() << "\n";
+      }
+    }
+    const auto pc = diagnosis::param_candidates(base, params, values);
+    candidates.insert(candidates.end(), pc.begin(), pc.end());
+  }
+  if (candidates.empty())
+    throw InputError("--effects", "no candidate left (the model carries every effect named)",
+                     "name effects the model lacks, or drop --no-params");
+
+  pull::SimOptions so;
+  so.quick = a.quick;
+  so.threads = a.threads;
+  so.bed_cache = a.bed_cache;
+  so.cache_dir = a.cache.empty() ? pull::default_pull_cache() : fs::path(a.cache);
+  so.progress = [](const std::string& s) { std::cerr << s << "\n"; };
+  const auto conds = diagnosis::conditions_of(measured);
+  std::cerr << "diagnose: " << candidates.size() << " candidates x " << conds.size() << " condition(s) + base = "
+            << (candidates.size() + 1) * conds.size() << " pulls (" << (a.quick ? "quick" : "paper")
+            << " configuration, cache " << so.cache_dir.string() << ")\n";
+  const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, so);
+  const auto d = diagnosis::diagnose(measured, base, candidates, sim, {});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  print(d);
+  std::cout << "wall time " << f("%.1f", wall) << " s for " << d.simulations << " pulls (cached ones read back)\n";
+  if (!a.json_path.empty()) write_text_atomically(a.json_path, diagnosis_json(d, a, wall).dump(2) + "\n");
+}
+
+}  // namespace
+
+void register_diagnose(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand(
+      "diagnose", "Which missing effect or model parameter explains the residual to bench curves (or none)");
+  c->add_option("--model", args->model, "Plant model (HDF5) to diagnose")->required()->check(CLI::ExistingFile);
+  c->add_option("--measured", args->measured, "Measured bench CSVs (time_s, F_L_N, ...; conditions in the header)")
+      ->required();
+  c->add_flag("--quick", args->quick, "Simulate in the quick configuration (small bin; tests, first looks)");
+  c->add_option("--effects", args->effects, "Candidate effects (default: every effect the model lacks)")->delimiter(',');
+  c->add_option("--params", args->params, "Candidate model parameters (default: all of model_params)")->delimiter(',');
+  c->add_flag("--no-params", args->no_params, "Do not consider model parameter changes");
+  c->add_option("--probe", args->probes, "Probe value of an effect's signature, EFFECT.PARAM=VALUE (repeatable)");
+  c->add_option("--cache", args->cache, "Folder of finished pulls (default: pulls/ in the bed cache, shared with synth-bench)");
+  c->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: the pull's bed cache)");
+  c->add_option("--threads", args->threads, "Cores for the simulations (0: all)");
+  c->add_option("--json", args->json_path, "Write the diagnosis as JSON");
+  c->callback([args] { run(*args); });
+}
+
+}  // namespace plantdem::tools
