@@ -1,0 +1,62 @@
+#include "calibration/farm.hpp"
+
+#include <cstdlib>
+#include <iostream>
+
+#ifdef PLANTDEM_HAVE_MPI
+// The C API only: the deprecated C++ bindings are neither needed nor warning-free.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+namespace plantdem::calibration {
+
+Farm::Farm(bool use_mpi) {
+  const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE");
+  if (!use_mpi || !launched) return;
+#ifdef PLANTDEM_HAVE_MPI
+  int provided = 0;
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  mpi_ = true;
+#else
+  std::cerr << "plantdem: warning: started under mpirun, but this plantdem was built without MPI; every rank "
+               "runs the whole calibration\n";
+#endif
+}
+
+Farm::~Farm() {
+#ifdef PLANTDEM_HAVE_MPI
+  if (mpi_) MPI_Finalize();
+#endif
+}
+
+void Farm::sum(std::vector<double>& v) const {
+#ifdef PLANTDEM_HAVE_MPI
+  if (mpi_ && !v.empty())
+    MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+#else
+  (void)v;
+#endif
+}
+
+int Farm::failures(bool failed) const {
+  int f = failed ? 1 : 0;
+#ifdef PLANTDEM_HAVE_MPI
+  int out = f;
+  if (mpi_) MPI_Allreduce(&f, &out, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  return out;
+#else
+  return f;
+#endif
+}
+
+void Farm::barrier() const {
+#ifdef PLANTDEM_HAVE_MPI
+  if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
+}  // namespace plantdem::calibration

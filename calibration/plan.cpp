@@ -1,0 +1,461 @@
+#include "calibration/plan.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "solver/error.hpp"
+
+namespace plantdem::calibration {
+
+namespace fs = std::filesystem;
+
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::single_factor: return "single_factor";
+    case Method::plackett_burman: return "plackett_burman";
+    case Method::steepest_ascent: return "steepest_ascent";
+    case Method::bobyqa: return "bobyqa";
+  }
+  return "?";
+}
+
+const char* index_name(IndexKind k) {
+  switch (k) {
+    case IndexKind::pearson: return "pearson";
+    case IndexKind::nrmse: return "nrmse";
+    case IndexKind::mix: return "mix";
+  }
+  return "?";
+}
+
+double IndexSpec::value(double r_c, double r_l, double nrmse_c, double nrmse_l) const {
+  const double r = 0.5 * (r_c + r_l), e = 0.5 * (nrmse_c + nrmse_l);
+  switch (kind) {
+    case IndexKind::pearson: return r;
+    case IndexKind::nrmse: return -e;
+    case IndexKind::mix: return weight_pearson * r - weight_nrmse * e;
+  }
+  return r;
+}
+
+std::vector<PlanParam> table4_params() {
+  // Paper Table 4; fixed X1 read as 8.0e9 (see the header).
+  auto p = [](const char* name, const char* unit, std::vector<double> levels, double fixed) {
+    PlanParam q;
+    q.name = name;
+    q.unit = unit;
+    q.levels = std::move(levels);
+    q.lower = *std::min_element(q.levels.begin(), q.levels.end());
+    q.upper = *std::max_element(q.levels.begin(), q.levels.end());
+    q.fixed = fixed;
+    q.start = 0.5 * (q.lower + q.upper);
+    q.where = "Table 4 (default plan)";
+    return q;
+  };
+  return {p("X1", "N/m^3", {1.0e9, 4.0e9, 6.0e9, 8.0e9, 1.0e10, 1.2e10}, 8.0e9),
+          p("X2", "Pa", {5.0e8, 7.0e8, 9.0e8, 1.1e9, 1.3e9, 1.5e9}, 1.1e9),
+          p("X3", "N/m^3", {5.0e5, 2.5e6, 4.5e6, 6.5e6, 8.5e6, 1.0e7}, 6.5e6),
+          p("X4", "Pa", {1.0e4, 4.0e4, 7.0e4, 1.0e5, 1.3e5, 1.6e5}, 1.0e5),
+          p("X5", "-", {1.0e5, 2.0e6, 4.0e6, 6.0e6, 8.0e6, 1.0e7}, 6.0e6)};
+}
+
+namespace {
+
+std::string g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+toml::table parse(const fs::path& file) {
+  if (!fs::exists(file)) throw InputError(file.string(), "no such plan file", "check the path");
+  try {
+    return toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(file.string() + ":" + std::to_string(e.source().begin.line),
+                     "not valid TOML: " + std::string(e.description()), "fix the syntax at that line");
+  }
+}
+
+/// One TOML table with its location; every key it holds must be read (typos are errors).
+class Section {
+ public:
+  Section(const fs::path& file, const toml::table& t, std::string name)
+      : file_(file.string()), t_(&t), name_(std::move(name)) {}
+  std::string where(const std::string& key = "") const {
+    const toml::node* n = key.empty() ? nullptr : t_->get(key);
+    const auto& src = n ? n->source() : t_->source();
+    const std::string line = src.begin.line > 0 ? ":" + std::to_string(src.begin.line) : "";
+    return file_ + line + " [" + name_ + "]" + (key.empty() ? "" : " " + key);
+  }
+  bool has(const std::string& k) const { return t_->contains(k); }
+  std::optional<std::string> str(const std::string& k) {
+    used_.insert(k);
+    const toml::node* n = t_->get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) throw InputError(where(k), "must be a string", "quote the value");
+    return n->value<std::string>();
+  }
+  std::optional<double> num(const std::string& k) {
+    used_.insert(k);
+    const toml::node* n = t_->get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_number()) throw InputError(where(k), "must be a number", "write it in SI units, e.g. 8.0e9");
+    const double v = *n->value<double>();
+    if (!std::isfinite(v)) throw InputError(where(k), "must be finite", "write a finite number");
+    return v;
+  }
+  std::optional<bool> boolean(const std::string& k) {
+    used_.insert(k);
+    const toml::node* n = t_->get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_boolean()) throw InputError(where(k), "must be true or false", "write true or false");
+    return n->value<bool>();
+  }
+  std::optional<std::vector<double>> nums(const std::string& k) {
+    used_.insert(k);
+    const toml::node* n = t_->get(k);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    if (!a) throw InputError(where(k), "must be an array of numbers", "write e.g. [1.0e9, 4.0e9]");
+    std::vector<double> v;
+    for (const auto& e : *a) {
+      if (!e.is_number()) throw InputError(where(k), "must hold numbers only", "write e.g. [1.0e9, 4.0e9]");
+      v.push_back(*e.value<double>());
+    }
+    return v;
+  }
+  std::optional<std::vector<std::string>> strs(const std::string& k) {
+    used_.insert(k);
+    const toml::node* n = t_->get(k);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    if (!a) throw InputError(where(k), "must be an array of strings", "write e.g. [\"bench_0.3.csv\"]");
+    std::vector<std::string> v;
+    for (const auto& e : *a) {
+      if (!e.is_string()) throw InputError(where(k), "must hold strings only", "quote each file name");
+      v.push_back(*e.value<std::string>());
+    }
+    return v;
+  }
+  /// Unknown keys are refused (a misspelt key would otherwise be ignored silently).
+  void finish(const std::string& known) const {
+    for (const auto& [k, v] : *t_)
+      if (!used_.count(std::string(k.str())))
+        throw InputError(where(std::string(k.str())), "unknown key '" + std::string(k.str()) + "'",
+                         "use one of: " + known);
+  }
+
+ private:
+  std::string file_;
+  const toml::table* t_;
+  std::string name_;
+  std::set<std::string> used_;
+};
+
+const toml::table& table_of(const toml::table& root, const fs::path& file, const std::string& name, bool required) {
+  static const toml::table empty;
+  const toml::node* n = root.get(name);
+  if (!n) {
+    if (required)
+      throw InputError(file.string(), "no [" + name + "] table", "add it (see docs/calibration-plan.md)");
+    return empty;
+  }
+  if (!n->is_table())
+    throw InputError(file.string() + ":" + std::to_string(n->source().begin.line), "'" + name + "' must be a table",
+                     "write it as [" + name + "]");
+  return *n->as_table();
+}
+
+fs::path resolve(const fs::path& plan, const std::string& p) {
+  const fs::path q(p);
+  return q.is_absolute() ? q : plan.parent_path() / q;
+}
+
+}  // namespace
+
+ModelKind plan_model_kind(const fs::path& file, fs::path* model) {
+  const toml::table root = parse(file);
+  Section s(file, table_of(root, file, "model", true), "model");
+  const auto f = s.str("file"), r = s.str("recipe"), a = s.str("surrogate");
+  const int given = (f ? 1 : 0) + (r ? 1 : 0) + (a ? 1 : 0);
+  if (given != 1)
+    throw InputError(s.where(), given == 0 ? "names no model" : "names more than one model",
+                     "give exactly one of file = \"MODEL.h5\", recipe = \"RECIPE.toml\" or surrogate = \"analytic\"");
+  if (a) {
+    if (*a != "analytic")
+      throw InputError(s.where("surrogate"), "'" + *a + "' is not a surrogate", "write surrogate = \"analytic\"");
+    return ModelKind::analytic;
+  }
+  const fs::path p = resolve(file, f ? *f : *r);
+  if (!fs::exists(p))
+    throw InputError(s.where(f ? "file" : "recipe"), "no such file " + p.string(),
+                     "check the path (relative paths are read from the plan's folder)");
+  if (model) *model = p;
+  return f ? ModelKind::model_file : ModelKind::recipe;
+}
+
+Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
+  Plan plan;
+  plan.source = file;
+  plan.model_kind = plan_model_kind(file, &plan.model);
+  const toml::table root = parse(file);
+  for (const auto& [k, v] : root) {
+    static const std::set<std::string> known = {"model", "measured", "index", "method", "parameter", "output"};
+    if (!known.count(std::string(k.str())))
+      throw InputError(file.string() + ":" + std::to_string(v.source().begin.line),
+                       "unknown table '" + std::string(k.str()) + "'",
+                       "use [model], [measured], [index], [method], [[parameter]] and [output]");
+  }
+  {
+    Section s(file, table_of(root, file, "model", true), "model");
+    s.str("file"), s.str("recipe"), s.str("surrogate");
+    if (const auto c = s.str("config")) {
+      if (*c == "quick") plan.quick = true;
+      else if (*c == "paper") plan.quick = false;
+      else throw InputError(s.where("config"), "'" + *c + "' is not a configuration", "write \"quick\" or \"paper\"");
+    }
+    s.finish("file, recipe, surrogate, config");
+  }
+
+  // Method first: it decides which parameter keys are needed.
+  Section ms(file, table_of(root, file, "method", true), "method");
+  plan.where_method = ms.where();
+  const auto mname = ms.str("name");
+  if (!mname) throw InputError(ms.where(), "no method name", "write name = \"bobyqa\" (or single_factor, "
+                                                             "plackett_burman, steepest_ascent)");
+  if (*mname == "single_factor") plan.method = Method::single_factor;
+  else if (*mname == "plackett_burman") plan.method = Method::plackett_burman;
+  else if (*mname == "steepest_ascent") plan.method = Method::steepest_ascent;
+  else if (*mname == "bobyqa") plan.method = Method::bobyqa;
+  else
+    throw InputError(ms.where("name"), "'" + *mname + "' is not a method",
+                     "use single_factor, plackett_burman, steepest_ascent or bobyqa");
+  if (const auto m = ms.num("steps")) {
+    if (plan.method != Method::steepest_ascent)
+      throw InputError(ms.where("steps"), "steps is a steepest_ascent setting", "remove it or change the method");
+    if (*m < 4 || *m != std::floor(*m))
+      throw InputError(ms.where("steps"), "must be a whole number of at least 4 (a cubic fit needs 4 points)",
+                       "write e.g. steps = 11 (the paper's m)");
+    plan.steps = static_cast<int>(*m);
+  }
+  if (const auto f = ms.str("fit")) {
+    if (*f != "quadratic" && *f != "cubic")
+      throw InputError(ms.where("fit"), "'" + *f + "' is not a fit", "write \"quadratic\" or \"cubic\"");
+    plan.fit = *f;
+  }
+  if (const auto m = ms.num("max_evaluations")) {
+    if (*m < 3 || *m != std::floor(*m))
+      throw InputError(ms.where("max_evaluations"), "must be a whole number of at least 3", "write e.g. 60");
+    plan.max_evaluations = static_cast<int>(*m);
+  }
+  if (const auto v = ms.num("initial_step")) {
+    if (!(*v > 0.0 && *v <= 0.5))
+      throw InputError(ms.where("initial_step"), "must be in (0, 0.5] (a fraction of each range)", "write e.g. 0.25");
+    plan.initial_step = *v;
+  }
+  if (const auto v = ms.num("alpha")) {
+    if (!(*v > 0.0 && *v < 1.0)) throw InputError(ms.where("alpha"), "must be in (0, 1)", "write e.g. 0.05");
+    plan.alpha = *v;
+  }
+  if (const auto v = ms.num("flat_threshold")) {
+    if (!(*v > 0.0)) throw InputError(ms.where("flat_threshold"), "must be positive", "write e.g. 0.002");
+    plan.flat_threshold = *v;
+  }
+  int default_levels = 0;
+  if (const auto v = ms.num("levels")) {
+    if (plan.method != Method::single_factor)
+      throw InputError(ms.where("levels"), "levels is a single_factor setting", "remove it or change the method");
+    if (*v < 2 || *v != std::floor(*v))
+      throw InputError(ms.where("levels"), "must be a whole number of at least 2", "write e.g. levels = 6");
+    default_levels = static_cast<int>(*v);
+  }
+  if (const auto v = ms.num("threads")) {
+    if (*v < 0 || *v != std::floor(*v))
+      throw InputError(ms.where("threads"), "must be a whole number >= 0 (0: all cores)", "write e.g. 0");
+    plan.threads = static_cast<int>(*v);
+  }
+  ms.finish("name, steps, fit, max_evaluations, initial_step, alpha, flat_threshold, levels, threads");
+
+  // Index.
+  {
+    Section s(file, table_of(root, file, "index", false), "index");
+    if (const auto k = s.str("kind")) {
+      if (*k == "pearson") plan.index.kind = IndexKind::pearson;
+      else if (*k == "nrmse") plan.index.kind = IndexKind::nrmse;
+      else if (*k == "mix") plan.index.kind = IndexKind::mix;
+      else throw InputError(s.where("kind"), "'" + *k + "' is not an index", "write pearson, nrmse or mix");
+    }
+    const auto wr = s.num("weight_pearson"), wn = s.num("weight_nrmse");
+    if ((wr || wn) && plan.index.kind != IndexKind::mix)
+      throw InputError(s.where(wr ? "weight_pearson" : "weight_nrmse"), "weights belong to kind = \"mix\"",
+                       "write kind = \"mix\" or remove the weight");
+    if (wr) plan.index.weight_pearson = *wr;
+    if (wn) plan.index.weight_nrmse = *wn;
+    if (plan.index.weight_pearson < 0 || plan.index.weight_nrmse < 0 ||
+        plan.index.weight_pearson + plan.index.weight_nrmse <= 0)
+      throw InputError(s.where(), "weights must be >= 0 and not both 0", "write e.g. weight_pearson = 1.0");
+    s.finish("kind, weight_pearson, weight_nrmse");
+  }
+
+  // Measured curves and the conditions the plan needs.
+  {
+    Section s(file, table_of(root, file, "measured", true), "measured");
+    const auto files = s.strs("files");
+    if (!files || files->empty())
+      throw InputError(s.where(), "names no measured curves", "write files = [\"bench_0.3.csv\", ...]");
+    for (const auto& f : *files) {
+      const fs::path p = resolve(file, f);
+      if (!fs::exists(p))
+        throw InputError(s.where("files"), "no such measured file " + p.string(),
+                         "check the path (relative paths are read from the plan's folder)");
+      plan.measured_files.push_back(p);
+      analysis::Recording r = analysis::load_recording(p, "measured");
+      if (!r.has("F_C"))
+        throw InputError(p.string() + ":" + std::to_string(r.header_line),
+                         "no clamping force column (F_C): R_C and NRMSE_C need it",
+                         "add an F_C_N column or drop this file from [measured] files");
+      plan.measured.push_back(std::move(r));
+    }
+    std::vector<analysis::PullCondition> have;
+    for (const auto& r : plan.measured)
+      if (std::find(have.begin(), have.end(), r.condition) == have.end()) have.push_back(r.condition);
+    std::sort(have.begin(), have.end());
+    if (const auto speeds = s.nums("speeds")) {
+      // The plan's conditions: every one must have a measured curve; curves of other speeds are left out.
+      std::vector<analysis::PullCondition> want;
+      std::vector<analysis::Recording> keep;
+      for (double v : *speeds) {
+        bool found = false;
+        for (const auto& c : have)
+          if (std::fabs(c.pull_speed - v) <= 1e-3 * std::fabs(v)) {
+            found = true;
+            if (std::find(want.begin(), want.end(), c) == want.end()) want.push_back(c);
+          }
+        if (!found) {
+          std::string list;
+          for (const auto& c : have) list += (list.empty() ? "" : ", ") + c.label(true);
+          throw InputError(s.where("speeds"), "no measured curve at " + g(v) + " m/s (the files have " + list + ")",
+                           "add a measured CSV whose header says '# pull_speed_m_s = " + g(v) +
+                               "', or remove the speed");
+        }
+      }
+      for (auto& r : plan.measured)
+        if (std::find(want.begin(), want.end(), r.condition) != want.end()) keep.push_back(std::move(r));
+      plan.measured = std::move(keep);
+      std::sort(want.begin(), want.end());
+      have = want;
+    }
+    plan.conditions = have;
+    s.finish("files, speeds");
+  }
+
+  // Parameters.
+  const toml::node* pn = root.get("parameter");
+  if (pn) {
+    const toml::array* arr = pn->as_array();
+    if (!arr || !arr->is_array_of_tables())
+      throw InputError(file.string() + ":" + std::to_string(pn->source().begin.line),
+                       "'parameter' must be an array of tables", "write each parameter as [[parameter]]");
+    for (const auto& node : *arr) {
+      Section s(file, *node.as_table(), "parameter");
+      PlanParam p;
+      p.where = s.where();
+      const auto name = s.str("name");
+      if (!name) throw InputError(s.where(), "parameter without a name", "write name = \"X1\"");
+      const auto info = std::find_if(catalogue.begin(), catalogue.end(), [&](const ParamInfo& c) { return c.name == *name; });
+      if (info == catalogue.end()) {
+        std::string list;
+        for (const auto& c : catalogue) list += (list.empty() ? "" : ", ") + c.name;
+        throw InputError(s.where("name"), "unknown parameter '" + *name + "'", "use one of: " + list);
+      }
+      for (const auto& q : plan.params)
+        if (q.name == *name) throw InputError(s.where("name"), "parameter '" + *name + "' given twice", "keep one");
+      p.name = info->name;
+      p.unit = info->unit;
+      const auto lo = s.num("lower"), hi = s.num("upper");
+      auto levels = s.nums("levels");
+      if (levels && plan.method != Method::single_factor)
+        throw InputError(s.where("levels"), "levels are a single_factor setting", "remove them or change the method");
+      if (levels) {
+        if (levels->size() < 2)
+          throw InputError(s.where("levels"), "needs at least 2 levels", "write e.g. levels = [1.0e9, 4.0e9, 8.0e9]");
+        p.levels = *levels;
+      }
+      if (lo && hi) {
+        p.lower = *lo, p.upper = *hi;
+      } else if (!lo && !hi && !p.levels.empty()) {
+        p.lower = *std::min_element(p.levels.begin(), p.levels.end());
+        p.upper = *std::max_element(p.levels.begin(), p.levels.end());
+      } else {
+        throw InputError(s.where(),
+                         "parameter '" + p.name + "' has no " + (lo ? "upper" : "lower") + " bound",
+                         "write lower = ... and upper = ... (SI, " + p.unit + ")");
+      }
+      if (!(p.lower < p.upper))
+        throw InputError(s.where("lower"),
+                         "parameter '" + p.name + "': lower " + g(p.lower) + " is not below upper " + g(p.upper),
+                         "swap them or widen the range");
+      if (p.lower < info->min || p.upper > info->max)
+        throw InputError(s.where(p.lower < info->min ? "lower" : "upper"),
+                         "parameter '" + p.name + "': range " + g(p.lower) + " .. " + g(p.upper) +
+                             " leaves the physical range " + g(info->min) + " .. " + g(info->max) + " " + info->unit,
+                         "keep the range inside it");
+      for (double l : p.levels)
+        if (l < p.lower || l > p.upper)
+          throw InputError(s.where("levels"), "level " + g(l) + " is outside lower .. upper", "move it inside");
+      p.fixed = s.num("fixed").value_or(std::clamp(info->value, p.lower, p.upper));
+      if (p.fixed < p.lower || p.fixed > p.upper)
+        throw InputError(s.where("fixed"), "fixed " + g(p.fixed) + " is outside lower .. upper", "move it inside");
+      p.start = s.num("start").value_or(0.5 * (p.lower + p.upper));
+      if (p.start < p.lower || p.start > p.upper)
+        throw InputError(s.where("start"), "start " + g(p.start) + " is outside lower .. upper", "move it inside");
+      if (plan.method == Method::single_factor && p.levels.empty()) {
+        if (default_levels == 0)
+          throw InputError(s.where(), "parameter '" + p.name + "' has no levels for the single-factor method",
+                           "write levels = [...] here, or levels = N in [method] for N equal steps over each range");
+        for (int k = 0; k < default_levels; ++k)
+          p.levels.push_back(p.lower + k * (p.upper - p.lower) / (default_levels - 1));
+      }
+      s.finish("name, lower, upper, fixed, start, levels");
+      plan.params.push_back(std::move(p));
+    }
+  }
+  if (plan.params.empty()) {
+    if (plan.method != Method::single_factor)
+      throw InputError(file.string(), "no [[parameter]] to calibrate",
+                       "add [[parameter]] tables (name, lower, upper); only single_factor has a default (Table 4)");
+    for (const auto& q : table4_params()) {
+      const auto info = std::find_if(catalogue.begin(), catalogue.end(), [&](const ParamInfo& c) { return c.name == q.name; });
+      if (info == catalogue.end())
+        throw InputError(file.string(), "the default plan (Table 4) needs parameter " + q.name + ", which this model lacks",
+                         "list the parameters as [[parameter]] tables");
+      plan.params.push_back(q);
+    }
+  }
+  if (plan.method == Method::plackett_burman && plan.params.size() > 10)
+    throw InputError(plan.where_method,
+                     "the 12-run Plackett-Burman design screens at most 10 factors (one column is kept as a dummy "
+                     "for the error estimate); the plan has " + std::to_string(plan.params.size()),
+                     "drop factors to 10 or fewer, or screen them in two plans");
+  if (plan.method == Method::bobyqa && plan.max_evaluations < static_cast<int>(2 * plan.params.size() + 2))
+    throw InputError(plan.where_method,
+                     "max_evaluations " + std::to_string(plan.max_evaluations) + " is below what BOBYQA needs for " +
+                         std::to_string(plan.params.size()) + " parameters (2n + 2 = " +
+                         std::to_string(2 * plan.params.size() + 2) + ")",
+                     "raise max_evaluations");
+
+  {
+    Section s(file, table_of(root, file, "output", false), "output");
+    const auto d = s.str("dir");
+    plan.output = d ? resolve(file, *d) : file.parent_path() / (file.stem().string() + "-calibration");
+    s.finish("dir");
+  }
+  return plan;
+}
+
+}  // namespace plantdem::calibration
