@@ -37,6 +37,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(NLopt REQUIRED)  # libnlopt-cxx-dev: NLopt::nlopt (BOBYQA of calibration and diagnosis)
 
 # Our libraries are static (one executable ships); FindOpenVDB switches shared libraries on.
 set(BUILD_SHARED_LIBS OFF)
@@ -48,6 +49,8 @@ add_subdirectory(builder)
 add_subdirectory(pull)
 add_subdirectory(analysis)
 add_subdirectory(effects)
+add_subdirectory(diagnosis)
+add_subdirectory(calibration)
 add_subdirectory(tools)
 
 if(PLANTDEM_BUILD_TESTS)

@@ -24,3 +24,7 @@ target_link_libraries(bench_mesh_to_model PRIVATE plantdem_tools plantdem_warnin
 # plantdem_pull_vs_liggghts: the pull-out force cross-check against LIGGGHTS (bench/pull_vs_liggghts.sh).
 add_executable(plantdem_pull_vs_liggghts pull_vs_liggghts.cpp)
 target_link_libraries(plantdem_pull_vs_liggghts PRIVATE plantdem_crosscheck plantdem_scenario plantdem_warnings)
+
+# plantdem_surrogate_curves: bench CSVs of the calibration's closed-form surrogate (bench/calibrate_methods.sh).
+add_executable(plantdem_surrogate_curves surrogate_curves.cpp)
+target_link_libraries(plantdem_surrogate_curves PRIVATE plantdem_calibration_core plantdem_warnings)

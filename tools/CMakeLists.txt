@@ -14,6 +14,10 @@ add_library(plantdem_tools
   report_compare.cpp
   cmd_pull.cpp
   cmd_effects.cpp
+  cmd_synth_bench.cpp
+  cmd_diagnose.cpp
+  cmd_add_effect.cpp
+  cmd_history.cpp
 )
 target_link_libraries(plantdem_tools
   PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json
@@ -22,6 +26,10 @@ target_link_libraries(plantdem_tools
 target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend)
 # Effects library (issue 6).
 target_link_libraries(plantdem_tools PUBLIC plantdem_effects)
+# Diagnosis, add-effect and the error ledger (issue 6).
+target_link_libraries(plantdem_tools PUBLIC plantdem_diagnosis)
+# Calibration plans, methods and the MPI farm (issue 7).
+target_link_libraries(plantdem_tools PUBLIC plantdem_calibration)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   target_link_libraries(plantdem_tools PRIVATE MPI::MPI_CXX)

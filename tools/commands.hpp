@@ -17,6 +17,10 @@ void register_library(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_pull(CLI::App& app);
 void register_effects(CLI::App& app);
+void register_synth_bench(CLI::App& app);
+void register_diagnose(CLI::App& app);
+void register_add_effect(CLI::App& app);
+void register_history(CLI::App& app);
 
 inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
   static const std::vector<std::function<void(CLI::App&)>> table = {
@@ -31,6 +35,10 @@ inline const std::vector<std::function<void(CLI::App&)>>& command_table() {
       register_compare,
       register_pull,
       register_effects,
+      register_synth_bench,
+      register_diagnose,
+      register_add_effect,
+      register_history,
   };
   return table;
 }

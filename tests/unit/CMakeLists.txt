@@ -18,3 +18,8 @@ plantdem_add_test(NAME test_scenario LABELS unit SOURCES test_scenario.cpp LIBS 
 plantdem_add_test(NAME test_mesh_geometry LABELS unit SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario plantdem_io)
 plantdem_add_test(NAME test_pull LABELS unit SOURCES test_pull.cpp LIBS plantdem_pull)
 plantdem_add_test(NAME test_effects LABELS unit SOURCES test_effects.cpp LIBS plantdem_effects plantdem_analysis)
+plantdem_add_test(NAME test_simulate LABELS unit SOURCES test_simulate.cpp LIBS plantdem_pull)
+# Calibration plans, methods, identifiability and resume on the closed-form surrogate (issue 7).
+plantdem_add_test(NAME test_calibration LABELS unit SOURCES test_calibration.cpp LIBS plantdem_calibration_core)
+# Diagnosis, add-effect's calibration and the ledger on closed-form curves (issue 6).
+plantdem_add_test(NAME test_diagnosis LABELS unit SOURCES test_diagnosis.cpp LIBS plantdem_diagnosis)
