@@ -1,7 +1,6 @@
 # The diagnosis loop (issue 6): which candidate effect or model parameter explains the residual, the
 # residual described, add-effect's calibration (NLopt) and the error ledger. Pure functions over curves;
 # simulations come in through a Simulator (pull/simulate.hpp behind make_simulator).
-find_package(NLopt REQUIRED)  # libnlopt-cxx-dev (tools/install-deps.sh): NLopt::nlopt
 add_library(plantdem_diagnosis
   candidates.cpp
   diagnose.cpp
