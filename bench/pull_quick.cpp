@@ -4,7 +4,9 @@
 // with --max-time T the pull stops after T s simulated and the table extrapolates the wall time of the
 // paper's 3 s (the time per step is flat once the pull is under way).
 // --effect NAME[:PARAM=VALUE,...] (repeatable) switches on an effect of the effects library in every pull.
-// Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]... [SPEED...]
+// --bond-step-fraction F sets the pull's fraction of the critical bond step (default 0.8).
+// Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]...
+//                           [--bond-step-fraction F] [SPEED...]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -24,7 +26,7 @@ int main(int argc, char** argv) {
   using namespace plantdem::pull;
   std::string cache = "/tmp/plantdem-bench-beds", run = "/tmp/plantdem-bench-pull";
   bool paper = false;
-  double max_time = 0.0;
+  double max_time = 0.0, bond_fraction = 0.0;
   std::vector<double> speeds;
   std::vector<EffectSetting> effects;
   for (int k = 1; k < argc; ++k) {
@@ -32,6 +34,7 @@ int main(int argc, char** argv) {
     if (a == "--paper") paper = true;
     else if (a == "--max-time" && k + 1 < argc) max_time = std::atof(argv[++k]);
     else if (a == "--cache" && k + 1 < argc) cache = argv[++k];
+    else if (a == "--bond-step-fraction" && k + 1 < argc) bond_fraction = std::atof(argv[++k]);
     else if (a == "--out" && k + 1 < argc) run = argv[++k];
     else if (a == "--effect" && k + 1 < argc) {
       const std::string e = argv[++k];
@@ -48,7 +51,8 @@ int main(int argc, char** argv) {
   }
   if (speeds.empty()) speeds.push_back(0.3);
   const plantdem::Model plant = compact_plant();
-  const BinConfig cfg = paper ? paper_bin() : quick_bin();
+  BinConfig cfg = paper ? paper_bin() : quick_bin();
+  if (bond_fraction > 0.0) cfg.bond_step_fraction = bond_fraction;
   auto say = [](const std::string& s) { std::cerr << s << "\n"; };
   const auto t0 = std::chrono::steady_clock::now();
   const SettledBed bed = prepare_bed(plant, cfg, cache, "compact_plant", say, 0);  // threads: OMP_NUM_THREADS

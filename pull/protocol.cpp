@@ -177,6 +177,7 @@ PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& 
 
   dem::WorldSettings ws;
   ws.rayleigh_fraction = cfg.rayleigh_fraction;
+  ws.bond_step_fraction = cfg.bond_step_fraction;
   dem::World w(ws);
   const MaterialMap mats = setup_materials(w, plant, cfg.soil.contact, model_where);
   res.notes = mats.notes;

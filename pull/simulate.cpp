@@ -254,7 +254,7 @@ void cfg_text(std::ostream& o, const BinConfig& c) {
     << g17(st.damping) << ' ' << g17(st.kinetic_ratio) << ' ' << g17(st.min_time) << ' ' << g17(st.max_time) << ' '
     << g17(st.check_interval) << ' ' << g17(st.packing) << ' ' << g17(st.surface_tolerance) << ' '
     << g17(st.shift_speed) << ' ' << st.max_shifts << ' ' << st.rolling_friction << ' ' << g17(c.rayleigh_fraction)
-    << '\n';
+    << ' ' << g17(c.bond_step_fraction) << '\n';
 }
 
 /// One job as simulate() runs it: the changed plant (effects cleared), bin, the plant for the bed,

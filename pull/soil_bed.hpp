@@ -77,6 +77,8 @@ struct BinConfig {
   SoilSpec soil;
   SettleSpec settle;
   double rayleigh_fraction = 0.046;  ///< time step / Rayleigh step of the smallest sphere (paper: 4.6 %)
+  /// Pull time step / critical step of the bond network, at most (solver/timestep.hpp).
+  double bond_step_fraction = dem::kBondStepFraction;
   std::vector<std::string> scaling;  ///< rules that made this configuration from the paper's
 };
 

@@ -25,13 +25,26 @@
 //   split matters at a hub: a corm bonded to hundreds of light pseudostem spheres gets
 //   mu_corm + sqrt(mu_corm mu_sphere) from each, not the light sphere's mu (which an even split,
 //   lambda_bond on both ends, would give it hundreds of times).
+// - The bound is cheap and safe but loose in a bundle (a petiole's spheres, each bonded to several
+//   neighbours, rarely all push the same way), so the step is set by the network itself: a power
+//   iteration on M^-1 K (K the bonds' 12 x 12 blocks assembled over the bodies, M the bodies' masses and
+//   inertias) whose generalized Rayleigh quotient x^T K x / x^T M x rises to omega_max^2 from below.
+//   The estimate is raised by kNetworkMargin (1 %) and capped by the bound, which it cannot exceed; on
+//   one bond to a fixed body both coincide. The iteration stops when the quotient changes by less than
+//   1e-6 relative or after kNetworkIterations; a start vector from a fixed seed keeps it deterministic.
 // - Velocity Verlet is stable for omega dt < 2: the critical bond step is 2 / omega_max. A chosen step
-//   takes kBondStepFraction = 1/2 of it (omega_max dt <= 1, ~6 steps per period of the stiffest mode,
-//   where the bound is tight; Verlet's frequency error (omega dt)^2 / 24 <= 4 % on that mode, the local
-//   rattle of one bonded sphere on its neighbours, not the bending and pulling a run measures, whose
-//   frequencies are far lower). A set step above the critical one is refused unless forced.
+//   takes kBondStepFraction = 0.8 of it (WorldSettings::bond_step_fraction), the safety coefficient
+//   YADE's GlobalStiffnessTimeStepper uses: omega_max dt = 1.6, ~4 steps per period of the stiffest
+//   mode. That mode is the local rattle of one bonded sphere on its neighbours, whose frequency Verlet
+//   shifts by ~(omega dt)^2 / 24 ~ 11 %; the bending and pulling a run measures have frequencies far
+//   lower (bench/README.md compares the quick pull's curves at 0.5 and 0.8). The margin to 2 covers
+//   the estimate's 1 % and the contacts' own stiffness (the Rayleigh fraction keeps their omega dt
+//   near 0.1-0.3; sqrt(1.6^2 + 0.3^2) = 1.63). A set step above the critical one is refused unless forced.
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
 
 #include "solver/contact/parallel_bond.hpp"
 #include "solver/vec.hpp"
@@ -39,8 +52,12 @@
 namespace plantdem::dem {
 
 inline constexpr double kDefaultRayleighFraction = 0.046;
-/// Fraction of the critical bond step a chosen step takes (omega_max dt = 1).
-inline constexpr double kBondStepFraction = 0.5;
+/// Default fraction of the critical bond step a chosen step takes (omega_max dt = 1.6).
+inline constexpr double kBondStepFraction = 0.8;
+/// Relative margin on the power-iteration estimate of the network's omega_max^2.
+inline constexpr double kNetworkMargin = 0.01;
+/// Most power iterations of the network estimate.
+inline constexpr int kNetworkIterations = 400;
 
 /// @param radius m, @param density kg/m^3, @param youngs Pa, @param poisson non-dimensional. @return s
 inline double rayleigh_time_step(double radius, double density, double youngs, double poisson) {
@@ -87,6 +104,106 @@ inline double bond_end_omega_squared(const BondParams& p, const BondSection& s, 
   const Mat6 m = g * minv * g.transpose();
   Eigen::SelfAdjointEigenSolver<Mat6> eig(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
   return std::max(0.0, eig.eigenvalues().maxCoeff());
+}
+
+/// One bond between two bodies of the network (node index, -1 for an immovable end): six spring rates
+/// rate_r = d_r . v_a + a_r . w_a - d_r . v_b - b_r . w_b with stiffness k_r (bond_end_omega_squared).
+struct BondLink {
+  int a = -1, b = -1;
+  Vec3 lin[6];     ///< translational direction of rate r (zero for the rotational springs)
+  Vec3 ang_a[6];   ///< angular row of end a
+  Vec3 ang_b[6];   ///< angular row of end b
+  double k[6] = {0, 0, 0, 0, 0, 0};
+};
+
+/// The link of a bond with normal n and contact point `contact` between bodies centred at ca and cb.
+inline BondLink bond_link(const BondParams& p, const BondSection& s, const Vec3& n, const Vec3& contact, int a,
+                          const Vec3& ca, int b, const Vec3& cb) {
+  BondLink l;
+  l.a = a;
+  l.b = b;
+  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3(Vec3::UnitX()) : Vec3(Vec3::UnitY());
+  const Vec3 t1 = n.cross(helper).normalized(), t2 = n.cross(t1);
+  const Vec3 dir[3] = {n, t1, t2};
+  const double kn = p.normal_stiffness * s.area, kt = p.shear_stiffness * s.area;
+  const double ktw = p.shear_stiffness * s.polar, kb = 0.5 * p.normal_stiffness * s.polar;
+  const double k[6] = {kn, kt, kt, ktw, kb, kb};
+  for (int r = 0; r < 6; ++r) {
+    l.k[r] = k[r];
+    const Vec3& e = dir[r % 3];
+    if (r < 3) {
+      l.lin[r] = e;
+      l.ang_a[r] = (contact - ca).cross(e);
+      l.ang_b[r] = (contact - cb).cross(e);
+    } else {
+      l.lin[r] = Vec3::Zero();
+      l.ang_a[r] = l.ang_b[r] = e;
+    }
+  }
+  return l;
+}
+
+/// Estimated largest omega^2 of a bond network, 1/s^2: power iteration on M^-1 K over the moving bodies
+/// `nodes` (their inverse mass and inverse inertia), from below; see the rationale at the top.
+inline double network_omega_squared(const std::vector<BondLink>& links, const std::vector<BondEnd>& nodes) {
+  const size_t n = nodes.size();
+  if (links.empty() || n == 0) return 0.0;
+  std::vector<double> mass(n);
+  std::vector<Mat3> inertia(n);
+  for (size_t i = 0; i < n; ++i) {
+    mass[i] = 1.0 / nodes[i].inv_mass;
+    inertia[i] = nodes[i].inv_inertia.inverse();
+  }
+  std::vector<Vec3> v(n), w(n), fv(n), fw(n);
+  std::mt19937 gen(20261217u);
+  const auto draw = [&gen] { return static_cast<double>(gen()) / 4294967296.0 - 0.5; };
+  for (size_t i = 0; i < n; ++i) {
+    v[i] = Vec3(draw(), draw(), draw()) / std::sqrt(mass[i]);
+    w[i] = Vec3(draw(), draw(), draw()) / std::sqrt(inertia[i].trace() / 3.0);
+  }
+  double quotient = 0.0;
+  for (int it = 0; it < kNetworkIterations; ++it) {
+    // f = K x and x^T K x, spring by spring.
+    for (size_t i = 0; i < n; ++i) fv[i] = fw[i] = Vec3::Zero();
+    double kxx = 0.0;
+    for (const BondLink& l : links) {
+      for (int r = 0; r < 6; ++r) {
+        double rate = 0.0;
+        if (l.a >= 0) rate += l.lin[r].dot(v[static_cast<size_t>(l.a)]) + l.ang_a[r].dot(w[static_cast<size_t>(l.a)]);
+        if (l.b >= 0) rate -= l.lin[r].dot(v[static_cast<size_t>(l.b)]) + l.ang_b[r].dot(w[static_cast<size_t>(l.b)]);
+        const double f = l.k[r] * rate;
+        kxx += f * rate;
+        if (l.a >= 0) {
+          fv[static_cast<size_t>(l.a)] += f * l.lin[r];
+          fw[static_cast<size_t>(l.a)] += f * l.ang_a[r];
+        }
+        if (l.b >= 0) {
+          fv[static_cast<size_t>(l.b)] -= f * l.lin[r];
+          fw[static_cast<size_t>(l.b)] -= f * l.ang_b[r];
+        }
+      }
+    }
+    double mxx = 0.0;
+    for (size_t i = 0; i < n; ++i) mxx += mass[i] * v[i].squaredNorm() + w[i].dot(inertia[i] * w[i]);
+    const double next = kxx / mxx;
+    const bool converged = it > 10 && std::abs(next - quotient) <= 1e-6 * next;
+    quotient = std::max(quotient, next);
+    if (converged) break;
+    // x <- M^-1 K x, scaled to x^T M x = 1.
+    double norm = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      v[i] = nodes[i].inv_mass * fv[i];
+      w[i] = nodes[i].inv_inertia * fw[i];
+      norm += mass[i] * v[i].squaredNorm() + w[i].dot(inertia[i] * w[i]);
+    }
+    if (!(norm > 0.0)) break;
+    const double scale = 1.0 / std::sqrt(norm);
+    for (size_t i = 0; i < n; ++i) {
+      v[i] *= scale;
+      w[i] *= scale;
+    }
+  }
+  return quotient;
 }
 
 /// Velocity Verlet's critical step for a largest angular frequency^2 omega2, s (infinite for 0).

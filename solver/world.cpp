@@ -164,6 +164,10 @@ void World::initialize() {
   if (!(settings_.rayleigh_fraction > 0.0 && settings_.rayleigh_fraction <= 1.0))
     throw InputError("simulation.rayleigh_fraction", "is " + fmt("%.6g", settings_.rayleigh_fraction) +
                      "; allowed range (0, 1]", "");
+  if (!(settings_.bond_step_fraction > 0.0 && settings_.bond_step_fraction < 1.0))
+    throw InputError("simulation.bond_step_fraction", "is " + fmt("%.6g", settings_.bond_step_fraction) +
+                     "; allowed range (0, 1) of the critical bond step, where Verlet is stable",
+                     "use the default " + fmt("%.2g", kBondStepFraction) + " or a smaller fraction");
   // Walls: every particle centre must be on the particle side of every plane and outside every box.
   for (int i = 0; i < n; ++i)
     for (const Geometry& g : geoms_) {
@@ -201,7 +205,7 @@ void World::initialize() {
     dt_ = settings_.time_step;
     check_bond_step("simulation.time_step");
   } else {
-    dt_ = std::min(settings_.rayleigh_fraction * rayleigh_, kBondStepFraction * bond_step_);
+    dt_ = std::min(settings_.rayleigh_fraction * rayleigh_, settings_.bond_step_fraction * bond_step_);
   }
   skin_ = settings_.skin > 0.0 ? settings_.skin : 0.5 * rmin;
   double rmax = 0.0;
@@ -332,9 +336,22 @@ World::BondEndInfo World::bond_end(int i) const {
 
 void World::update_bond_step() {
   // Per moving body (a free sphere or a clump), the sum of mu_e + sqrt(mu_a mu_b) over its intact bonds.
+  // The same bonds as links of the moving bodies, for the network estimate (solver/timestep.hpp).
   const int nodes = p_.size() + b_.size();
   std::vector<double> sum(static_cast<size_t>(nodes), 0.0), top(static_cast<size_t>(nodes), 0.0);
   std::vector<int> top_bond(static_cast<size_t>(nodes), -1), top_particle(static_cast<size_t>(nodes), -1);
+  std::vector<int> compact(static_cast<size_t>(nodes), -1);
+  std::vector<BondEnd> ends;
+  std::vector<BondLink> links;
+  const auto node_of = [&](const BondEndInfo& e) {
+    if (!e.moves) return -1;
+    int& c = compact[static_cast<size_t>(e.node)];
+    if (c < 0) {
+      c = static_cast<int>(ends.size());
+      ends.push_back(e.end);
+    }
+    return c;
+  };
   for (size_t b = 0; b < bond_i_.size(); ++b) {
     if (bond_broken_[b]) continue;
     const int i = bond_i_[b], j = bond_j_[b];
@@ -347,6 +364,8 @@ void World::update_bond_step() {
     const Vec3 contact = p_.x[i] - (len * p_.r[i] / (p_.r[i] + p_.r[j])) * nrm;
     const double mu_a = a.moves ? bond_end_omega_squared(bond_par_[b], bond_sec_[b], nrm, contact, a.end) : 0.0;
     const double mu_c = c.moves ? bond_end_omega_squared(bond_par_[b], bond_sec_[b], nrm, contact, c.end) : 0.0;
+    links.push_back(bond_link(bond_par_[b], bond_sec_[b], nrm, contact, node_of(a), a.end.center, node_of(c),
+                              c.end.center));
     const double shared = std::sqrt(mu_a * mu_c);
     for (const auto& [e, own, mu] : {std::tuple{a, i, mu_a}, std::tuple{c, j, mu_c}}) {
       if (!e.moves) continue;
@@ -360,16 +379,19 @@ void World::update_bond_step() {
       }
     }
   }
+  // The body with the largest bound names the stiffest bond; the step is the network's.
+  double bound = 0.0;
   bond_step_ = 1e300;
   bond_step_bond_ = bond_step_particle_ = -1;
   for (int k = 0; k < nodes; ++k) {
-    const double step = verlet_critical_step(sum[static_cast<size_t>(k)]);
-    if (step < bond_step_) {
-      bond_step_ = step;
+    if (sum[static_cast<size_t>(k)] > bound) {
+      bound = sum[static_cast<size_t>(k)];
       bond_step_bond_ = top_bond[static_cast<size_t>(k)];
       bond_step_particle_ = top_particle[static_cast<size_t>(k)];
     }
   }
+  if (bound > 0.0)
+    bond_step_ = verlet_critical_step(std::min(bound, (1.0 + kNetworkMargin) * network_omega_squared(links, ends)));
 }
 
 void World::check_bond_step(const std::string& where) const {
@@ -382,7 +404,7 @@ void World::check_bond_step(const std::string& where) const {
                    fmt("%.3g", bond_sec_[static_cast<size_t>(b)].radius * 1e3) + " mm, S_n " +
                    fmt("%.3g", bond_par_[static_cast<size_t>(b)].normal_stiffness) + " N/m^3): it would blow up",
                    "use a step below " + fmt("%.3g", bond_step_) + " s (or leave time_step unset: " +
-                   fmt("%.0f", kBondStepFraction * 100.0) + " % of it is chosen), soften the bond, or set "
+                   fmt("%.0f", settings_.bond_step_fraction * 100.0) + " % of it is chosen), soften the bond, or set "
                    "force_time_step = true");
 }
 

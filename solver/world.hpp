@@ -13,8 +13,8 @@
 // - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
 //   breaks, the pair's ordinary contact law takes over (DESIGN.md).
 // - Safety: the step is the smaller of a fraction of the Rayleigh step of the smallest sphere and
-//   kBondStepFraction of the critical bond step (bond stiffness against the masses and inertias of the
-//   bodies it joins, clumps as wholes; solver/timestep.hpp). A user step above the Rayleigh step or the
+//   kBondStepFraction of the critical bond step (the bond network's stiffest mode against the masses and
+//   inertias of the bodies it joins, clumps as wholes; solver/timestep.hpp). A user step above the Rayleigh step or the
 //   critical bond step is refused unless forced, naming the bond and the particle; so is a step that
 //   bonds formed at bond_formation_time would make unstable. A NaN or an overlap beyond a fraction
 //   (default half) of a radius stops the run with a BlowUpError naming the particle, the step and the
@@ -53,8 +53,9 @@ class BlowUpError : public StageError {
 struct WorldSettings {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< m/s^2
   double skin = 0.0;               ///< m, Verlet skin; <= 0 picks half the smallest radius
-  double time_step = 0.0;          ///< s; <= 0 picks min(rayleigh_fraction x Rayleigh, bond step / 2)
+  double time_step = 0.0;          ///< s; <= 0 picks min(rayleigh_fraction x Rayleigh, bond_step_fraction x bond step)
   double rayleigh_fraction = 0.046;  ///< non-dimensional, in (0, 1]
+  double bond_step_fraction = kBondStepFraction;  ///< non-dimensional, in (0, 1): of the critical bond step
   bool force_time_step = false;    ///< accept a time_step above the Rayleigh or the critical bond step
   double global_damping = 0.0;     ///< 1/s, viscous background damping F = -c m v (0: none)
   double max_overlap_fraction = 0.5;  ///< non-dimensional: blow-up when an overlap exceeds this x radius
@@ -126,9 +127,10 @@ class World {
   long step_count() const { return steps_; }
   double dt() const { return dt_; }
   double rayleigh_step() const { return rayleigh_; }
-  /// Critical step of the intact bonds, s (1e300 without bonds): 2 / omega_max (solver/timestep.hpp).
+  /// Critical step of the intact bonds, s (1e300 without bonds): 2 / omega_max of the bond network
+  /// (power-iteration estimate, solver/timestep.hpp).
   double bond_step() const { return bond_step_; }
-  /// The bond and the particle that set bond_step() (-1 without bonds).
+  /// The stiffest bond of the body with the largest per-body bound, and its particle (-1 without bonds).
   int bond_step_bond() const { return bond_step_bond_; }
   int bond_step_particle() const { return bond_step_particle_; }
   double skin() const { return skin_; }

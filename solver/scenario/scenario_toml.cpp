@@ -264,6 +264,7 @@ ScenarioSpec parse_scenario_text(const std::string& text, const std::filesystem:
     s.world.skin = sim->number("skin", 0.0);
     s.world.time_step = sim->number("time_step", 0.0);
     s.world.rayleigh_fraction = sim->number("rayleigh_fraction", dem::kDefaultRayleighFraction);
+    s.world.bond_step_fraction = sim->number("bond_step_fraction", dem::kBondStepFraction);
     s.world.force_time_step = sim->boolean("force_time_step", false);
     s.world.global_damping = sim->number("global_damping", 0.0);
     s.world.max_overlap_fraction = sim->number("max_overlap_fraction", 0.5);

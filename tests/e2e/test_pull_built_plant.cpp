@@ -65,8 +65,8 @@ TEST(PullBuiltPlant, TheQuickRecipeBuildsAndPullsOutWithThePhasesAndTheHangingWe
   EXPECT_EQ(r["particles"]["start"], r["particles"]["end"]);
   EXPECT_EQ(r["particles"]["outside_trough"].get<int>(), 0);
   EXPECT_DOUBLE_EQ(r["mass_kg"]["start"].get<double>(), r["mass_kg"]["end"].get<double>());
-  // The step respects the bonds: at most half the critical bond step (solver/timestep.hpp).
-  EXPECT_LE(r["time_step_s"].get<double>(), 0.5 * r["bond_step_s"].get<double>() * (1.0 + 1e-12));
+  // The step respects the bonds: at most the default 0.8 of the critical bond step (solver/timestep.hpp).
+  EXPECT_LE(r["time_step_s"].get<double>(), 0.8 * r["bond_step_s"].get<double>() * (1.0 + 1e-12));
   // Order of the protocol.
   const double t_touch = r["t_touch_s"], t_start = r["t_pull_start_s"], t_slip = r["t_slip_stop_s"];
   const double t_peak = r["t_peak_s"], t_detach = r["t_detach_s"];

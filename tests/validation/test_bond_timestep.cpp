@@ -1,14 +1,20 @@
 // The critical bond step (solver/timestep.hpp) on systems whose modes are known in closed form.
 //  - Two equal free spheres (m, r, I = 2/5 m r^2) touching, one bond of radius r, S_n = S_t: the modes
 //    are axial 2 k/m, relative shear with equal rotations k (2/m + 2 r^2/I) = 7 k/m, twist and bending
-//    (lower). So the critical step is 2 / sqrt(7 k/m); the engine's bound (solver/timestep.hpp) gives
-//    2 / sqrt(7.93 k/m): conservative, and 6 % (within 10 %) short of it. The chosen step is half of it.
+//    (lower). So the critical step is 2 / sqrt(7 k/m); the engine's network estimate (solver/timestep.hpp)
+//    lies within 1 % below it (within 10 %). The chosen step is kBondStepFraction of it.
 //  - Their axial vibration has the period 2 pi sqrt(m_eff / k_n), m_eff = m/2, k_n = S_n pi r^2: measured
 //    at a tenth of the critical step (Verlet's period error (omega dt)^2/24 < 0.05 %) within 0.5 %.
 //  - Just below the critical step (0.9 x) the pair stays bounded for 20,000 steps from a perturbation of
 //    every degree of freedom; just above (1.1 x, forced) it blows up within 2,000 steps (a mode at
 //    omega dt = 2.2 grows 2.4x per step): the bound is the real limit within 10 %, not a guess.
 //  - A set step above the critical one is refused naming the bond, the particle and the fix.
+//  - A bundle (a 3 x 3 x 4 lattice of touching spheres, each bonded to its face neighbours, up to six
+//    bonds each): the per-body bound is loose there, so the step comes from the network's own stiffest
+//    mode (power iteration). The engine's integrator is the judge: at 0.97 x the reported critical step
+//    the bundle stays bounded for 20,000 steps from a perturbation of every degree of freedom (Verlet's
+//    energy at omega dt = 1.94 oscillates by up to 1 / (1 - 0.94) ~ 17x), at 1.03 x it blows up within
+//    2,000 steps (omega dt = 2.06 grows 1.6x per step): the estimate is the real limit within 3 %.
 //  - A clump member bonded to a fixed sphere: the bond moves the whole clump (its mass and its inertia
 //    about its centre of mass, the contact point 2 r from it), so the critical step is the clump's, far
 //    above the member sphere's own; stable at 0.9 x, unstable at 1.1 x.
@@ -84,14 +90,14 @@ double run_energy_growth(World& w, int n) {
 
 TEST(BondTimeStep, TwoSpheresCriticalStepIsTheShearRotationMode) {
   WorldSettings s = quiet();
-  s.rayleigh_fraction = 0.5;  // half the Rayleigh step: the bond, not the contacts, limits the step
+  s.rayleigh_fraction = 1.0;  // the whole Rayleigh step: the bond, not the contacts, limits the step
   World w(s);
   add_pair(w, false);
   w.initialize();
   EXPECT_LE(w.bond_step(), pair_critical_step());
-  EXPECT_GT(w.bond_step(), 0.9 * pair_critical_step());
+  EXPECT_GT(w.bond_step(), 0.99 * pair_critical_step());
   EXPECT_EQ(w.bond_step_bond(), 0);
-  // The chosen step is half the bound.
+  // The chosen step is kBondStepFraction of the critical one.
   ASSERT_LT(kBondStepFraction * w.bond_step(), s.rayleigh_fraction * w.rayleigh_step());
   EXPECT_NEAR(w.dt() / (kBondStepFraction * w.bond_step()), 1.0, 1e-12);
 }
@@ -203,6 +209,61 @@ TEST(BondTimeStep, AClumpMemberCountsWithTheClumpsMassAndInertia) {
   {
     World w(quiet(1.1 * critical, true));
     add_clump_case(w);
+    w.initialize();
+    EXPECT_GT(run_energy_growth(w, 2000), 1e6);
+  }
+}
+
+namespace {
+
+/// A 3 x 3 x 4 lattice of touching spheres, face neighbours bonded, velocities perturbing every degree
+/// of freedom (a fixed pseudo-random pattern).
+void add_bundle(World& w) {
+  const int m = bonded_material(w);
+  constexpr int nx = 3, ny = 3, nz = 4;
+  const auto id = [](int i, int j, int k) { return (k * ny + j) * nx + i; };
+  unsigned seed = 12345u;
+  const auto draw = [&seed] {
+    seed = seed * 1103515245u + 12345u;
+    return static_cast<double>((seed >> 8) & 0xffff) / 65536.0 - 0.5;
+  };
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        w.add_sphere(sphere(m, kR, 2.0 * kR * Vec3(i, j, k), 1e-3 * Vec3(draw(), draw(), draw()),
+                            Vec3(draw(), draw(), draw())));
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        if (i + 1 < nx) w.add_bond(id(i, j, k), id(i + 1, j, k));
+        if (j + 1 < ny) w.add_bond(id(i, j, k), id(i, j + 1, k));
+        if (k + 1 < nz) w.add_bond(id(i, j, k), id(i, j, k + 1));
+      }
+}
+
+}  // namespace
+
+TEST(BondTimeStep, ABundleRunsAtTheNetworksCriticalStep) {
+  double critical = 0.0;
+  {
+    World w(quiet());
+    add_bundle(w);
+    w.initialize();
+    critical = w.bond_step();
+    // A sphere with six bonds is stiffer than the pair's (the pair's modes bound it from below) but far
+    // less than six times as stiff: the step lies between the pair's / sqrt(6) and the pair's.
+    EXPECT_LT(critical, pair_critical_step());
+    EXPECT_GT(critical, pair_critical_step() / std::sqrt(6.0));
+  }
+  {
+    World w(quiet(0.97 * critical));
+    add_bundle(w);
+    w.initialize();
+    EXPECT_LT(run_energy_growth(w, 20000), 40.0);
+  }
+  {
+    World w(quiet(1.03 * critical, true));
+    add_bundle(w);
     w.initialize();
     EXPECT_GT(run_energy_growth(w, 2000), 1e6);
   }
