@@ -26,12 +26,14 @@ struct Coord {
   std::string name;
   double min, max;
   bool log;
+  bool whole;  ///< a count: values round to whole numbers
   double to_unit(double v) const {
     return log ? (std::log(v) - std::log(min)) / (std::log(max) - std::log(min)) : (v - min) / (max - min);
   }
   double from_unit(double u) const {
     u = std::clamp(u, 0.0, 1.0);
-    return log ? std::exp(std::log(min) + u * (std::log(max) - std::log(min))) : min + u * (max - min);
+    const double v = log ? std::exp(std::log(min) + u * (std::log(max) - std::log(min))) : min + u * (max - min);
+    return whole ? std::clamp(std::round(v), std::ceil(min), std::floor(max)) : v;
   }
 };
 
@@ -112,7 +114,7 @@ CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measu
   for (const auto& n : names) {
     const auto& p = effects::find_param(entry, n, "--params");
     if (!(p.max > p.min)) continue;
-    coords.push_back({n, p.min, p.max, spans_decades(p.min, p.max)});
+    coords.push_back({n, p.min, p.max, spans_decades(p.min, p.max), p.whole});
   }
   if (coords.empty())
     throw InputError("--params", effect + " has no parameter with a range to calibrate",

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "effects/effect_table.hpp"
@@ -16,7 +17,10 @@ namespace {
 // well inside each range, strong enough to stand above bench noise in a quick pull:
 // - root_anchorage: the default 20 fibres (about 10 N each at the Weibull strain scale); force is
 //   proportional to the number of fibres, so the amplitude estimates it linearly from 0.
-// - capillary_cohesion: the default saturation 0.1 (mid pendular regime).
+// - capillary_cohesion: saturation 0.25, near the top of the pendular range (0.3). A weak probe's
+//   signature is mostly the trajectory's own sensitivity (a quick pull with any change in it diverges
+//   by ~0.7 N RMS), and scaling it up to a stronger truth scales that up too: the default 0.1 explained
+//   18 % of a 0.2 truth's residual.
 // - viscous_drag: c = 40 N s/m, 12 N at 0.3 m/s (a fifth of the range's 200).
 // - petiole_viscoelasticity: half the stiffness relaxing in 0.1 s, the time scale of a breakout.
 // - velocity_friction: mu_k = 0.4 against the paper's mu_s = 0.6135 (the null).
@@ -24,7 +28,7 @@ namespace {
 const std::vector<EffectProbe>& probe_table() {
   static const std::vector<EffectProbe> t = {
       {"root_anchorage", "fibres", 0.0, {}, {"fibres"}},
-      {"capillary_cohesion", "saturation", 0.0, {}, {"saturation"}},
+      {"capillary_cohesion", "saturation", 0.0, {{"saturation", 0.25}}, {"saturation"}},
       {"viscous_drag", "coefficient", 0.0, {{"coefficient", 40.0}}, {"coefficient"}},
       {"petiole_viscoelasticity", "relaxed_ratio", 1.0, {{"relaxed_ratio", 0.5}, {"relaxation_time", 0.1}},
        {"relaxed_ratio", "relaxation_time"}},
@@ -62,6 +66,20 @@ double Candidate::estimate(double amplitude) const {
   else
     v = null_value + amplitude * (probe_value - null_value);
   return std::clamp(v, min, max);
+}
+
+std::pair<double, double> Candidate::amplitude_range() const {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double floor = kind == CandidateKind::effect ? 0.0 : -inf;
+  if (estimate_param.empty() || !(max > min) || probe_value == null_value) return {floor, inf};
+  const bool logs = log_scale && null_value > 0 && probe_value > 0 && min > 0;
+  const auto amp = [&](double v) {
+    return logs ? (std::log(v) - std::log(null_value)) / (std::log(probe_value) - std::log(null_value))
+                : (v - null_value) / (probe_value - null_value);
+  };
+  double a = amp(min), b = amp(max);
+  if (a > b) std::swap(a, b);
+  return {std::max(a, floor), b};
 }
 
 std::vector<Candidate> effect_candidates(const pull::Variant& base, const std::vector<std::string>& names,

@@ -217,8 +217,10 @@ Explanation explain(const Stacked& data, const std::vector<Candidate>& candidate
     e.name = cand.name;
     e.kind = cand.kind;
     const double ss = dot(s, s), sr = dot(s, rk);
-    double a = ss > 0 ? sr / ss : 0.0;
-    if (cand.kind == CandidateKind::effect) a = std::max(0.0, a);
+    // Least squares within the candidate's physical range (a parameter cannot explain a residual by a
+    // change far outside it).
+    const auto [a_lo, a_hi] = cand.amplitude_range();
+    const double a = std::clamp(ss > 0 ? sr / ss : 0.0, a_lo, a_hi);
     e.amplitude = a;
     // RSS0 of the base alignment minus the candidate's RSS in its own alignment.
     e.delta_chi2 = rss0 - (dot(rk, rk) - 2 * a * sr + a * a * ss);
@@ -376,8 +378,8 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
   for (std::size_t k = 0; k < candidates.size() && opt.realign_iterations > 0; ++k) {
     const auto& sk = st.signatures[k];
     const double ss = dot(sk, sk);
-    double a = ss > 0 ? dot(sk, st.residual) / ss : 0.0;
-    if (candidates[k].kind == CandidateKind::effect) a = std::max(0.0, a);
+    const auto [a_lo, a_hi] = candidates[k].amplitude_range();
+    double a = std::clamp(ss > 0 ? dot(sk, st.residual) / ss : 0.0, a_lo, a_hi);
     for (int it = 0; it < opt.realign_iterations && a != 0.0; ++it) {
       std::vector<AlignedCurve> cur;
       for (std::size_t i = 0; i < measured.size(); ++i) {
@@ -391,8 +393,7 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
       own_curves[k] = cur;
       const auto& s1 = own[k].signatures.front();
       const double s1s = dot(s1, s1);
-      a = s1s > 0 ? dot(s1, own[k].residual) / s1s : 0.0;
-      if (candidates[k].kind == CandidateKind::effect) a = std::max(0.0, a);
+      a = std::clamp(s1s > 0 ? dot(s1, own[k].residual) / s1s : 0.0, a_lo, a_hi);
     }
   }
   d.explanation = explain(st, candidates, opt.explain, &own);

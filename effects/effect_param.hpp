@@ -16,6 +16,7 @@ struct EffectParam {
   double min = 0.0;              ///< physical lower bound (also the calibration bound)
   double max = 0.0;              ///< physical upper bound (also the calibration bound)
   std::string_view description;  ///< what it is and where the default comes from
+  bool whole = false;            ///< a count: only whole numbers (calibration rounds to them)
 };
 
 /// One candidate effect. Every effect is off by default; switching it on uses the defaults below.

@@ -16,7 +16,8 @@ nlohmann::json effects_json() {
                         {"default", p.default_value},
                         {"min", p.min},
                         {"max", p.max},
-                        {"description", std::string(p.description)}});
+                        {"description", std::string(p.description)},
+                        {"whole", p.whole}});
     list.push_back({{"name", std::string(e.name)},
                     {"summary", std::string(e.summary)},
                     {"reference", std::string(e.reference)},

@@ -26,7 +26,7 @@ namespace plantdem::effects {
 
 inline constexpr std::array<EffectParam, 6> kRootAnchorageParams = {{
     {"fibres", "-", 20.0, 1.0, 500.0,
-     "number of roots from the corm into the soil (a starting value for calibration, not measured)"},
+     "number of roots from the corm into the soil (a starting value for calibration, not measured)", true},
     {"modulus", "Pa", 1.51e8, 1.0e7, 1.0e9,
      "root Young's modulus; default: median of 45 maize root tensile tests (analysis/root_data.hpp)"},
     {"diameter", "m", 1.53e-3, 2.0e-4, 5.0e-3, "root diameter; default: median of the same tests"},

@@ -148,9 +148,10 @@ TEST(Diagnosis, PureNoiseGivesNone) {
   EXPECT_TRUE(within);
 }
 
-TEST(Diagnosis, EffectMustBeatEveryParameter) {
-  // Only the X3 signature exists among the candidates as an effect would look, and an effect whose
-  // signature is the same shape as a parameter's cannot win: explain() on hand-made signatures.
+namespace {
+
+/// A residual that is 5 x a sine, and two candidates whose signatures are that sine (noise sigma 1).
+Stacked five_times_the_signature() {
   Stacked st;
   const std::size_t n = 400;
   std::vector<double> shape(n);
@@ -159,12 +160,39 @@ TEST(Diagnosis, EffectMustBeatEveryParameter) {
   for (auto& v : st.residual) v *= 5.0;
   st.signatures = {shape, shape};
   st.blocks.push_back({0, 0, 0, n, 1.0});
+  return st;
+}
+
+}  // namespace
+
+TEST(Diagnosis, EffectMustBeatEveryParameter) {
+  // Only the X3 signature exists among the candidates as an effect would look, and an effect whose
+  // signature is the same shape as a parameter's cannot win: explain() on hand-made signatures.
+  const Stacked st = five_times_the_signature();
   Candidate eff, prm;
   eff.name = "viscous_drag", eff.kind = CandidateKind::effect;
   prm.name = "param:X3", prm.kind = CandidateKind::param, prm.estimate_param = "X3";
   const auto ex = explain(st, {eff, prm}, {});
   // Equal signatures give equal scores: the effect does not beat the parameter by the margin.
   EXPECT_EQ(ex.verdict, "param:X3");
+}
+
+TEST(Diagnosis, AParameterExplainsOnlyWhatItsRangeAllows) {
+  // The residual is 5 x the parameter's probe signature, but its range allows 2 x at most (null 1.0,
+  // probe 1.25, range 0.5-1.5): it explains 1 - (3/5)^2 = 64 %, the effect (unbounded above) 100 %.
+  const Stacked st = five_times_the_signature();
+  Candidate eff, prm;
+  eff.name = "viscous_drag", eff.kind = CandidateKind::effect;
+  prm.name = "param:mu", prm.kind = CandidateKind::param, prm.estimate_param = "mu";
+  prm.null_value = 1.0, prm.probe_value = 1.25, prm.min = 0.5, prm.max = 1.5;
+  const auto ex = explain(st, {eff, prm}, {});
+  EXPECT_EQ(ex.verdict, "viscous_drag") << ex.reason;
+  for (const auto& e : ex.ranking)
+    if (e.name == "param:mu") {
+      EXPECT_NEAR(e.amplitude, 2.0, 1e-12);
+      EXPECT_NEAR(e.explained_fraction, 0.64, 1e-9);  // exact algebra: only round-off
+      EXPECT_NEAR(e.estimate, 1.5, 1e-12);
+    }
 }
 
 TEST(Diagnosis, ForwardSelectionFindsACombination) {
@@ -261,6 +289,30 @@ TEST(Calibration, LogCoordinatesForACutOff) {
   }();
   const auto r = calibrate_effect(measured, {}, "measurement_chain", fake_simulator(), opt);
   EXPECT_NEAR(r.params.at("cutoff") / 12.0, 1.0, 0.05);
+}
+
+TEST(Calibration, ACountIsCalibratedInWholeNumbers) {
+  // root_anchorage.fibres is a count: every value the optimiser tries, and the result, is whole (the
+  // engine refuses 20.0000001 roots), and the hidden 30 comes back within 10 % (the stand-in's force is
+  // proportional to the count; noise and the 1-root grain limit it).
+  pull::Variant truth;
+  truth.effects.push_back({"root_anchorage", {{"fibres", 30.0}}});
+  const auto measured = bench(truth, 71);
+  CalibrationOptions opt;
+  opt.max_evaluations = 30;
+  opt.params = {"fibres"};
+  bool all_whole = true;
+  opt.progress = [&](const std::string& line) {
+    const auto at = line.find("fibres = ");
+    if (at == std::string::npos) return;
+    const double v = std::stod(line.substr(at + 9));
+    all_whole = all_whole && v == std::round(v);
+  };
+  const auto r = calibrate_effect(measured, {}, "root_anchorage", fake_simulator(), opt);
+  EXPECT_TRUE(all_whole);
+  const double n = r.params.at("fibres");
+  EXPECT_EQ(n, std::round(n));
+  EXPECT_NEAR(n / 30.0, 1.0, 0.10);
 }
 
 TEST(Calibration, RefusesBadRequests) {
