@@ -79,6 +79,8 @@ std::pair<double, double> Candidate::amplitude_range() const {
   };
   double a = amp(min), b = amp(max);
   if (a > b) std::swap(a, b);
+  // An effect's null (switched off) is always allowed, below a range that starts at 1 root.
+  if (kind == CandidateKind::effect) return {0.0, std::max(b, 0.0)};
   return {std::max(a, floor), b};
 }
 

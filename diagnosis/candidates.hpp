@@ -63,8 +63,9 @@ struct Candidate {
   bool log_scale = false;        ///< estimate in log coordinates
   /// null + a (probe - null) (log coordinates where log_scale), clamped to [min, max].
   double estimate(double amplitude) const;
-  /// The amplitudes whose estimate stays in [min, max] (an effect's from 0 up): a candidate explains a
-  /// residual only as far as its physical range lets it. Unbounded without a range.
+  /// The amplitudes whose estimate stays in [min, max] (an effect's from 0, switched off, up to its
+  /// max): a candidate explains a residual only as far as its physical range lets it. Unbounded
+  /// without a range.
   std::pair<double, double> amplitude_range() const;
 };
 

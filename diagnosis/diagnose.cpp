@@ -222,8 +222,12 @@ Explanation explain(const Stacked& data, const std::vector<Candidate>& candidate
     const auto [a_lo, a_hi] = cand.amplitude_range();
     const double a = std::clamp(ss > 0 ? sr / ss : 0.0, a_lo, a_hi);
     e.amplitude = a;
-    // RSS0 of the base alignment minus the candidate's RSS in its own alignment.
-    e.delta_chi2 = rss0 - (dot(rk, rk) - 2 * a * sr + a * a * ss);
+    // RSS0 of the base alignment minus the candidate's RSS in its own alignment: the amplitude's gain
+    // there plus what the realignment gained. The base alignment maximises r, not the fit, so a
+    // realignment can fit the base itself better; that gain is the candidate's only where its own
+    // amplitude is significant in that alignment (the shift it makes right), never by itself.
+    const double gain = 2 * a * sr - a * a * ss, shift_gain = rss0 - dot(rk, rk);
+    e.delta_chi2 = gain + (gain > ln_n ? shift_gain : std::min(0.0, shift_gain));
     e.explained_fraction = rss0 > 0 ? e.delta_chi2 / rss0 : 0.0;
     e.score = e.delta_chi2 - e.fitted_parameters * ln_n;
     e.delta_aic = e.delta_chi2 - 2.0 * e.fitted_parameters;

@@ -195,6 +195,31 @@ TEST(Diagnosis, AParameterExplainsOnlyWhatItsRangeAllows) {
     }
 }
 
+TEST(Diagnosis, ARealignmentAloneIsNoCandidatesCredit) {
+  // The candidate's own alignment fits the base far better than the base alignment did (residual
+  // 5 x the sine there, 0.1 x a cosine in its own), but its signature points the wrong way (an effect
+  // cannot enter with a negative amplitude): it explains nothing, not the 99.96 % the realignment
+  // gained; the parameter (no realignment) explains all of it.
+  const Stacked st = five_times_the_signature();
+  std::vector<Stacked> own(2);
+  own[0] = st;
+  for (std::size_t i = 0; i < own[0].residual.size(); ++i) {
+    own[0].residual[i] = 0.1 * std::cos(static_cast<double>(i) * 0.05);
+    own[0].signatures[0][i] = -own[0].residual[i];
+  }
+  own[0].signatures.resize(1);
+  Candidate eff, prm;
+  eff.name = "capillary_cohesion", eff.kind = CandidateKind::effect;
+  prm.name = "param:X3", prm.kind = CandidateKind::param, prm.estimate_param = "X3";
+  const auto ex = explain(st, {eff, prm}, {}, &own);
+  for (const auto& e : ex.ranking)
+    if (e.name == "capillary_cohesion") {
+      EXPECT_EQ(e.amplitude, 0.0);
+      EXPECT_NEAR(e.explained_fraction, 0.0, 1e-12);
+    }
+  EXPECT_EQ(ex.verdict, "param:X3") << ex.reason;
+}
+
 TEST(Diagnosis, ForwardSelectionFindsACombination) {
   // Residual = 2 s1 + 0.5 s2 + unit-variance noise, s1 and s2 independent sines of unit RMS over 2000
   // samples, s3 a third shape not in it: the joint fit picks s1 then s2 (in that order, by size), stops
