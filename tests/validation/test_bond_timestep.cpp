@@ -86,6 +86,16 @@ double run_energy_growth(World& w, int n) {
   return worst;
 }
 
+/// run_energy_growth of a fresh system that `add` builds, at step dt (forced: accepted above the
+/// critical step).
+template <class Add>
+double growth_at(double dt, bool force, Add add, int steps) {
+  World w(quiet(dt, force));
+  add(w);
+  w.initialize();
+  return run_energy_growth(w, steps);
+}
+
 }  // namespace
 
 TEST(BondTimeStep, TwoSpheresCriticalStepIsTheShearRotationMode) {
@@ -200,18 +210,9 @@ TEST(BondTimeStep, AClumpMemberCountsWithTheClumpsMassAndInertia) {
     // The member sphere alone (free, its own m and 2/5 m r^2) would allow less than the clump does.
     EXPECT_GT(w.bond_step(), 1.2 * 2.0 / std::sqrt(3.5 * kS * M_PI * kR * kR / sphere_mass(kR, kRho)));
   }
-  {
-    World w(quiet(0.9 * critical));
-    add_clump_case(w);
-    w.initialize();
-    EXPECT_LT(run_energy_growth(w, 20000), 10.0);
-  }
-  {
-    World w(quiet(1.1 * critical, true));
-    add_clump_case(w);
-    w.initialize();
-    EXPECT_GT(run_energy_growth(w, 2000), 1e6);
-  }
+  const auto clump = [](World& w) { add_clump_case(w); };
+  EXPECT_LT(growth_at(0.9 * critical, false, clump, 20000), 10.0);
+  EXPECT_GT(growth_at(1.1 * critical, true, clump, 2000), 1e6);
 }
 
 namespace {
@@ -255,16 +256,6 @@ TEST(BondTimeStep, ABundleRunsAtTheNetworksCriticalStep) {
     EXPECT_LT(critical, pair_critical_step());
     EXPECT_GT(critical, pair_critical_step() / std::sqrt(6.0));
   }
-  {
-    World w(quiet(0.97 * critical));
-    add_bundle(w);
-    w.initialize();
-    EXPECT_LT(run_energy_growth(w, 20000), 40.0);
-  }
-  {
-    World w(quiet(1.03 * critical, true));
-    add_bundle(w);
-    w.initialize();
-    EXPECT_GT(run_energy_growth(w, 2000), 1e6);
-  }
+  EXPECT_LT(growth_at(0.97 * critical, false, add_bundle, 20000), 40.0);
+  EXPECT_GT(growth_at(1.03 * critical, true, add_bundle, 2000), 1e6);
 }
