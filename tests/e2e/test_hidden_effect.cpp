@@ -128,7 +128,11 @@ INSTANTIATE_TEST_SUITE_P(ThreeEffects, HiddenEffect,
                                            // linearly, and 40 roots no longer let the plant out the same way
                                            // (a residual of ~400 sigma that no scaled signature follows).
                                            EffectCase{"root_anchorage", "fibres", 25.0},
-                                           EffectCase{"capillary_cohesion", "saturation", 0.2}),
+                                           // A 15 Hz load cell (tau 10.6 ms) against the 20 Hz probe: a lag
+                                           // and a rounded breakout, several newtons at the peak. Capillary
+                                           // cohesion at saturation 0.2 was here; in the quick configuration
+                                           // it moves the curves by ~1.3 N RMS, hardly above the 0.8 N noise.
+                                           EffectCase{"measurement_chain", "cutoff", 15.0}),
                          [](const auto& p) { return p.param.effect; });
 
 TEST(HiddenParameter, IsNamedAsAParameter) {
