@@ -25,6 +25,9 @@ namespace {
 // - petiole_viscoelasticity: half the stiffness relaxing in 0.1 s, the time scale of a breakout.
 // - velocity_friction: mu_k = 0.4 against the paper's mu_s = 0.6135 (the null).
 // - measurement_chain: a 20 Hz load-cell low-pass; it vanishes as the cut-off goes to the range's 5 kHz.
+//   On a curve smooth at the filter's scale a first-order lag changes the record by -tau dF/dt, with
+//   tau = 1 / (2 pi f_c), so the amplitude is linear in 1 / f_c (inverse). In log coordinates a 15 Hz
+//   truth's amplitude (~1.25 in a quick pull) read as 4.9 Hz; in 1 / f_c it reads as ~16 Hz.
 const std::vector<EffectProbe>& probe_table() {
   static const std::vector<EffectProbe> t = {
       {"root_anchorage", "fibres", 0.0, {}, {"fibres"}},
@@ -33,7 +36,7 @@ const std::vector<EffectProbe>& probe_table() {
       {"petiole_viscoelasticity", "relaxed_ratio", 1.0, {{"relaxed_ratio", 0.5}, {"relaxation_time", 0.1}},
        {"relaxed_ratio", "relaxation_time"}},
       {"velocity_friction", "kinetic_friction", 0.6135, {{"kinetic_friction", 0.4}}, {"kinetic_friction"}},
-      {"measurement_chain", "cutoff", 5000.0, {{"cutoff", 20.0}}, {"cutoff"}},
+      {"measurement_chain", "cutoff", 5000.0, {{"cutoff", 20.0}}, {"cutoff"}, true},
   };
   return t;
 }
@@ -61,7 +64,10 @@ bool spans_decades(double min, double max) { return min > 0 && max >= 100.0 * mi
 double Candidate::estimate(double amplitude) const {
   if (estimate_param.empty()) return 0.0;
   double v;
-  if (log_scale && null_value > 0 && probe_value > 0)
+  if (inverse && null_value > 0 && probe_value > 0) {
+    const double s = 1.0 / null_value + amplitude * (1.0 / probe_value - 1.0 / null_value);
+    v = s > 0.0 ? 1.0 / s : max;  // 1 / value past 0: beyond the largest value
+  } else if (log_scale && null_value > 0 && probe_value > 0)
     v = std::exp(std::log(null_value) + amplitude * (std::log(probe_value) - std::log(null_value)));
   else
     v = null_value + amplitude * (probe_value - null_value);
@@ -72,8 +78,10 @@ std::pair<double, double> Candidate::amplitude_range() const {
   const double inf = std::numeric_limits<double>::infinity();
   const double floor = kind == CandidateKind::effect ? 0.0 : -inf;
   if (estimate_param.empty() || !(max > min) || probe_value == null_value) return {floor, inf};
-  const bool logs = log_scale && null_value > 0 && probe_value > 0 && min > 0;
+  const bool inv = inverse && null_value > 0 && probe_value > 0 && min > 0;
+  const bool logs = !inv && log_scale && null_value > 0 && probe_value > 0 && min > 0;
   const auto amp = [&](double v) {
+    if (inv) return (1.0 / v - 1.0 / null_value) / (1.0 / probe_value - 1.0 / null_value);
     return logs ? (std::log(v) - std::log(null_value)) / (std::log(probe_value) - std::log(null_value))
                 : (v - null_value) / (probe_value - null_value);
   };
@@ -124,6 +132,7 @@ std::vector<Candidate> effect_candidates(const pull::Variant& base, const std::v
       // Log coordinates only where the null is itself a positive value (a cut-off frequency going to its
       // upper bound); a strength that vanishes at 0 (fibre count, drag coefficient) scales linearly.
       c.log_scale = spans_decades(prm.min, prm.max) && c.null_value > 0;
+      c.inverse = probe.inverse;
     }
     out.push_back(std::move(c));
   }

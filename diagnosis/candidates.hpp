@@ -12,7 +12,8 @@
 //   defaults and calibrates all its parameters, so a new effect works without touching this file.
 // - The signature of a candidate is taken at one probe and fitted by one amplitude a (the residual is
 //   explained by a times the signature), so the strength estimate is null + a (probe - null), in log
-//   coordinates where the parameter's range spans two decades or more.
+//   coordinates where the parameter's range spans two decades or more, in 1 / value where the effect's
+//   size goes as the inverse of its strength (a load cell's lag, tau = 1 / (2 pi f_c)).
 // - A model parameter is probed at its value times 1.25 (times 0.8 where that leaves its range); its
 //   amplitude may have either sign (a parameter can be off either way), an effect's only a >= 0.
 #include <functional>
@@ -43,6 +44,9 @@ struct EffectProbe {
   double null_value;             ///< strength at which the effect vanishes
   std::map<std::string, double> probe;  ///< parameter values of the probe (the rest: table defaults)
   std::vector<std::string> calibrate;   ///< parameters add-effect fits by default
+  /// The effect's size goes as 1 / strength (a lag from a cut-off frequency): the amplitude is linear in
+  /// 1 / strength.
+  bool inverse = false;
 };
 
 /// The probe of `effect`: its row, or (no row) the table defaults with every parameter calibrated.
@@ -61,7 +65,9 @@ struct Candidate {
   double probe_value = 0.0;      ///< estimate_param at the probe (amplitude 1)
   double min = 0.0, max = 0.0;   ///< range of estimate_param
   bool log_scale = false;        ///< estimate in log coordinates
-  /// null + a (probe - null) (log coordinates where log_scale), clamped to [min, max].
+  bool inverse = false;          ///< estimate in 1 / value (EffectProbe::inverse); before log_scale
+  /// null + a (probe - null) (in 1 / value where inverse, else log coordinates where log_scale),
+  /// clamped to [min, max].
   double estimate(double amplitude) const;
   /// The amplitudes whose estimate stays in [min, max] (an effect's from 0, switched off, up to its
   /// max): a candidate explains a residual only as far as its physical range lets it. Unbounded

@@ -229,6 +229,13 @@ TriangleMesh::Gap TriangleMesh::finish(const Vec3& y, const Vec3& q, int t, Tria
   return g;
 }
 
+size_t TriangleMesh::memory_bytes() const {
+  return vertices_.capacity() * sizeof(Vec3) + tris_.capacity() * sizeof(tris_[0]) + input_.capacity() * sizeof(int) +
+         corners_.capacity() * sizeof(corners_[0]) + face_normal_.capacity() * sizeof(Vec3) +
+         edge_normal_.capacity() * sizeof(edge_normal_[0]) + vertex_normal_.capacity() * sizeof(Vec3) +
+         nodes_.capacity() * sizeof(Node);
+}
+
 TriangleMesh::Gap TriangleMesh::gap(const Vec3& y) const {
   double best = std::numeric_limits<double>::infinity();
   int bt = -1;

@@ -58,6 +58,8 @@ class TriangleMesh {
   bool closed() const { return closed_; }
   Vec3 lo() const { return nodes_.front().lo; }  ///< m, bounding box of the mesh
   Vec3 hi() const { return nodes_.front().hi; }
+  /// Heap bytes of the mesh and its tree.
+  size_t memory_bytes() const;
 
   struct Gap {
     double distance = 0.0;        ///< m, to the surface; negative inside a closed mesh

@@ -412,8 +412,6 @@ void World::compute_forces(double dt) {
   const int n = p_.size();
   const bool energy = settings_.track_energy;
   const double frac = settings_.max_overlap_fraction;
-  const int nmat = table_.material_count();
-  (void)nmat;
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& w = p_.w;
@@ -878,6 +876,13 @@ size_t World::memory_bytes() const {
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +
        bytes(bond_broken_) + bytes(bf_) + bytes(bti_) + bytes(btj_) + bytes(e_bond_) + bytes(pbond_start_) +
        bytes(pbond_);
+  // Triangle meshes, each once however many geometries share it.
+  std::vector<const TriangleMesh*> meshes;
+  for (const Geometry& g : geoms_)
+    if (g.def.mesh && std::find(meshes.begin(), meshes.end(), g.def.mesh.get()) == meshes.end()) {
+      meshes.push_back(g.def.mesh.get());
+      s += g.def.mesh->memory_bytes();
+    }
   return s;
 }
 

@@ -161,7 +161,7 @@ class World {
   int form_bonds();
   /// 64-bit FNV-1a hash of the dynamic state (positions, velocities, orientations, histories).
   std::uint64_t state_hash() const;
-  /// Heap bytes held by the engine's arrays.
+  /// Heap bytes held by the engine's arrays and its geometries' triangle meshes (each once).
   size_t memory_bytes() const;
 
   /// Bonds: particles i < j of each bond and whether it broke (0 intact, 1 broken), in bond order.

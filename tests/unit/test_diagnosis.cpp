@@ -256,6 +256,17 @@ TEST(Diagnosis, EstimatesFollowTheProbeCoordinates) {
   EXPECT_DOUBLE_EQ(lin.estimate(10.0), 200.0);  // clamped to the range
   lg.estimate_param = "cutoff", lg.null_value = 5000, lg.probe_value = 20, lg.min = 1, lg.max = 5000, lg.log_scale = true;
   EXPECT_NEAR(lg.estimate(0.5), std::sqrt(5000.0 * 20.0), 1e-9);  // half-way in log: the geometric mean
+  // A lag's size goes as tau = 1 / (2 pi f_c): amplitude 4/3 of a 20 Hz probe is a 15 Hz cut-off (from a
+  // null of 5 kHz: 1 / (1/5000 + (4/3) (1/20 - 1/5000))), and the amplitude range is 0 (5 kHz) up to 1 Hz.
+  Candidate inv = lg;
+  inv.inverse = true;
+  EXPECT_NEAR(inv.estimate(4.0 / 3.0), 1.0 / (1.0 / 5000 + (4.0 / 3.0) * (1.0 / 20 - 1.0 / 5000)), 1e-9);
+  EXPECT_NEAR(inv.estimate(4.0 / 3.0), 15.0, 0.02);
+  EXPECT_DOUBLE_EQ(inv.estimate(1e6), 1.0);  // clamped to the range
+  inv.kind = CandidateKind::effect;
+  const auto [lo, hi] = inv.amplitude_range();
+  EXPECT_DOUBLE_EQ(lo, 0.0);
+  EXPECT_NEAR(inv.estimate(hi), 1.0, 1e-9);
 }
 
 TEST(Diagnosis, SpectrumFindsAPeriodicResidual) {

@@ -418,6 +418,24 @@ TEST(MeshScenario, StlInMillimetresAndInlineMetresBuildTheSameGeometry) {
   EXPECT_EQ(gb.def.velocity_profile.size(), 1u);
 }
 
+TEST(MeshScenario, MemoryCountsTheMeshOnce) {
+  write_file("plate_mm.stl", ascii_stl(box_soup(Vec3(10, 10, 1))));
+  const auto src = temp_dir() / "mesh.toml";
+  const auto with_mesh = scenario::parse_scenario_text(
+      std::string(kScenario) + "file = \"plate_mm.stl\"\nscale = 0.001\nposition = [0.0, 0.0, 0.02]\n", src);
+  // The same plate as a box primitive: every engine array has the same size (the sphere is 9 mm away).
+  std::string box = kScenario;
+  box.replace(box.find("type = \"mesh\""), 13, "type = \"box\"");
+  const auto with_box =
+      scenario::parse_scenario_text(box + "center = [0.0, 0.0, 0.02]\nsize = [0.01, 0.01, 0.001]\n", src);
+  const dem::World wm = scenario::build_world(with_mesh), wb = scenario::build_world(with_box);
+  const TriangleMesh& mesh = *wm.geometries()[0].def.mesh;
+  // At least its 12 triangles' corners (3 x 24 bytes each), and exactly the mesh's own count on top of
+  // the box world's (nothing else differs).
+  EXPECT_GE(mesh.memory_bytes(), 12u * 3u * sizeof(Vec3));
+  EXPECT_EQ(wm.memory_bytes(), wb.memory_bytes() + mesh.memory_bytes());
+}
+
 TEST(MeshScenario, BadMeshInputNamesTheFile) {
   const auto src = temp_dir() / "bad.toml";
   // A degenerate facet (collinear corners) on line 2 of the STL.
