@@ -131,7 +131,7 @@ INSTANTIATE_TEST_SUITE_P(ThreeEffects, HiddenEffect,
                                            // A 15 Hz load cell (tau 10.6 ms) against the 20 Hz probe: a lag
                                            // and a rounded breakout, several newtons at the peak. Capillary
                                            // cohesion at saturation 0.2 was here; in the quick configuration
-                                           // it moves the curves by ~1.3 N RMS, hardly above the 0.8 N noise.
+                                           // the model without it is at 1.26 N RMSE against ~1 N of noise.
                                            EffectCase{"measurement_chain", "cutoff", 15.0}),
                          [](const auto& p) { return p.param.effect; });
 
