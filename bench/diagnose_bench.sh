@@ -5,7 +5,9 @@
 # Model parameters are left out (--no-params) so the count is six candidates; the truth pulls are made
 # before the clock starts.
 # Usage: bench/diagnose_bench.sh BUILD_DIR [PLANT.h5]
-#   PLANT.h5 defaults to the quick plant built from models/taro-quick.toml.
+#   PLANT.h5 defaults to the quick plant built from models/taro-quick.toml (803 particles, 3,631 plant
+#   bonds, 1,207 soil bonds in the bin); the last recorded run (bench/README.md) used the compact test
+#   plant of the e2e tests (180 plant bonds, 269 soil bonds), whose pulls are shorter.
 set -e
 BUILD=${1:-build/release}
 PLANT=$2
@@ -28,8 +30,15 @@ run() {
 }
 t0=$(now); run cold; t1=$(now); n=$(find "$OUT/pulls" -type f -name '*.json' | wc -l); run warm; t2=$(now)
 echo "load $(cut -d' ' -f1 /proc/loadavg), $(nproc) cores"
-echo "diagnose_candidates $(grep -c '"effect"' "$OUT/diagnose.json")"
-echo "diagnose_verdict $(sed -n 's/.*"verdict": *"\([^"]*\)".*/\1/p' "$OUT/diagnose.json" | head -1)"
+python3 - "$OUT/diagnose.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+top = d["ranking"][0]
+print("diagnose_candidates", len(d["ranking"]))
+print("diagnose_verdict", d["verdict"])
+print("diagnose_top", top["effect"], "explained %.3f" % top["explained_fraction"],
+      "%s %.4g" % (top["estimate"]["param"], top["estimate"]["value"]))
+PY
 echo "diagnose_pull_files $n"
 echo "diagnose_cold_s $(echo "$t1 - $t0" | bc)"
 echo "diagnose_warm_s $(echo "$t2 - $t1" | bc)"
