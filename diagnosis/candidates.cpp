@@ -61,16 +61,37 @@ EffectProbe effect_probe(const std::string& effect) {
 
 bool spans_decades(double min, double max) { return min > 0 && max >= 100.0 * min; }
 
+namespace {
+
+// The coordinates in which a candidate's amplitude is linear in its strength (candidates.hpp).
+enum class Coordinates { linear, log, inverse };
+
+Coordinates coordinates_of(const Candidate& c) {
+  if (c.null_value > 0 && c.probe_value > 0) {
+    if (c.inverse) return Coordinates::inverse;
+    if (c.log_scale) return Coordinates::log;
+  }
+  return Coordinates::linear;
+}
+
+double to_coordinate(Coordinates k, double v) {
+  switch (k) {
+    case Coordinates::inverse: return 1.0 / v;
+    case Coordinates::log: return std::log(v);
+    default: return v;
+  }
+}
+
+}  // namespace
+
 double Candidate::estimate(double amplitude) const {
   if (estimate_param.empty()) return 0.0;
-  double v;
-  if (inverse && null_value > 0 && probe_value > 0) {
-    const double s = 1.0 / null_value + amplitude * (1.0 / probe_value - 1.0 / null_value);
-    v = s > 0.0 ? 1.0 / s : max;  // 1 / value past 0: beyond the largest value
-  } else if (log_scale && null_value > 0 && probe_value > 0)
-    v = std::exp(std::log(null_value) + amplitude * (std::log(probe_value) - std::log(null_value)));
-  else
-    v = null_value + amplitude * (probe_value - null_value);
+  const Coordinates k = coordinates_of(*this);
+  const double c0 = to_coordinate(k, null_value);
+  const double c = c0 + amplitude * (to_coordinate(k, probe_value) - c0);
+  double v = c;
+  if (k == Coordinates::log) v = std::exp(c);
+  if (k == Coordinates::inverse) v = c > 0.0 ? 1.0 / c : max;  // 1 / value past 0: beyond the largest value
   return std::clamp(v, min, max);
 }
 
@@ -78,13 +99,10 @@ std::pair<double, double> Candidate::amplitude_range() const {
   const double inf = std::numeric_limits<double>::infinity();
   const double floor = kind == CandidateKind::effect ? 0.0 : -inf;
   if (estimate_param.empty() || !(max > min) || probe_value == null_value) return {floor, inf};
-  const bool inv = inverse && null_value > 0 && probe_value > 0 && min > 0;
-  const bool logs = !inv && log_scale && null_value > 0 && probe_value > 0 && min > 0;
-  const auto amp = [&](double v) {
-    if (inv) return (1.0 / v - 1.0 / null_value) / (1.0 / probe_value - 1.0 / null_value);
-    return logs ? (std::log(v) - std::log(null_value)) / (std::log(probe_value) - std::log(null_value))
-                : (v - null_value) / (probe_value - null_value);
-  };
+  Coordinates k = coordinates_of(*this);
+  if (!(min > 0)) k = Coordinates::linear;  // the range's end at 0 has no log or inverse
+  const double c0 = to_coordinate(k, null_value), c1 = to_coordinate(k, probe_value);
+  const auto amp = [&](double v) { return (to_coordinate(k, v) - c0) / (c1 - c0); };
   double a = amp(min), b = amp(max);
   if (a > b) std::swap(a, b);
   // An effect's null (switched off) is always allowed, below a range that starts at 1 root.
