@@ -15,6 +15,7 @@ PairParams soil() {
   p.beta = damping_beta(0.123);
   p.mu_s = 0.3853;
   p.surface_energy = 1.0;
+  set_jkr_constants(p);
   return p;
 }
 }  // namespace

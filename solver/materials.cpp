@@ -110,6 +110,7 @@ void InteractionTable::finalize() {
       pp.mu_s = ip.static_friction;
       pp.mu_r = ip.rolling_friction;
       pp.surface_energy = ip.law == ContactLaw::hertz_mindlin_jkr ? ip.surface_energy : 0.0;
+      set_jkr_constants(pp);
       pp.bondable = ip.bond.has_value();
       if (ip.bond) pp.bond = *ip.bond;
     }

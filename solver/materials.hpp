@@ -50,6 +50,11 @@ struct PairParams {
   double mu_s = 0.0;           ///< static friction, non-dimensional
   double mu_r = 0.0;           ///< rolling friction, non-dimensional
   double surface_energy = 0.0; ///< gamma, J/m^2 (JKR only)
+  // JKR constants from gamma and E* (set_jkr_constants in solver/contact/jkr.hpp; 0 without cohesion).
+  double jkr_c = 0.0;          ///< sqrt(4 pi gamma / E*), m^0.5: dn(a) = a^2 / R* - jkr_c sqrt(a)
+  double jkr_adhesion = 0.0;   ///< 4 sqrt(pi gamma E*), N/m^1.5: the adhesive force is jkr_adhesion a^1.5
+  double jkr_a_sep = 0.0;      ///< (jkr_c / 4)^(2/3), m^(1/3): separation radius a_s = jkr_a_sep R*^(2/3)
+  double jkr_dn_sep = 0.0;     ///< 3 (jkr_c / 4)^(4/3), m^(2/3): separation overlap dn_s = -jkr_dn_sep R*^(1/3)
   bool bondable = false;
   BondParams bond;
 };

@@ -2,6 +2,8 @@
 // Rayleigh step: each against its formula, without building a world.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "solver/contact/hertz_mindlin.hpp"
 #include "solver/contact/jkr.hpp"
 #include "solver/contact/law_table.hpp"
@@ -74,11 +76,22 @@ TEST(Jkr, InversionMinimumAndSeparation) {
   PairParams p = params(1.0);
   p.law = ContactLaw::hertz_mindlin_jkr;
   p.surface_energy = 0.3;
+  set_jkr_constants(p);
   const double r = 2e-3;
-  // dn(a) round trip.
+  // The separation point from the pair's precomputed constants: a_s^1.5 = sqrt(pi gamma / E*) R* / 2,
+  // dn_s = dn(a_s), and a_s is where dn(a) is smallest (to rounding: the roots are taken in another order).
+  const double a_s = jkr_separation_radius(p.surface_energy, p.e_star, r);
+  EXPECT_NEAR(std::pow(a_s, 1.5) / (0.5 * std::sqrt(M_PI * p.surface_energy / p.e_star) * r), 1.0, 1e-13);
+  EXPECT_NEAR(jkr_separation_overlap(p.surface_energy, p.e_star, r) / jkr_overlap(a_s, p.surface_energy, p.e_star, r),
+              1.0, 1e-13);
+  EXPECT_GT(jkr_overlap(1.001 * a_s, p.surface_energy, p.e_star, r), jkr_overlap(a_s, p.surface_energy, p.e_star, r));
+  EXPECT_GT(jkr_overlap(0.999 * a_s, p.surface_energy, p.e_star, r), jkr_overlap(a_s, p.surface_energy, p.e_star, r));
+  // dn(a) round trip, cold and from a warm start on either side of the root.
   for (double a : {4e-5, 1e-4, 3e-4}) {  // above a_s = 2.8e-5 m: the stable branch
     const double dn = jkr_overlap(a, p.surface_energy, p.e_star, r);
-    EXPECT_NEAR(jkr_contact_radius(dn, p.surface_energy, p.e_star, r, 0.0) / a, 1.0, 1e-10);
+    EXPECT_NEAR(jkr_contact_radius(dn, p.surface_energy, p.e_star, r, 0.0) / a, 1.0, 1e-13);
+    for (double start : {0.99 * a, 1.01 * a})
+      EXPECT_NEAR(jkr_contact_radius(dn, p.surface_energy, p.e_star, r, start) / a, 1.0, 1e-13);
   }
   // The minimum of F over the stable branch is -3 pi gamma R*.
   double fmin = 0.0;
