@@ -1,6 +1,8 @@
 // One DEM time step and its set-up; see world.hpp for the rationale.
 #include "solver/world.hpp"
 
+#include <omp.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <climits>
@@ -249,6 +251,7 @@ void World::rebuild_lists() {
   active_.resize(pairs_.size());
   for (int k = 0; k < pairs_.size(); ++k) active_[k] = hist_[k].active;
   slot_.resize(pairs_.size());
+  split_threads_ = 0;
   e_row_.assign(n, 0.0);
   f_row_.assign(n, Vec3::Zero());
   t_row_.assign(n, Vec3::Zero());
@@ -408,6 +411,32 @@ void World::check_bond_step(const std::string& where) const {
                    "force_time_step = true");
 }
 
+void World::split_rows(int threads) {
+  const int n = p_.size();
+  split_threads_ = threads;
+  split_.assign(threads + 1, n);
+  split_[0] = 0;
+  // Chunk c starts at the first row whose pairs begin at or after c / threads of all pairs.
+  const long total = pairs_.size();
+  for (int c = 1; c < threads; ++c) {
+    const long target = total * c / threads;
+    split_[c] = static_cast<int>(std::lower_bound(pairs_.start.begin(), pairs_.start.end() - 1, target) -
+                                 pairs_.start.begin());
+    split_[c] = std::max(split_[c], split_[c - 1]);
+  }
+  mixed_.assign(n, 0);
+  std::vector<int> chunk(n, -1);
+  for (int c = 0; c < threads; ++c)
+    for (int i = split_[c]; i < split_[c + 1]; ++i)
+      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+        int& first = chunk[pairs_.nbr[k]];
+        if (first < 0) first = c;
+        else if (first != c) mixed_[pairs_.nbr[k]] = 1;
+      }
+  acc_f_.assign(n, Vec3::Zero());
+  acc_t_.assign(n, Vec3::Zero());
+}
+
 void World::compute_forces(double dt) {
   const int n = p_.size();
   const bool energy = settings_.track_energy;
@@ -420,10 +449,16 @@ void World::compute_forces(double dt) {
   const auto& mat = p_.material;
   int bad = INT_MAX;
 
-  // 1. Sphere-sphere contacts, one evaluation per pair into the pair's slot; the pairs of row i are
-  //    summed here, in pair order, for i's side of the gather (step 3).
-#pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
+  // 1. Sphere-sphere contacts, one evaluation per pair. The pairs of row i are summed here, in pair
+  //    order, for i's own side. j's side is scattered into acc_f_[j] by the one thread whose chunk holds
+  //    all of j's pairs, or (j mixed, at a chunk boundary) written to the pair's slot for the gather
+  //    (step 3). Both form j's side from zero in ascending pair order, so the bits do not depend on the
+  //    thread count.
+  const int threads = n > kParallelMin ? omp_get_max_threads() : 1;
+  if (split_threads_ != threads) split_rows(threads);
+#pragma omp parallel num_threads(threads) reduction(min : bad) if (threads > 1)
+  for (int c = omp_get_thread_num(); c < threads; c += omp_get_num_threads())
+  for (int i = split_[c]; i < split_[c + 1]; ++i) {
     const Vec3 xi = x[i];
     const double ri = r[i];
     double e_sum = 0.0;
@@ -468,7 +503,12 @@ void World::compute_forces(double dt) {
       const Vec3 fij = cf.normal.force * nrm + cf.tangential;
       f_row += fij;
       t_row += ti;
-      slot_[k] = PairSlot{fij, tj};
+      if (mixed_[j]) {
+        slot_[k] = PairSlot{fij, tj};
+      } else {
+        acc_f_[j] -= fij;
+        acc_t_[j] += tj;
+      }
       active_[k] = 1;
       if (energy)
         e_sum += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
@@ -540,15 +580,19 @@ void World::compute_forces(double dt) {
   const double damp = settings_.global_damping;
 #pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
-    // The row (pairs as i) was summed in pair order by the contact loop.
-    Vec3 f = f_row_[i], t = t_row_[i];
-    for (int m = pairs_.tstart[i]; m < pairs_.tstart[i + 1]; ++m) {
-      const int k = pairs_.tpair[m];
-      if (active_[k]) {
-        f -= slot_[k].f;
-        t += slot_[k].tj;
+    // j's side (the pairs in which i is j), from zero in pair order: scattered, or read from the slots.
+    Vec3 fj = acc_f_[i], tj = acc_t_[i];
+    acc_f_[i] = acc_t_[i] = Vec3::Zero();
+    if (mixed_[i])
+      for (int m = pairs_.tstart[i]; m < pairs_.tstart[i + 1]; ++m) {
+        const int k = pairs_.tpair[m];
+        if (active_[k]) {
+          fj -= slot_[k].f;
+          tj += slot_[k].tj;
+        }
       }
-    }
+    // Plus the row (pairs as i), summed in pair order by the contact loop.
+    Vec3 f = f_row_[i] + fj, t = t_row_[i] + tj;
     double e_w = 0.0;
     for (int k = wstart_[i]; k < wstart_[i + 1]; ++k) {
       const Geometry& geo = geoms_[wgeom_[k]];
@@ -870,7 +914,7 @@ size_t World::memory_bytes() const {
        bytes(p_.body) + bytes(p_.motion);
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
   s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) + bytes(e_row_) +
-       bytes(x_build_);
+       bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +

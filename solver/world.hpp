@@ -178,6 +178,9 @@ class World {
 
  private:
   void rebuild_lists();
+  /// Splits the rows of pairs_ into `threads` chunks of about equal pair count and marks the particles
+  /// whose j-side pairs span chunks (mixed_).
+  void split_rows(int threads);
   /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
   void compute_forces(double dt);
   void kick(double h);
@@ -220,6 +223,14 @@ class World {
   };
   std::vector<PairSlot> slot_;
   std::vector<Vec3> f_row_, t_row_;
+  // The contact loop's work split (split_rows): rows in contiguous chunks, one per thread. A particle
+  // whose j-side pairs all lie in one chunk gets them scattered into acc_f_ / acc_t_ by that chunk's
+  // thread; the others (mixed_, a thin layer at each chunk boundary) gather their slots. Derived from
+  // pairs_ and the thread count, so not checkpointed (split_threads_ = 0: recompute).
+  int split_threads_ = 0;
+  std::vector<int> split_;
+  std::vector<unsigned char> mixed_;
+  std::vector<Vec3> acc_f_, acc_t_;
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 

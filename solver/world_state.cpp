@@ -417,6 +417,7 @@ void World::load_state(std::istream& in) {
   state_fields(next, ar);
   ar.field = "checksum";
   ar.checksum();
+  next.split_threads_ = 0;  // the work split follows the loaded pair list
   next.bad_particle_ = -1;
   next.bad_reason_.clear();
   *this = std::move(next);
