@@ -3,8 +3,9 @@
 //
 // Rationale: the force loop streams a *half* list (pairs i < j, stored by i in compressed rows, each
 // row sorted by j) so that every pair is evaluated once, and a transposed index (for every particle,
-// the pairs in which it is j) lets each particle *gather* its forces in a fixed order. Gathering instead
-// of scattering needs no atomics and makes the force sum independent of the thread count: the same
+// the pairs in which it is j) lets a particle whose pairs span two threads' rows *gather* them in a
+// fixed order (solver/world.hpp: the others receive theirs by scatter from the one thread that owns
+// them, in the same order). No atomics, and the force sum is independent of the thread count: the same
 // input gives the same bits at 1, 2 or 64 threads. The list holds every pair closer than
 // r_i + r_j + margin (margin = skin plus any reach of a cohesive law beyond touching); it stays valid
 // until some particle has moved half the skin, which the world checks each step.

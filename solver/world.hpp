@@ -5,11 +5,14 @@
 // - Integration: velocity Verlet (kick-drift-kick). Spheres rotate with their scalar inertia 2/5 m r^2;
 //   clumps carry their angular momentum in space and rotate by the symplectic DLM splitting
 //   (solver/rigid_body.hpp), so free rotation keeps |L| to round-off and its energy error bounded.
-// - Forces: a half pair list with contact histories (solver/neighbor.hpp). Each pair is evaluated once
-//   and its force, and the torques on both partners, stored in the pair's slot; every particle then
-//   gathers its slots (as i, then as j, in list order), its wall contacts and its bonds. Clumps sum
-//   their members in member order. Nothing is summed in an order that depends on threads: the state
-//   hash is the same at any thread count (tests/validation/test_determinism.cpp).
+// - Forces: a half pair list with contact histories (solver/neighbor.hpp). Each pair is evaluated once.
+//   Its side for i is summed into i's row sum in list order; its side for j is scattered into j's sum
+//   by the one thread whose chunk of rows holds all of j's pairs, or, for the thin layer of particles
+//   whose pairs span two chunks, stored in the pair's slot and gathered after the loop. Either way j's
+//   side is formed from zero in ascending pair order and then added to the row sum, followed by the
+//   wall contacts and the bonds. Clumps sum their members in member order. Nothing is summed in an
+//   order that depends on threads: the state hash is the same at any thread count
+//   (tests/validation/test_determinism.cpp).
 // - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
 //   breaks, the pair's ordinary contact law takes over (DESIGN.md).
 // - Safety: the step is the smaller of a fraction of the Rayleigh step of the smallest sphere and
@@ -216,7 +219,7 @@ class World {
   std::vector<ContactHistory> hist_;
   std::vector<unsigned char> active_;
   std::vector<unsigned char> bonded_;
-  /// Force on i and torque on j of one pair, packed so the gather of j reads one record per pair; the
+  /// Force on i and torque on j of one pair, packed so the gather of a mixed j reads one record per pair; the
   /// pairs of row i (i's own side) are summed in the contact loop into f_row_ and t_row_.
   struct PairSlot {
     Vec3 f, tj;
