@@ -209,14 +209,19 @@ Explanation explain(const Stacked& data, const std::vector<Candidate>& candidate
 
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const auto& cand = candidates[k];
-    const bool has_own = own && k < own->size() && !(*own)[k].signatures.empty();
+    // The candidate's own alignment counts only where it keeps most of the base's samples: a shift that
+    // leaves a short overlap would compare the RSS of a few samples with the RSS0 of all of them.
+    const bool has_own = own && k < own->size() && !(*own)[k].signatures.empty() &&
+                         10 * (*own)[k].residual.size() >= 9 * r.size();
     const Stacked& src = has_own ? (*own)[k] : data;
     const auto& s = has_own ? src.signatures.front() : data.signatures[k];
     const auto& rk = src.residual;
+    // Sums over the own alignment's samples, scaled to the base's count so they compare with RSS0.
+    const double scale = rk.empty() ? 1.0 : static_cast<double>(r.size()) / static_cast<double>(rk.size());
     RankEntry e;
     e.name = cand.name;
     e.kind = cand.kind;
-    const double ss = dot(s, s), sr = dot(s, rk);
+    const double ss = scale * dot(s, s), sr = scale * dot(s, rk);
     // Least squares within the candidate's physical range (a parameter cannot explain a residual by a
     // change far outside it).
     const auto [a_lo, a_hi] = cand.amplitude_range();
@@ -226,7 +231,7 @@ Explanation explain(const Stacked& data, const std::vector<Candidate>& candidate
     // there plus what the realignment gained. The base alignment maximises r, not the fit, so a
     // realignment can fit the base itself better; that gain is the candidate's only where its own
     // amplitude is significant in that alignment (the shift it makes right), never by itself.
-    const double gain = 2 * a * sr - a * a * ss, shift_gain = rss0 - dot(rk, rk);
+    const double gain = 2 * a * sr - a * a * ss, shift_gain = rss0 - scale * dot(rk, rk);
     e.delta_chi2 = gain + (gain > ln_n ? shift_gain : std::min(0.0, shift_gain));
     e.explained_fraction = rss0 > 0 ? e.delta_chi2 / rss0 : 0.0;
     e.score = e.delta_chi2 - e.fitted_parameters * ln_n;
