@@ -121,7 +121,7 @@ double InteractionTable::max_jkr_reach(double r_max) const {
   for (const PairParams& p : pairs_)
     if (p.law == ContactLaw::hertz_mindlin_jkr && p.surface_energy > 0.0)
       // dn_s grows in magnitude with R*; R* <= r_max for a wall contact, r_max/2 for two spheres.
-      reach = std::max(reach, -jkr_separation_overlap(p.surface_energy, p.e_star, r_max));
+      reach = std::max(reach, p.jkr_dn_sep * std::cbrt(r_max));  // -dn_s (the table set the constants)
   return reach;
 }
 

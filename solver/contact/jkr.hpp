@@ -35,12 +35,18 @@ inline void set_jkr_constants(PairParams& p) {
   p.jkr_dn_sep = 3.0 * q * q * q * q;          // dn_s = a_s^2/R* - c sqrt(a_s) = -3 (c/4)^(4/3) R*^(1/3)
 }
 
-/// JKR contact radius at separation: a_s, m (a_s^1.5 = sqrt(pi gamma / E*) R* / 2).
-inline double jkr_separation_radius(double gamma, double e_star, double r_eff) {
+/// A pair with only gamma, E* and the JKR constants set (for the closed forms below, tests, benchmarks).
+inline PairParams jkr_pair(double gamma, double e_star) {
   PairParams p;
   p.e_star = e_star;
   p.surface_energy = gamma;
   set_jkr_constants(p);
+  return p;
+}
+
+/// JKR contact radius at separation: a_s, m (a_s^1.5 = sqrt(pi gamma / E*) R* / 2).
+inline double jkr_separation_radius(double gamma, double e_star, double r_eff) {
+  const PairParams p = jkr_pair(gamma, e_star);
   const double cr = std::cbrt(r_eff);
   return p.jkr_a_sep * cr * cr;
 }
@@ -54,10 +60,7 @@ inline double jkr_overlap(double a, double gamma, double e_star, double r_eff) {
 /// same number, to the bit, as the force loop's test (jkr_normal).
 inline double jkr_separation_overlap(double gamma, double e_star, double r_eff) {
   if (gamma <= 0.0) return 0.0;
-  PairParams p;
-  p.e_star = e_star;
-  p.surface_energy = gamma;
-  set_jkr_constants(p);
+  const PairParams p = jkr_pair(gamma, e_star);
   return -p.jkr_dn_sep * std::cbrt(r_eff);
 }
 
@@ -89,10 +92,7 @@ inline double jkr_radius(const PairParams& p, double dn, double r_eff, double in
 
 /// The same from gamma and E* (for tests and benchmarks).
 inline double jkr_contact_radius(double dn, double gamma, double e_star, double r_eff, double a_guess) {
-  PairParams p;
-  p.e_star = e_star;
-  p.surface_energy = gamma;
-  set_jkr_constants(p);
+  const PairParams p = jkr_pair(gamma, e_star);
   return jkr_radius(p, dn, r_eff, 1.0 / r_eff, std::cbrt(r_eff), a_guess);
 }
 
