@@ -252,7 +252,26 @@ MethodResult run_bobyqa(Evaluator& ev) {
               {"initial_step", plan.initial_step},
               {"trace", trace}};
   r.simulations_method = ev.simulations();
-  r.sensitivity = sensitivity_at(ev, r.optimum->x, *r.optimum);
+  // The identifiability check's probes are simulations like the optimizer's own. One that scores above
+  // the optimum becomes the optimum, and the check is made again around it (twice at most), so the
+  // result is never worse than a point the run evaluated. On a DEM pull this happens: the index is rough
+  // at the 1e-3 level (a chaotic system, so nearby parameters give curves that differ beyond their
+  // trend), and a probe a tenth of a range away can beat the optimizer's last point.
+  constexpr int kMaxRecentre = 2;
+  int recentred = 0;
+  for (;;) {
+    r.sensitivity = sensitivity_at(ev, r.optimum->x, *r.optimum);
+    const Evaluation* better = nullptr;
+    for (const auto& e : ev.all())
+      if (e.index > r.optimum->index && (!better || e.index > better->index)) better = &e;
+    if (!better) break;
+    r.optimum = *better;
+    if (++recentred > kMaxRecentre) {
+      r.result["sensitivity_one_step_away"] = true;  // measured around the point before the last probe
+      break;
+    }
+  }
+  r.result["recentred_on_probe"] = recentred;
   return r;
 }
 
