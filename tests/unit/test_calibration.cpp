@@ -200,6 +200,39 @@ TEST(CalibrationPlan, SingleFactorLevelsFromTheMethodSpanEachRange) {
 // ---------------------------------------------------------------------------------------------------
 // Known answers on the surrogate.
 
+// A budget too small to get far from a corner (one parameter, so COBYLA): the identifiability check's
+// probe a tenth of a range towards the truth scores above the optimizer's last point, so it must become
+// the optimum. The invariant: the reported optimum is the best point the run evaluated.
+TEST(CalibrationMethods, BobyqaNeverReportsAPointWorseThanAProbeOfItsCheck) {
+  const auto d = fresh_dir("bobyqa_probe");
+  const Plan plan = load_plan(make_plan(d, R"([method]
+name = "bobyqa"
+max_evaluations = 4
+initial_step = 0.02
+
+[[parameter]]
+name = "X3"
+lower = 5.0e5
+upper = 1.0e7
+start = 5.0e5
+)"),
+                              surrogate_params());
+  Farm farm(false);
+  SurrogateModel model;
+  Evaluator ev(plan, model, farm, {});
+  const MethodResult r = run_bobyqa(ev);
+  ASSERT_TRUE(r.optimum);
+  // Each probe up the slope wins, so the check re-centres twice and the third win is taken without a
+  // new check: 4 optimizer points (5e5 ... 1.07e6), then the probes 2.02e6, 2.97e6 and 3.92e6 (each
+  // probe down the slope is a point already evaluated).
+  EXPECT_EQ(r.result["recentred_on_probe"].get<int>(), 3);
+  EXPECT_TRUE(r.result.value("sensitivity_one_step_away", false));
+  EXPECT_EQ(ev.all().size(), 7u);
+  double best = -1e300;
+  for (const auto& e : ev.all()) best = std::max(best, e.index);
+  EXPECT_EQ(r.optimum->index, best);
+}
+
 TEST(CalibrationMethods, BobyqaRecoversTheIdentifiableParametersAndFlagsTheFlatOne) {
   const auto d = fresh_dir("bobyqa");
   const Plan plan = load_plan(make_plan(d, kBobyqaAll), surrogate_params());
