@@ -177,6 +177,14 @@ MethodResult run_steepest_ascent(Evaluator& ev) {
 
 namespace {
 
+/// The evaluation of highest index so far (the first of equals); the evaluator holds at least one.
+const Evaluation& best_evaluation(const Evaluator& ev) {
+  const Evaluation* best = &ev.all().front();
+  for (const auto& e : ev.all())
+    if (e.index > best->index) best = &e;
+  return *best;
+}
+
 struct BobyqaContext {
   Evaluator* ev = nullptr;
   const Plan* plan = nullptr;
@@ -234,11 +242,8 @@ MethodResult run_bobyqa(Evaluator& ev) {
   if (rc < 0 && rc != NLOPT_ROUNDOFF_LIMITED)
     throw StageError("calibrate", std::string("NLopt failed: ") + nlopt_result_to_string(rc));
   // The best point the optimizer saw (its own report; re-read from the evaluations for every score).
-  const Evaluation* best_e = nullptr;
-  for (const auto& e : ev.all())
-    if (!best_e || e.index > best_e->index) best_e = &e;
   MethodResult r;
-  r.optimum = *best_e;
+  r.optimum = best_evaluation(ev);
   double best_so_far = -1e300;
   json trace = json::array();
   for (std::size_t k = 0; k < ctx.trace.size(); ++k) {
@@ -261,11 +266,9 @@ MethodResult run_bobyqa(Evaluator& ev) {
   int recentred = 0;
   for (;;) {
     r.sensitivity = sensitivity_at(ev, r.optimum->x, *r.optimum);
-    const Evaluation* better = nullptr;
-    for (const auto& e : ev.all())
-      if (e.index > r.optimum->index && (!better || e.index > better->index)) better = &e;
-    if (!better) break;
-    r.optimum = *better;
+    const Evaluation& top = best_evaluation(ev);
+    if (top.index <= r.optimum->index) break;
+    r.optimum = top;
     if (++recentred > kMaxRecentre) {
       r.result["sensitivity_one_step_away"] = true;  // measured around the point before the last probe
       break;
