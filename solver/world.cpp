@@ -435,7 +435,14 @@ void World::split_rows(int threads) {
       }
   acc_f_.assign(n, Vec3::Zero());
   acc_t_.assign(n, Vec3::Zero());
+  owner_.resize(pairs_.size());
+  for (int i = 0; i < n; ++i)
+    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) owner_[k] = i;
 }
+
+// Pairs screened per block of the contact loop: small enough that the block's particles are still in
+// the first-level cache when the contact law runs on the pairs that touch.
+constexpr int kTouchBlock = 128;
 
 void World::compute_forces(double dt) {
   const int n = p_.size();
@@ -457,65 +464,82 @@ void World::compute_forces(double dt) {
   const int threads = n > kParallelMin ? omp_get_max_threads() : 1;
   if (split_threads_ != threads) split_rows(threads);
 #pragma omp parallel num_threads(threads) reduction(min : bad) if (threads > 1)
-  for (int c = omp_get_thread_num(); c < threads; c += omp_get_num_threads())
-  for (int i = split_[c]; i < split_[c + 1]; ++i) {
-    const Vec3 xi = x[i];
-    const double ri = r[i];
-    double e_sum = 0.0;
-    Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
-    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
-      const int j = pairs_.nbr[k];
-      const Vec3 d = xi - x[j];
-      const double dist2 = d.squaredNorm();
-      const double rsum = ri + r[j];
-      // active_ still holds the last pass's flag, which equals hist_[k].active for an unbonded pair,
-      // so pairs apart and out of contact are skipped without touching their history.
-      if ((dist2 >= rsum * rsum && !active_[k]) || bonded_[k]) {
-        active_[k] = 0;
-        continue;
-      }
-      ContactHistory& h = hist_[k];
-      const double dist = std::sqrt(dist2);
-      const Vec3 nrm = d * (1.0 / dist);
-      const double overlap = rsum - dist;
-      const PairParams& pp = table_.pair(mat[i], mat[j]);
-      ContactGeometry g;
-      g.overlap = overlap;
-      // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
-      const double msum = mc[i] + mc[j];
-      const double q = 1.0 / (rsum * msum);
-      g.r_eff = ri * r[j] * msum * q;
-      g.m_eff = mc[i] * mc[j] * rsum * q;
-      const double ai = ri - 0.5 * overlap, aj = r[j] - 0.5 * overlap;
-      const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
-      g.vn = vrel.dot(nrm);
-      const Vec3 vt = vrel - g.vn * nrm;
-      turn_into_plane(h.xi, nrm);
-      ContactForce cf;
-      if (!contact_force(pp, g, vt, dt, h, cf)) {
-        active_[k] = 0;
-        continue;
-      }
-      if (overlap > frac * std::min(ri, r[j])) bad = std::min(bad, i);
-      const Vec3 tq = -nrm.cross(cf.tangential);
-      Vec3 ti = ai * tq, tj = aj * tq;
-      if (pp.mu_r > 0.0) rolling_cdt_pair(pp.mu_r, cf.normal.load, ri, r[j], w[i] - w[j], ti, tj);
-      const Vec3 fij = cf.normal.force * nrm + cf.tangential;
-      f_row += fij;
-      t_row += ti;
-      if (mixed_[j]) {
-        slot_[k] = PairSlot{fij, tj};
-      } else {
-        acc_f_[j] -= fij;
-        acc_t_[j] += tj;
-      }
-      active_[k] = 1;
-      if (energy)
-        e_sum += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+  for (int c = omp_get_thread_num(); c < threads; c += omp_get_num_threads()) {
+    // a. Without a branch, the pairs of the chunk that may touch: in contact now, or holding a contact
+    //    (JKR holds one beyond touching). Whether a listed pair touches is close to a coin toss, so a
+    //    branch here would be mispredicted about every other pair. active_ still holds the last pass's
+    //    flag, which equals hist_[k].active for an unbonded pair; pairs apart keep their history.
+    const int k0 = pairs_.start[split_[c]], k1 = pairs_.start[split_[c + 1]];
+    unsigned char* const act = active_.data();
+    const unsigned char* const bonded = bonded_.data();
+    const int* const owner = owner_.data();
+    const int* const nbr = pairs_.nbr.data();
+    for (int i = split_[c]; i < split_[c + 1]; ++i) {
+      f_row_[i] = t_row_[i] = Vec3::Zero();
+      e_row_[i] = 0.0;
     }
-    e_row_[i] = e_sum;
-    f_row_[i] = f_row;
-    t_row_[i] = t_row;
+    for (int kb = k0; kb < k1; kb += kTouchBlock) {
+      const int ke = std::min(k1, kb + kTouchBlock);
+      int touch[kTouchBlock];
+      int nt = 0;
+      for (int k = kb; k < ke; ++k) {
+        const int i = owner[k], j = nbr[k];
+        const double rsum = r[i] + r[j];
+        const unsigned char may = static_cast<unsigned char>(
+            (static_cast<unsigned>((x[i] - x[j]).squaredNorm() < rsum * rsum) | act[k]) & (bonded[k] ^ 1u));
+        act[k] = static_cast<unsigned char>(act[k] & may);
+        touch[nt] = k;
+        nt += may;
+      }
+      // b. The contact law on those, in pair order: i's side summed into its row, j's side scattered or
+      //    stored in the slot.
+      for (int m = 0; m < nt; ++m) {
+        const int k = touch[m];
+        const int i = owner[k], j = nbr[k];
+        const double ri = r[i];
+        const Vec3 d = x[i] - x[j];
+        const double dist2 = d.squaredNorm();
+        const double rsum = ri + r[j];
+        ContactHistory& h = hist_[k];
+        const double dist = std::sqrt(dist2);
+        const Vec3 nrm = d * (1.0 / dist);
+        const double overlap = rsum - dist;
+        const PairParams& pp = table_.pair(mat[i], mat[j]);
+        ContactGeometry g;
+        g.overlap = overlap;
+        // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
+        const double msum = mc[i] + mc[j];
+        const double q = 1.0 / (rsum * msum);
+        g.r_eff = ri * r[j] * msum * q;
+        g.m_eff = mc[i] * mc[j] * rsum * q;
+        const double ai = ri - 0.5 * overlap, aj = r[j] - 0.5 * overlap;
+        const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
+        g.vn = vrel.dot(nrm);
+        const Vec3 vt = vrel - g.vn * nrm;
+        turn_into_plane(h.xi, nrm);
+        ContactForce cf;
+        if (!contact_force(pp, g, vt, dt, h, cf)) {
+          act[k] = 0;
+          continue;
+        }
+        if (overlap > frac * std::min(ri, r[j])) bad = std::min(bad, i);
+        const Vec3 tq = -nrm.cross(cf.tangential);
+        Vec3 ti = ai * tq, tj = aj * tq;
+        if (pp.mu_r > 0.0) rolling_cdt_pair(pp.mu_r, cf.normal.load, ri, r[j], w[i] - w[j], ti, tj);
+        const Vec3 fij = cf.normal.force * nrm + cf.tangential;
+        f_row_[i] += fij;
+        t_row_[i] += ti;
+        if (mixed_[j]) {
+          slot_[k] = PairSlot{fij, tj};
+        } else {
+          acc_f_[j] -= fij;
+          acc_t_[j] += tj;
+        }
+        act[k] = 1;
+        if (energy)
+          e_row_[i] += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+      }
+    }
   }
 
   // 2. Bonds, one evaluation per bond.
@@ -914,7 +938,7 @@ size_t World::memory_bytes() const {
        bytes(p_.body) + bytes(p_.motion);
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
   s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) + bytes(e_row_) +
-       bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_);
+       bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) + bytes(owner_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +

@@ -234,6 +234,7 @@ class World {
   std::vector<int> split_;
   std::vector<unsigned char> mixed_;
   std::vector<Vec3> acc_f_, acc_t_;
+  std::vector<int> owner_;  // the row (i) of each pair, for the contact loop's flat screen
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 
