@@ -13,6 +13,9 @@
 //   wall contacts and the bonds. Clumps sum their members in member order. Nothing is summed in an
 //   order that depends on threads: the state hash is the same at any thread count
 //   (tests/validation/test_determinism.cpp).
+// - The contact loop first screens each block of 128 listed pairs without a branch (whether a listed
+//   pair touches is close to a coin toss), then runs the contact law on the pairs that may touch
+//   (bench/README.md has the measurements).
 // - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
 //   breaks, the pair's ordinary contact law takes over (DESIGN.md).
 // - Safety: the step is the smaller of a fraction of the Rayleigh step of the smallest sphere and
