@@ -485,8 +485,9 @@ void World::compute_forces(double dt) {
       for (int k = kb; k < ke; ++k) {
         const int i = owner[k], j = nbr[k];
         const double rsum = r[i] + r[j];
+        // Not "d2 < rsum^2": a NaN distance goes on to the contact law, whose force the blow-up check sees.
         const unsigned char may = static_cast<unsigned char>(
-            (static_cast<unsigned>((x[i] - x[j]).squaredNorm() < rsum * rsum) | act[k]) & (bonded[k] ^ 1u));
+            (static_cast<unsigned>(!((x[i] - x[j]).squaredNorm() >= rsum * rsum)) | act[k]) & (bonded[k] ^ 1u));
         act[k] = static_cast<unsigned char>(act[k] & may);
         touch[nt] = k;
         nt += may;
