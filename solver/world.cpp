@@ -248,9 +248,11 @@ void World::rebuild_lists() {
   hist_ = std::move(hist);
   bonded_ = std::move(bonded);
   // A contact carried over stays active (the contact loop reads this flag for the last pass's state).
-  active_.resize(pairs_.size());
+  // Fresh vectors rather than resize(): a resize past the capacity doubles it, and the list's length
+  // drifts up and down from build to build.
+  active_ = std::vector<unsigned char>(pairs_.size());
   for (int k = 0; k < pairs_.size(); ++k) active_[k] = hist_[k].active;
-  slot_.resize(pairs_.size());
+  slot_ = std::vector<PairSlot>(pairs_.size());
   split_threads_ = 0;
   e_row_.assign(n, 0.0);
   f_row_.assign(n, Vec3::Zero());
@@ -435,7 +437,7 @@ void World::split_rows(int threads) {
       }
   acc_f_.assign(n, Vec3::Zero());
   acc_t_.assign(n, Vec3::Zero());
-  owner_.resize(pairs_.size());
+  owner_ = std::vector<int>(pairs_.size());
   for (int i = 0; i < n; ++i)
     for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) owner_[k] = i;
 }
