@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("bed: %s, %zu soil spheres, %s (settle wall %.1f s); peak memory %.0f MB\n", bed.key.c_str(),
-              bed.x.size(), bed.from_cache ? "from cache" : "settled now", settle_wall, static_cast<double>(ru.ru_maxrss) / 1024.0);
+              bed.x.size(), bed.from_cache ? "from cache" : "settled now", settle_wall,
+              static_cast<double>(ru.ru_maxrss) / 1024.0);
   return 0;
 }

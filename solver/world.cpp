@@ -489,7 +489,8 @@ void World::compute_forces(double dt) {
         const double rsum = r[i] + r[j];
         // Not "d2 < rsum^2": a NaN distance goes on to the contact law, whose force the blow-up check sees.
         const unsigned char may = static_cast<unsigned char>(
-            (static_cast<unsigned>(!((x[i] - x[j]).squaredNorm() >= rsum * rsum)) | act[k]) & (bonded[k] ^ 1u));
+            (static_cast<unsigned>(!((x[i] - x[j]).squaredNorm() >= rsum * rsum)) | act[k]) &
+            (bonded[k] ^ 1u));
         act[k] = static_cast<unsigned char>(act[k] & may);
         touch[nt] = k;
         nt += may;
@@ -540,7 +541,8 @@ void World::compute_forces(double dt) {
         }
         act[k] = 1;
         if (energy)
-          e_row_[i] += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+          e_row_[i] +=
+              cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
       }
     }
   }
@@ -940,8 +942,9 @@ size_t World::memory_bytes() const {
        bytes(p_.rc) + bytes(p_.m) + bytes(p_.m_contact) + bytes(p_.inv_m) + bytes(p_.inv_i) + bytes(p_.material) +
        bytes(p_.body) + bytes(p_.motion);
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
-  s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) + bytes(e_row_) +
-       bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) + bytes(owner_);
+  s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) +
+       bytes(e_row_) + bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) +
+       bytes(owner_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +

@@ -184,8 +184,8 @@ class World {
 
  private:
   void rebuild_lists();
-  /// Splits the rows of pairs_ into `threads` chunks of about equal pair count and marks the particles
-  /// whose j-side pairs span chunks (mixed_).
+  /// Splits the rows of pairs_ into `threads` chunks of about equal pair count, marks the particles
+  /// whose j-side pairs span chunks (mixed_) and records each pair's row (owner_).
   void split_rows(int threads);
   /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
   void compute_forces(double dt);
