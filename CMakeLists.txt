@@ -44,6 +44,7 @@ set(BUILD_SHARED_LIBS OFF)
 
 configure_file(solver/version.hpp.in ${CMAKE_BINARY_DIR}/generated/plantdem/version.hpp @ONLY)
 
+add_subdirectory(support)
 add_subdirectory(solver)
 add_subdirectory(builder)
 add_subdirectory(pull)

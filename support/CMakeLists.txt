@@ -1,0 +1,5 @@
+# plantdem_support: the project's small toolbox below every other library (solver included): strict
+# TOML reading, raw binary I/O, job pools, the MPI task farm, the BOBYQA wrapper, gnuplot, number
+# formatting, the recorded-series type. One copy of each; nothing here knows DEM, plants or pulls.
+# Each piece that needs a third-party library is its own target, so the engine core links only what
+# it uses (the standard library for plantdem_support itself).
