@@ -9,7 +9,7 @@ add_library(plantdem_solver
   world_state.cpp
 )
 target_include_directories(plantdem_solver PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(plantdem_solver PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE plantdem_warnings)
+target_link_libraries(plantdem_solver PUBLIC plantdem_support Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE plantdem_warnings)
 # The engine never reads errno after a math call; without it sqrt is one instruction, with no call and
 # branch beside it.
 target_compile_options(plantdem_solver PRIVATE -fno-math-errno)

@@ -3,3 +3,9 @@
 # formatting, the recorded-series type. One copy of each; nothing here knows DEM, plants or pulls.
 # Each piece that needs a third-party library is its own target, so the engine core links only what
 # it uses (the standard library for plantdem_support itself).
+
+add_library(plantdem_support
+  format.cpp
+)
+target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
