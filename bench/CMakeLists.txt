@@ -13,7 +13,7 @@ if(benchmark_FOUND)
   target_link_libraries(plantdem_mesh_gap_bench PRIVATE plantdem_solver benchmark::benchmark_main plantdem_warnings)
 endif()
 
-# plantdem_pull_quick: the quick-configuration pull of the compact test plant, timed (issue 5).
+# plantdem_pull_quick: the quick-configuration pull of the compact test plant, timed.
 add_executable(plantdem_pull_quick pull_quick.cpp)
 target_link_libraries(plantdem_pull_quick PRIVATE plantdem_pull plantdem_warnings)
 

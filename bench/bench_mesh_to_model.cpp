@@ -1,6 +1,6 @@
 // Benchmark of the geometry stage on a 200k-triangle synthetic corm scan (SYNTHETIC DATA, made by
 // tools/synth_scan): wall time and peak resident memory per stage, printed as a table.
-// Target (issue 2): under 15 s and 1 GiB in all on a 2-core machine.
+// Target: under 15 s and 1 GiB in all on a 2-core machine, so a scan is a model while its user waits.
 //   build/release/bench/bench_mesh_to_model [faces=200000] [spheres=58]
 #include <chrono>
 #include <cstdio>

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Simulations and wall time of each calibration method (single_factor, plackett_burman, steepest_ascent,
-# bobyqa) on the same plan, with the index each reaches: the question of issue 7 whether BOBYQA beats the
+# bobyqa) on the same plan, with the index each reaches: the question whether BOBYQA beats the
 # paper's climb for the same number of simulations or fewer.
 # Usage: bench/calibrate_methods.sh BUILD_DIR [BASE.toml]
 #   BASE.toml: a plan without [method] and [output] tables ([model], [measured], [index], [[parameter]]

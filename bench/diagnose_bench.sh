@@ -1,6 +1,6 @@
 #!/bin/sh
-# One `plantdem diagnose` over the six effects of the library and five speeds (quick configuration,
-# issue 6), timed: bench CSVs from synth-bench with viscous drag hidden, then the diagnosis with an empty
+# One `plantdem diagnose` over the six effects of the library and five speeds (quick configuration),
+# timed: bench CSVs from synth-bench with viscous drag hidden, then the diagnosis with an empty
 # signature cache (the base pulls and one probe pull per effect and speed) and again with it filled.
 # Model parameters are left out (--no-params) so the count is six candidates; the truth pulls are made
 # before the clock starts.

@@ -1,6 +1,6 @@
 #!/bin/sh
 # The quick pull of the compact test plant at the paper's five speeds, one core each, timed
-# (issue 5: one quick pull in under a minute on one core). Settles the quick bed once.
+# (the target: one quick pull in under a minute on one core, so a loop of dozens of pulls is affordable). Settles the quick bed once.
 # Usage: bench/pull_quick.sh BUILD_DIR    (e.g. build/release)
 set -e
 BUILD=${1:-build/release}

@@ -1,4 +1,4 @@
-# Two tiers (STYLE.md): tests/unit mirrors the sources; tests/validation holds physics cases against
+# Two tiers: tests/unit mirrors the sources; tests/validation holds physics cases against
 # closed-form results; tests/e2e runs the plantdem command. Labels: unit, validation, e2e, slow
 # (a slow case carries both, joined: e2e-slow).
 # Tests that read ../shared/data skip (GTEST_SKIP, reported as skipped by ctest) where it is absent.
