@@ -4,6 +4,7 @@ add_library(plantdem_solver
   materials.cpp
   mesh_geometry.cpp
   neighbor.cpp
+  output_paths.cpp
   timestep.cpp
   world.cpp
   world_state.cpp

@@ -1,10 +1,13 @@
 #include "solver/atomic_file.hpp"
 
+#include <unistd.h>
+
 #include <fstream>
 #include <random>
 #include <system_error>
 
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 
 namespace plantdem {
 
@@ -17,8 +20,12 @@ void write_atomically(const fs::path& target, const std::function<void(const fs:
     throw InputError(target.string(), "output folder '" + dir.string() + "' does not exist",
                      "create it first or choose another output path");
   }
+  // A temporary of a killed earlier write goes first; this one carries the writer's process id, so the
+  // next write can tell a stale temporary from one a running process is still writing.
+  remove_stale_temporaries(target);
   std::random_device rd;
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" + std::to_string(rd()));
+  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                              std::to_string(rd()));
   try {
     write(tmp);
   } catch (...) {

@@ -13,6 +13,7 @@ plantdem_add_test(NAME test_phases LABELS unit SOURCES test_phases.cpp LIBS plan
 plantdem_add_test(NAME test_compare LABELS unit SOURCES test_compare.cpp LIBS plantdem_analysis)
 plantdem_add_test(NAME test_plant LABELS unit SOURCES test_plant.cpp LIBS plantdem_plant)
 plantdem_add_test(NAME test_recipe LABELS unit SOURCES test_recipe.cpp LIBS plantdem_plant)
+plantdem_add_test(NAME test_output_paths LABELS unit SOURCES test_output_paths.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_contact_kernels LABELS unit SOURCES test_contact_kernels.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_scenario LABELS unit SOURCES test_scenario.cpp LIBS plantdem_scenario)
 plantdem_add_test(NAME test_mesh_geometry LABELS unit SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario plantdem_io)
