@@ -20,7 +20,7 @@ set(PLANTDEM_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 add_library(plantdem_warnings INTERFACE)
 target_compile_options(plantdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion
-  -Wno-restrict  # GCC 12 false positive on std::string concatenation at -O3 (GCC bug 105329)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>  # GCC 12 false positive on std::string concatenation at -O3 (GCC bug 105329)
   $<$<BOOL:${PLANTDEM_WARNINGS_AS_ERRORS}>:-Werror>)
 
 # Dependencies, all from Debian's packages (tools/install-deps.sh).
@@ -59,6 +59,7 @@ if(PLANTDEM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)
 if(PLANTDEM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
