@@ -3,6 +3,7 @@ add_library(plantdem_solver
   atomic_file.cpp
   materials.cpp
   mesh_geometry.cpp
+  model_check.cpp
   neighbor.cpp
   output_paths.cpp
   timestep.cpp

@@ -21,6 +21,7 @@
 #include "solver/atomic_file.hpp"
 #include "solver/io/h5_attributes.hpp"
 #include "solver/error.hpp"
+#include "solver/model_check.hpp"
 
 namespace plantdem::io {
 
@@ -468,6 +469,7 @@ Model read_model(const std::filesystem::path& file) {
     throw InputError(file.string(), "unreadable model file: " + e.getDetailMsg(),
                      "rebuild the model with plantdem");
   }
+  check_model_values(model, file.string());
   return model;
 }
 
