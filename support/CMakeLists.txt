@@ -9,3 +9,16 @@ add_library(plantdem_support
 )
 target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
+
+# The BOBYQA wrapper of the calibration methods and add-effect's fit (NLopt's C API).
+add_library(plantdem_support_nlopt bobyqa.cpp)
+target_link_libraries(plantdem_support_nlopt PUBLIC plantdem_support PRIVATE NLopt::nlopt plantdem_warnings)
+
+# The MPI task farm of calibrate and library. Without MPI it builds all the same and runs one rank.
+add_library(plantdem_support_mpi task_farm.cpp)
+target_link_libraries(plantdem_support_mpi PUBLIC plantdem_support PRIVATE plantdem_warnings)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_link_libraries(plantdem_support_mpi PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(plantdem_support_mpi PRIVATE PLANTDEM_HAVE_MPI=1)
+endif()
