@@ -1,9 +1,9 @@
 // Measured against simulated pull curves.
 //
-// Units: every column names its unit (DESIGN.md "Measured data"); values are converted to SI at the
-// door, so F_L_kN is read as newtons. A quantity written in different units in different files is
-// refused rather than converted: among bench exports that is far more often a relabelled column than a
-// real kN file, and the user is the one who knows.
+// Units: every column names its unit (the measured-data format, analysis/csv_table.hpp); values are
+// converted to SI at the door, so F_L_kN is read as newtons. A quantity written in different units in
+// different files is refused rather than converted: among bench exports that is far more often a relabelled
+// column than a real kN file, and the user is the one who knows.
 //
 // Alignment: one time shift per measured curve, estimated on F_L (the pull force has the sharpest
 // feature, the breakout) and applied to every channel, since the bench's clock is one clock. Then a zero
@@ -22,13 +22,15 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <set>
 
 #include "analysis/csv_table.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::analysis {
+
+using support::format_number;
 
 namespace fs = std::filesystem;
 
@@ -76,12 +78,6 @@ std::optional<double> parse_number(const std::string& s) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
   return v;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 std::string at_line(const std::string& file, int line) { return file + ":" + std::to_string(line); }
@@ -137,9 +133,10 @@ bool PullCondition::operator<(const PullCondition& o) const {
 }
 
 std::string PullCondition::label(bool with_clamp) const {
-  std::string s = fmt("%g", pull_speed) + " m/s";
+  std::string s = format_number("%g", pull_speed) + " m/s";
   if (with_clamp)
-    s += clamp_mode == ClampMode::fixed_force ? ", " + fmt("%g", clamp_force) + " N clamp" : ", clamp until no slip";
+    s += clamp_mode == ClampMode::fixed_force ? ", " + format_number("%g", clamp_force) + " N clamp"
+                                              : ", clamp until no slip";
   return s;
 }
 
@@ -150,17 +147,11 @@ Series Recording::series(const std::string& quantity) const {
   return Series{t, it->second};
 }
 
-Recording load_recording(const fs::path& csv, const std::string& role) {
-  std::error_code ec;
-  if (!fs::is_regular_file(csv, ec))
-    throw InputError(csv.string(), role + " file not found", "check the path");
-  const CsvTable tab = read_csv_table(csv);
-  Recording r;
-  r.source = tab.source;
-  r.header_line = tab.header_line;
-  r.header = tab.conditions;
-  const std::string hw = at_line(tab.source, tab.header_line);
+namespace {
 
+/// The columns in SI, one channel per quantity (time apart); the pull force from two load cells where
+/// only those are given.
+void read_channels(const CsvTable& tab, const std::string& hw, Recording& r) {
   std::map<std::string, std::string> column_of;  // quantity -> column name, to name duplicates
   bool have_time = false;
   for (std::size_t j = 0; j < tab.columns.size(); ++j) {
@@ -209,14 +200,22 @@ Recording load_recording(const fs::path& csv, const std::string& role) {
                        "add the pull force as F_L_N (or both load cells as F_L1_N and F_L2_N)");
     }
   }
+}
+
+/// The samples' times must increase strictly.
+void check_time_increases(const CsvTable& tab, const Recording& r) {
   for (std::size_t i = 1; i < r.t.size(); ++i)
     if (!(r.t[i] > r.t[i - 1]))
       throw InputError(at_line(r.source, tab.row_lines[i]),
-                       "time " + fmt("%g", r.t[i]) + " s does not increase (line " +
-                           std::to_string(tab.row_lines[i - 1]) + " has " + fmt("%g", r.t[i - 1]) + " s)",
+                       "time " + format_number("%g", r.t[i]) + " s does not increase (line " +
+                           std::to_string(tab.row_lines[i - 1]) + " has " + format_number("%g", r.t[i - 1]) +
+                           " s)",
                        "sort the rows by time and remove repeated samples");
+}
 
-  // Conditions. Keys carry units like columns do; only the keys that decide the pairing are read.
+/// The header's conditions. Keys carry units like columns do; only the keys that decide the pairing are
+/// read.
+void read_condition(const CsvTable& tab, const std::string& role, Recording& r) {
   std::optional<double> speed, force;
   for (const auto& [key, value] : tab.conditions) {
     const auto u = try_parse(key);
@@ -257,6 +256,22 @@ Recording load_recording(const fs::path& csv, const std::string& role) {
     r.condition.clamp_mode = force ? ClampMode::fixed_force : ClampMode::until_no_slip;
   }
   if (r.condition.clamp_mode == ClampMode::fixed_force) r.condition.clamp_force = *force;
+}
+
+}  // namespace
+
+Recording load_recording(const fs::path& csv, const std::string& role) {
+  std::error_code ec;
+  if (!fs::is_regular_file(csv, ec))
+    throw InputError(csv.string(), role + " file not found", "check the path");
+  const CsvTable tab = read_csv_table(csv);
+  Recording r;
+  r.source = tab.source;
+  r.header_line = tab.header_line;
+  r.header = tab.conditions;
+  read_channels(tab, at_line(tab.source, tab.header_line), r);
+  check_time_increases(tab, r);
+  read_condition(tab, role, r);
   return r;
 }
 
@@ -364,8 +379,9 @@ CurveComparison compare_curve(const Recording& m, const Recording& s, const Comp
     for (std::size_t i = 0; i < mq.t.size(); ++i)
       if (mq.t[i] >= sq.t.front() && mq.t[i] <= sq.t.back()) idx.push_back(i);
     if (idx.size() < 3)
-      throw InputError(m.source, "overlaps the simulated run " + s.source + " in fewer than 3 samples of " + q +
-                                     " (after a shift of " + fmt("%.3f", c.shift) + " s)",
+      throw InputError(m.source,
+                       "overlaps the simulated run " + s.source + " in fewer than 3 samples of " + q +
+                           " (after a shift of " + format_number("%.3f", c.shift) + " s)",
                        "simulate a time span that covers the measured pull");
     std::vector<double> t_ov;
     for (auto i : idx) t_ov.push_back(mq.t[i]);
@@ -455,20 +471,21 @@ ChannelSummary summarise(const std::string& q, const std::vector<const ChannelCo
 
 std::string window_text(double a, double b) {
   const char* f = (b - a) >= 0.05 ? "%.2f" : "%.3f";
-  return fmt(f, a) + "-" + fmt(f, b) + " s";
+  return format_number(f, a) + "-" + format_number(f, b) + " s";
 }
 
 std::string magnitude_text(const std::string& measure, double error, const std::string& unit) {
-  if (measure == "mean_abs") return fmt("%.3g", std::abs(error)) + (unit.empty() ? "" : " " + unit);
+  if (measure == "mean_abs") return format_number("%.3g", std::abs(error)) + (unit.empty() ? "" : " " + unit);
   const double pct = 100.0 * std::abs(error);
-  return fmt(pct < 9.95 ? "%.1f" : "%.0f", pct) + " %";
+  return format_number(pct < 9.95 ? "%.1f" : "%.0f", pct) + " %";
 }
 
 }  // namespace
 
-CompareResult compare_recordings(const std::vector<Recording>& measured, const std::vector<Recording>& simulated,
-                                 const CompareOptions& opt) {
-  CompareResult res;
+namespace {
+
+/// Whether the conditions differ in their clamp (then every label names it).
+bool clamps_differ(const std::vector<Recording>& measured, const std::vector<Recording>& simulated) {
   std::vector<PullCondition> clamps;
   auto same_clamp = [](const PullCondition& a, const PullCondition& b) {
     return a.clamp_mode == b.clamp_mode && (a.clamp_mode != ClampMode::fixed_force || close(a.clamp_force, b.clamp_force));
@@ -477,8 +494,13 @@ CompareResult compare_recordings(const std::vector<Recording>& measured, const s
     for (const auto& r : *set)
       if (std::none_of(clamps.begin(), clamps.end(), [&](const auto& c) { return same_clamp(c, r.condition); }))
         clamps.push_back(r.condition);
-  const bool with_clamp = clamps.size() > 1;
+  return clamps.size() > 1;
+}
 
+/// The simulated run of each measured curve (one run per condition); runs no curve needs go to
+/// `res.unused_runs`.
+std::vector<std::size_t> pair_runs(const std::vector<Recording>& measured,
+                                   const std::vector<Recording>& simulated, CompareResult& res) {
   for (std::size_t i = 0; i < simulated.size(); ++i)
     for (std::size_t j = i + 1; j < simulated.size(); ++j)
       if (simulated[i].condition == simulated[j].condition)
@@ -508,7 +530,61 @@ CompareResult compare_recordings(const std::vector<Recording>& measured, const s
   }
   for (std::size_t j = 0; j < simulated.size(); ++j)
     if (!used[j]) res.unused_runs.push_back(simulated[j].source);
+  return pair;
+}
 
+/// A phase's error described by its natural measure (see the file's head), scored by its RMSE over the
+/// channel's scale.
+Failure phase_failure(const PhaseError& e, const ChannelSummary& sum, std::size_t ci,
+                      const std::string& label, const CompareOptions& opt) {
+  const std::string& q = sum.quantity;
+  const std::string unit = q.rfind("F_", 0) == 0 ? "N" : "";
+  Failure f;
+  f.condition = ci;
+  f.quantity = sum.quantity;
+  f.phase = e.phase;
+  f.t_begin = e.t_begin, f.t_end = e.t_end;
+  if (e.phase == Phase::breakout)
+    f.measure = "peak", f.error = e.peak_error;
+  else if (e.mean_measured >= 0.1 * sum.scale)
+    f.measure = "mean", f.error = e.relative_bias;
+  else
+    f.measure = "mean_abs", f.error = e.bias;
+  f.rmse = e.rmse;
+  f.score = e.rmse / sum.scale;
+  f.beyond_noise = e.rmse > opt.noise_factor * sum.noise && f.score > opt.min_score;
+  f.text = std::string(phase_name(e.phase)) + (q == "F_L" ? "" : " " + q) + " " +
+           (f.measure == "peak" ? "peak" : "mean") + " " + magnitude_text(f.measure, f.error, unit) + " " +
+           (f.error < 0 ? "low" : "high") + " at " + label + ", " + window_text(f.t_begin, f.t_end);
+  return f;
+}
+
+/// Each condition's channels summarised over its curves, and the failures of their phases.
+void summarise_conditions(const CompareOptions& opt, CompareResult& res) {
+  for (std::size_t ci = 0; ci < res.conditions.size(); ++ci) {
+    auto& cs = res.conditions[ci];
+    for (const auto& q : opt.channels) {
+      std::vector<const ChannelComparison*> chs;
+      for (auto k : cs.curves)
+        if (const auto* ch = res.curves[k].channel(q)) chs.push_back(ch);
+      if (chs.empty()) continue;
+      cs.channels.push_back(summarise(q, chs));
+      const ChannelSummary& sum = cs.channels.back();
+      for (const auto& e : sum.phases) {
+        if (e.samples < 3 || sum.scale <= 0) continue;
+        res.failures.push_back(phase_failure(e, sum, ci, cs.label, opt));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+CompareResult compare_recordings(const std::vector<Recording>& measured,
+                                 const std::vector<Recording>& simulated, const CompareOptions& opt) {
+  CompareResult res;
+  const bool with_clamp = clamps_differ(measured, simulated);
+  const std::vector<std::size_t> pair = pair_runs(measured, simulated, res);
   // Curves grouped by condition (ascending), measured order kept within a condition.
   std::vector<std::size_t> order(measured.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -526,37 +602,7 @@ CompareResult compare_recordings(const std::vector<Recording>& measured, const s
     }
     res.conditions.back().curves.push_back(res.curves.size() - 1);
   }
-
-  for (std::size_t ci = 0; ci < res.conditions.size(); ++ci) {
-    auto& cs = res.conditions[ci];
-    for (const auto& q : opt.channels) {
-      std::vector<const ChannelComparison*> chs;
-      for (auto k : cs.curves)
-        if (const auto* ch = res.curves[k].channel(q)) chs.push_back(ch);
-      if (chs.empty()) continue;
-      cs.channels.push_back(summarise(q, chs));
-      const ChannelSummary& sum = cs.channels.back();
-      const std::string unit = q.rfind("F_", 0) == 0 ? "N" : "";
-      for (const auto& e : sum.phases) {
-        if (e.samples < 3 || sum.scale <= 0) continue;
-        Failure f;
-        f.condition = ci;
-        f.quantity = q;
-        f.phase = e.phase;
-        f.t_begin = e.t_begin, f.t_end = e.t_end;
-        if (e.phase == Phase::breakout) f.measure = "peak", f.error = e.peak_error;
-        else if (e.mean_measured >= 0.1 * sum.scale) f.measure = "mean", f.error = e.relative_bias;
-        else f.measure = "mean_abs", f.error = e.bias;
-        f.rmse = e.rmse;
-        f.score = e.rmse / sum.scale;
-        f.beyond_noise = e.rmse > opt.noise_factor * sum.noise && f.score > opt.min_score;
-        f.text = std::string(phase_name(e.phase)) + (q == "F_L" ? "" : " " + q) + " " +
-                 (f.measure == "peak" ? "peak" : "mean") + " " + magnitude_text(f.measure, f.error, unit) + " " +
-                 (f.error < 0 ? "low" : "high") + " at " + cs.label + ", " + window_text(f.t_begin, f.t_end);
-        res.failures.push_back(std::move(f));
-      }
-    }
-  }
+  summarise_conditions(opt, res);
   std::stable_sort(res.failures.begin(), res.failures.end(), [](const Failure& a, const Failure& b) {
     if (a.beyond_noise != b.beyond_noise) return a.beyond_noise;
     return a.score > b.score;

@@ -1,5 +1,5 @@
 #pragma once
-// Numeric CSV tables in the measured-data format of DESIGN.md: `# key = value` header lines carry
+// Numeric CSV tables in the project's measured-data format: `# key = value` header lines carry
 // conditions, other `#` lines are comments, then one header row of column names (units in the names)
 // and one row of numbers per sample. The only place that knows this format.
 #include <filesystem>

@@ -1,8 +1,8 @@
 #pragma once
 // Elastic modulus from a three-point bending test of a hollow petiole (paper eqs 2-3):
 //   E = F L^3 / (48 S I),  I = pi (d^4 - (d - 2h)^4) / 64
-// (eq 2 as printed lost its denominator 64; restored here, DESIGN.md). F/S is the slope of the elastic
-// part of the load-deflection curve, found as the steepest straight window before the peak load
+// (eq 2 as printed lost the denominator 64 of I; restored here, as the units require). F/S is the slope of
+// the elastic part of the load-deflection curve, found as the steepest straight window before the peak load
 // (the tangent-modulus convention of flexure standards), which ignores the seating toe at the start.
 #include <filesystem>
 #include <vector>

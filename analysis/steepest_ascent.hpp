@@ -5,9 +5,9 @@
 // with the step A = (A_m - A_1) / (m - 1) (eq 21).
 //
 // The paper says it takes the optimum from "the quadratic fitting parabola" but prints cubic fits;
-// both are computed here (DESIGN.md: quadratics peak at 6.47 (R_C) and 6.22 (R_L), cubics at 6.26 and
-// 6.52; the mean step is about 6.35-6.39 either way). The reported optimum uses the quadratic, as the
-// paper's text does, unless told otherwise.
+// both are computed here (a refit of Table 5: quadratics peak at 6.47 (R_C) and 6.22 (R_L), cubics at
+// 6.26 and 6.52; the mean step is about 6.35-6.39 either way). The reported optimum uses the quadratic, as
+// the paper's text does, unless told otherwise.
 #include <Eigen/Core>
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-// The steepest-ascent analysis reproduces the paper's own optimum from its Table 5 (issue 7), and the
+// The steepest-ascent analysis reproduces the paper's own optimum from its Table 5, and the
 // pieces behave as their closed forms say.
 #include <gtest/gtest.h>
 
@@ -47,7 +47,7 @@ TEST(SteepestAscent, PaperTable5GivesThePaperOptimum) {
   const auto rows = table5();
   for (auto degree : {FitDegree::quadratic, FitDegree::cubic}) {
     const auto a = analyse_climb(rows, {"R_C", "R_L"}, degree, "table5");
-    // Issue 7: the optimum step lies between 6.3 and 6.45 with either fit (DESIGN.md: 6.35-6.39).
+    // The optimum step lies between 6.3 and 6.45 with either fit (a refit of Table 5: 6.35-6.39).
     EXPECT_GE(a.optimum_step, 6.3);
     EXPECT_LE(a.optimum_step, 6.45);
     // and gives the paper's calibrated set within 1.5 %.
@@ -56,9 +56,9 @@ TEST(SteepestAscent, PaperTable5GivesThePaperOptimum) {
   }
 }
 
-TEST(SteepestAscent, FitsMatchTheRefitQuotedInTheDesignNotes) {
+TEST(SteepestAscent, FitsPeakWhereARefitOfTable5Does) {
   const auto a = analyse_climb(table5(), {"R_C", "R_L"}, FitDegree::quadratic, "table5");
-  // DESIGN.md refit of Table 5: quadratics peak at 6.47 (R_C) and 6.22 (R_L), cubics at 6.26 and 6.52;
+  // A refit of Table 5: quadratics peak at 6.47 (R_C) and 6.22 (R_L), cubics at 6.26 and 6.52;
   // 0.01 is the rounding of the quoted values.
   EXPECT_NEAR(a.fits[0].quadratic_optimum, 6.47, 0.01);
   EXPECT_NEAR(a.fits[1].quadratic_optimum, 6.22, 0.01);
