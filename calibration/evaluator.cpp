@@ -9,6 +9,7 @@
 
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::calibration {
 
@@ -18,12 +19,6 @@ using nlohmann::json;
 namespace {
 
 constexpr int kScoreFields = 6;
-
-std::string g17(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
 
 void pack(const JobScore& s, double* out) {
   // 0.0 + v: the same value on every rank and in a serial run (no negative zero survives the MPI sum).
@@ -78,7 +73,7 @@ double refined_shift(const analysis::Series& m, const analysis::Series& s, doubl
 
 std::string point_key(const Point& p) {
   std::string k;
-  for (double v : p) k += (k.empty() ? "" : ",") + g17(v);
+  for (double v : p) k += (k.empty() ? "" : ",") + support::exact(v);
   return k;
 }
 
@@ -176,8 +171,7 @@ std::vector<Evaluation> Evaluator::evaluate(const std::vector<Point>& points) {
     const std::size_t njobs = todo.size() * nc;
     std::vector<CurveModel::Job> mine;
     std::vector<std::size_t> mine_index;
-    for (std::size_t k = 0; k < njobs; ++k) {
-      if (static_cast<int>(k % static_cast<std::size_t>(farm_->size())) != farm_->rank()) continue;
+    for (const std::size_t k : farm_->mine(njobs)) {
       CurveModel::Job j;
       const Point& p = todo[k / nc];
       for (std::size_t i = 0; i < p.size(); ++i) j.params[plan_->params[i].name] = p[i];

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "analysis/compare.hpp"
+#include "analysis/curve_model.hpp"
 #include "calibration/farm.hpp"
 #include "calibration/plan.hpp"
 
@@ -48,15 +49,10 @@ struct Evaluation {
   double index = 0.0;
 };
 
-/// What produces simulated curves: one Recording per (point, condition) job, in job order.
-class CurveModel {
+/// The project's curve model (analysis/curve_model.hpp) with what a resumed calibration needs besides:
+/// one Recording per (point, condition) job, and a key of the model.
+class CurveModel : public analysis::CurveModel {
  public:
-  virtual ~CurveModel() = default;
-  struct Job {
-    std::map<std::string, double> params;  ///< parameter values by name
-    analysis::PullCondition condition;
-  };
-  virtual std::vector<analysis::Recording> run(const std::vector<Job>& jobs) = 0;
   /// Text naming everything about the model that shapes its curves (part of the resume context).
   virtual std::string key() const = 0;
 };

@@ -1,16 +1,14 @@
 #include "calibration/methods.hpp"
 
-#include <nlopt.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <exception>
 #include <sstream>
 
 #include "analysis/designs.hpp"
 #include "analysis/steepest_ascent.hpp"
 #include "solver/error.hpp"
+#include "support/bobyqa.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::calibration {
 
@@ -185,74 +183,57 @@ const Evaluation& best_evaluation(const Evaluator& ev) {
   return *best;
 }
 
-struct BobyqaContext {
-  Evaluator* ev = nullptr;
-  const Plan* plan = nullptr;
-  std::exception_ptr error;
-  nlopt_opt opt = nullptr;
-  std::vector<double> trace;  ///< index of each call, in order
-};
-
-double bobyqa_objective(unsigned n, const double* u, double* grad, void* data) {
-  (void)grad;  // derivative-free
-  auto* c = static_cast<BobyqaContext*>(data);
-  try {
-    Point x(n);
-    for (unsigned i = 0; i < n; ++i) {
-      const auto& p = c->plan->params[i];
-      x[i] = p.lower + std::clamp(u[i], 0.0, 1.0) * (p.upper - p.lower);
-    }
-    const double v = c->ev->evaluate_one(x).index;
-    c->trace.push_back(v);
-    return v;
-  } catch (...) {
-    c->error = std::current_exception();
-    nlopt_force_stop(c->opt);
-    return -HUGE_VAL;
+/// The index at unit coordinates `u` (each mapped onto its parameter's range, clamped to it).
+double index_at(Evaluator& ev, const std::vector<double>& u) {
+  const Plan& plan = ev.plan();
+  Point x(u.size());
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const auto& p = plan.params[i];
+    x[i] = p.lower + std::clamp(u[i], 0.0, 1.0) * (p.upper - p.lower);
   }
+  return ev.evaluate_one(x).index;
 }
 
 }  // namespace
 
 MethodResult run_bobyqa(Evaluator& ev) {
   const Plan& plan = ev.plan();
-  const auto n = static_cast<unsigned>(plan.params.size());
-  // NLopt's BOBYQA needs two or more variables; one parameter is a line search (COBYLA).
-  const nlopt_algorithm algo = n >= 2 ? NLOPT_LN_BOBYQA : NLOPT_LN_COBYLA;
-  nlopt_opt opt = nlopt_create(algo, n);
-  if (!opt) throw StageError("calibrate", "NLopt could not create the optimizer");
-  struct Guard {
-    nlopt_opt o;
-    ~Guard() { nlopt_destroy(o); }
-  } guard{opt};
-  BobyqaContext ctx{&ev, &plan, nullptr, opt, {}};
-  nlopt_set_lower_bounds1(opt, 0.0);
-  nlopt_set_upper_bounds1(opt, 1.0);
-  nlopt_set_max_objective(opt, bobyqa_objective, &ctx);
-  nlopt_set_maxeval(opt, plan.max_evaluations);
+  const std::size_t n = plan.params.size();
+  support::BobyqaSettings s;
+  s.lower.assign(n, 0.0);
+  s.upper.assign(n, 1.0);
+  s.initial_step.assign(n, plan.initial_step);
   // Stop on the step size only: near its maximum a Pearson index is flat to second order (1 - r grows as
   // the square of the parameter error), so an index tolerance would stop the search far from the optimum.
-  nlopt_set_xtol_abs1(opt, 1e-4);   // a ten-thousandth of each range
-  nlopt_set_initial_step1(opt, plan.initial_step);
+  s.xtol_abs = 1e-4;  // a ten-thousandth of each range
+  s.max_evaluations = plan.max_evaluations;
+  s.maximise = true;
+  // NLopt's BOBYQA needs two or more variables; one parameter is a line search (COBYLA).
+  s.cobyla_for_one = true;
   std::vector<double> u;
   for (const auto& p : plan.params) u.push_back((p.start - p.lower) / (p.upper - p.lower));
-  double best = 0.0;
-  const nlopt_result rc = nlopt_optimize(opt, u.data(), &best);
-  if (ctx.error) std::rethrow_exception(ctx.error);
-  if (rc < 0 && rc != NLOPT_ROUNDOFF_LIMITED)
-    throw StageError("calibrate", std::string("NLopt failed: ") + nlopt_result_to_string(rc));
+  std::vector<double> calls;  // index of each call, in order
+  const auto run = support::bobyqa(
+      [&](const std::vector<double>& x) {
+        const double v = index_at(ev, x);
+        calls.push_back(v);
+        return v;
+      },
+      std::move(u), s);
+  if (run.stop != support::BobyqaStop::roundoff_limited && static_cast<int>(run.stop) < 0)
+    throw StageError("calibrate", "NLopt failed: " + run.stop_text);
   // The best point the optimizer saw (its own report; re-read from the evaluations for every score).
   MethodResult r;
   r.optimum = best_evaluation(ev);
   double best_so_far = -1e300;
   json trace = json::array();
-  for (std::size_t k = 0; k < ctx.trace.size(); ++k) {
-    best_so_far = std::max(best_so_far, ctx.trace[k]);
-    trace.push_back({{"call", k + 1}, {"index", ctx.trace[k]}, {"best", best_so_far}});
+  for (std::size_t k = 0; k < calls.size(); ++k) {
+    best_so_far = std::max(best_so_far, calls[k]);
+    trace.push_back({{"call", k + 1}, {"index", calls[k]}, {"best", best_so_far}});
   }
-  r.result = {{"algorithm", n >= 2 ? "LN_BOBYQA" : "LN_COBYLA"},
-              {"stop", nlopt_result_to_string(rc)},
-              {"calls", ctx.trace.size()},
+  r.result = {{"algorithm", run.algorithm},
+              {"stop", run.stop_text},
+              {"calls", calls.size()},
               {"max_evaluations", plan.max_evaluations},
               {"initial_step", plan.initial_step},
               {"trace", trace}};
@@ -335,11 +316,7 @@ std::string evaluations_csv(const Evaluator& ev) {
   s << "run";
   for (const auto& p : plan.params) s << "," << p.name;
   s << ",F_C,R_C,F_L,R_L,NRMSE_C,NRMSE_L,index\n";
-  char b[32];
-  auto num = [&](double v) {
-    std::snprintf(b, sizeof b, "%.9g", v);
-    return std::string(b);
-  };
+  auto num = [](double v) { return support::format_number("%.9g", v); };
   std::size_t k = 0;
   for (const auto& e : ev.all()) {
     s << ++k;

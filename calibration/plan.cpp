@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <set>
 
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::calibration {
 
@@ -42,34 +42,44 @@ double IndexSpec::value(double r_c, double r_l, double nrmse_c, double nrmse_l) 
   return r;
 }
 
-std::vector<PlanParam> table4_params() {
-  // Paper Table 4; fixed X1 read as 8.0e9 (see the header).
-  auto p = [](const char* name, const char* unit, std::vector<double> levels, double fixed) {
+std::vector<PlanParam> table4_params(const std::vector<ParamInfo>& catalogue, const std::string& where) {
+  // Paper Table 4's levels and fixed values; fixed X1 read as 8.0e9 (see the header).
+  struct Row {
+    const char* name;
+    const char* unit;
+    std::vector<double> levels;
+    double fixed;
+  };
+  const Row rows[] = {{"X1", "N/m^3", {1.0e9, 4.0e9, 6.0e9, 8.0e9, 1.0e10, 1.2e10}, 8.0e9},
+                      {"X2", "Pa", {5.0e8, 7.0e8, 9.0e8, 1.1e9, 1.3e9, 1.5e9}, 1.1e9},
+                      {"X3", "N/m^3", {5.0e5, 2.5e6, 4.5e6, 6.5e6, 8.5e6, 1.0e7}, 6.5e6},
+                      {"X4", "Pa", {1.0e4, 4.0e4, 7.0e4, 1.0e5, 1.3e5, 1.6e5}, 1.0e5},
+                      {"X5", "-", {1.0e5, 2.0e6, 4.0e6, 6.0e6, 8.0e6, 1.0e7}, 6.0e6}};
+  std::vector<PlanParam> out;
+  for (const Row& row : rows) {
+    const auto info = std::find_if(catalogue.begin(), catalogue.end(),
+                                   [&](const ParamInfo& c) { return c.name == row.name; });
+    if (info == catalogue.end())
+      throw InputError(
+          where,
+          "the default plan (Table 4) needs parameter " + std::string(row.name) + ", which this model lacks",
+          "list the parameters as [[parameter]] tables");
     PlanParam q;
-    q.name = name;
-    q.unit = unit;
-    q.levels = std::move(levels);
-    q.lower = *std::min_element(q.levels.begin(), q.levels.end());
-    q.upper = *std::max_element(q.levels.begin(), q.levels.end());
-    q.fixed = fixed;
+    q.name = row.name;
+    q.unit = row.unit;
+    q.levels = row.levels;
+    // The catalogue's calibration range, which for X1-X5 spans Table 4's levels.
+    q.lower = info->min;
+    q.upper = info->max;
+    q.fixed = row.fixed;
     q.start = 0.5 * (q.lower + q.upper);
     q.where = "Table 4 (default plan)";
-    return q;
-  };
-  return {p("X1", "N/m^3", {1.0e9, 4.0e9, 6.0e9, 8.0e9, 1.0e10, 1.2e10}, 8.0e9),
-          p("X2", "Pa", {5.0e8, 7.0e8, 9.0e8, 1.1e9, 1.3e9, 1.5e9}, 1.1e9),
-          p("X3", "N/m^3", {5.0e5, 2.5e6, 4.5e6, 6.5e6, 8.5e6, 1.0e7}, 6.5e6),
-          p("X4", "Pa", {1.0e4, 4.0e4, 7.0e4, 1.0e5, 1.3e5, 1.6e5}, 1.0e5),
-          p("X5", "-", {1.0e5, 2.0e6, 4.0e6, 6.0e6, 8.0e6, 1.0e7}, 6.0e6)};
+    out.push_back(std::move(q));
+  }
+  return out;
 }
 
 namespace {
-
-std::string g(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 
 toml::table parse(const fs::path& file) {
   if (!fs::exists(file)) throw InputError(file.string(), "no such plan file", "check the path");
@@ -199,11 +209,10 @@ ModelKind plan_model_kind(const fs::path& file, fs::path* model) {
   return f ? ModelKind::model_file : ModelKind::recipe;
 }
 
-Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
-  Plan plan;
-  plan.source = file;
-  plan.model_kind = plan_model_kind(file, &plan.model);
-  const toml::table root = parse(file);
+namespace {
+
+/// Only the plan's own tables: a misspelt table name would otherwise be ignored.
+void check_tables(const toml::table& root, const fs::path& file) {
   for (const auto& [k, v] : root) {
     static const std::set<std::string> known = {"model", "measured", "index", "method", "parameter", "output"};
     if (!known.count(std::string(k.str())))
@@ -211,19 +220,26 @@ Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
                        "unknown table '" + std::string(k.str()) + "'",
                        "use [model], [measured], [index], [method], [[parameter]] and [output]");
   }
-  {
-    Section s(file, table_of(root, file, "model", true), "model");
-    s.str("file"), s.str("recipe"), s.str("surrogate");
-    if (const auto c = s.str("config")) {
-      if (*c == "quick") plan.quick = true;
-      else if (*c == "paper") plan.quick = false;
-      else throw InputError(s.where("config"), "'" + *c + "' is not a configuration", "write \"quick\" or \"paper\"");
-    }
-    s.finish("file, recipe, surrogate, config");
-  }
+}
 
-  // Method first: it decides which parameter keys are needed.
-  Section ms(file, table_of(root, file, "method", true), "method");
+/// [model]'s configuration (the model itself is read by plan_model_kind()).
+void read_model(Section s, Plan& plan) {
+  s.str("file"), s.str("recipe"), s.str("surrogate");
+  if (const auto c = s.str("config")) {
+    if (*c == "quick")
+      plan.quick = true;
+    else if (*c == "paper")
+      plan.quick = false;
+    else
+      throw InputError(s.where("config"), "'" + *c + "' is not a configuration",
+                       "write \"quick\" or \"paper\"");
+  }
+  s.finish("file, recipe, surrogate, config");
+}
+
+/// [method]: the method and its settings. Returns [method] levels (0: none given), the single-factor
+/// default of equal steps over each range.
+int read_method(Section ms, Plan& plan) {
   plan.where_method = ms.where();
   const auto mname = ms.str("name");
   if (!mname) throw InputError(ms.where(), "no method name", "write name = \"bobyqa\" (or single_factor, "
@@ -280,163 +296,173 @@ Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
     plan.threads = static_cast<int>(*v);
   }
   ms.finish("name, steps, fit, max_evaluations, initial_step, alpha, flat_threshold, levels, threads");
+  return default_levels;
+}
 
-  // Index.
-  {
-    Section s(file, table_of(root, file, "index", false), "index");
-    if (const auto k = s.str("kind")) {
-      if (*k == "pearson") plan.index.kind = IndexKind::pearson;
-      else if (*k == "nrmse") plan.index.kind = IndexKind::nrmse;
-      else if (*k == "mix") plan.index.kind = IndexKind::mix;
-      else throw InputError(s.where("kind"), "'" + *k + "' is not an index", "write pearson, nrmse or mix");
-    }
-    const auto wr = s.num("weight_pearson"), wn = s.num("weight_nrmse");
-    if ((wr || wn) && plan.index.kind != IndexKind::mix)
-      throw InputError(s.where(wr ? "weight_pearson" : "weight_nrmse"), "weights belong to kind = \"mix\"",
-                       "write kind = \"mix\" or remove the weight");
-    if (wr) plan.index.weight_pearson = *wr;
-    if (wn) plan.index.weight_nrmse = *wn;
-    if (plan.index.weight_pearson < 0 || plan.index.weight_nrmse < 0 ||
-        plan.index.weight_pearson + plan.index.weight_nrmse <= 0)
-      throw InputError(s.where(), "weights must be >= 0 and not both 0", "write e.g. weight_pearson = 1.0");
-    s.finish("kind, weight_pearson, weight_nrmse");
+void read_index(Section s, Plan& plan) {
+  if (const auto k = s.str("kind")) {
+    if (*k == "pearson")
+      plan.index.kind = IndexKind::pearson;
+    else if (*k == "nrmse")
+      plan.index.kind = IndexKind::nrmse;
+    else if (*k == "mix")
+      plan.index.kind = IndexKind::mix;
+    else
+      throw InputError(s.where("kind"), "'" + *k + "' is not an index", "write pearson, nrmse or mix");
   }
+  const auto wr = s.num("weight_pearson"), wn = s.num("weight_nrmse");
+  if ((wr || wn) && plan.index.kind != IndexKind::mix)
+    throw InputError(s.where(wr ? "weight_pearson" : "weight_nrmse"), "weights belong to kind = \"mix\"",
+                     "write kind = \"mix\" or remove the weight");
+  if (wr) plan.index.weight_pearson = *wr;
+  if (wn) plan.index.weight_nrmse = *wn;
+  if (plan.index.weight_pearson < 0 || plan.index.weight_nrmse < 0 ||
+      plan.index.weight_pearson + plan.index.weight_nrmse <= 0)
+    throw InputError(s.where(), "weights must be >= 0 and not both 0", "write e.g. weight_pearson = 1.0");
+  s.finish("kind, weight_pearson, weight_nrmse");
+}
 
-  // Measured curves and the conditions the plan needs.
-  {
-    Section s(file, table_of(root, file, "measured", true), "measured");
-    const auto files = s.strs("files");
-    if (!files || files->empty())
-      throw InputError(s.where(), "names no measured curves", "write files = [\"bench_0.3.csv\", ...]");
-    for (const auto& f : *files) {
-      const fs::path p = resolve(file, f);
-      if (!fs::exists(p))
-        throw InputError(s.where("files"), "no such measured file " + p.string(),
-                         "check the path (relative paths are read from the plan's folder)");
-      plan.measured_files.push_back(p);
-      analysis::Recording r = analysis::load_recording(p, "measured");
-      if (!r.has("F_C"))
-        throw InputError(p.string() + ":" + std::to_string(r.header_line),
-                         "no clamping force column (F_C): R_C and NRMSE_C need it",
-                         "add an F_C_N column or drop this file from [measured] files");
-      plan.measured.push_back(std::move(r));
-    }
-    std::vector<analysis::PullCondition> have;
-    for (const auto& r : plan.measured)
-      if (std::find(have.begin(), have.end(), r.condition) == have.end()) have.push_back(r.condition);
-    std::sort(have.begin(), have.end());
-    if (const auto speeds = s.nums("speeds")) {
-      // The plan's conditions: every one must have a measured curve; curves of other speeds are left out.
-      std::vector<analysis::PullCondition> want;
-      std::vector<analysis::Recording> keep;
-      for (double v : *speeds) {
-        bool found = false;
-        for (const auto& c : have)
-          if (std::fabs(c.pull_speed - v) <= 1e-3 * std::fabs(v)) {
-            found = true;
-            if (std::find(want.begin(), want.end(), c) == want.end()) want.push_back(c);
-          }
-        if (!found) {
-          std::string list;
-          for (const auto& c : have) list += (list.empty() ? "" : ", ") + c.label(true);
-          throw InputError(s.where("speeds"), "no measured curve at " + g(v) + " m/s (the files have " + list + ")",
-                           "add a measured CSV whose header says '# pull_speed_m_s = " + g(v) +
-                               "', or remove the speed");
+/// [measured]: the curves, read and checked, and the conditions the plan needs.
+void read_measured(Section s, const fs::path& file, Plan& plan) {
+  const auto files = s.strs("files");
+  if (!files || files->empty())
+    throw InputError(s.where(), "names no measured curves", "write files = [\"bench_0.3.csv\", ...]");
+  for (const auto& f : *files) {
+    const fs::path p = resolve(file, f);
+    if (!fs::exists(p))
+      throw InputError(s.where("files"), "no such measured file " + p.string(),
+                       "check the path (relative paths are read from the plan's folder)");
+    plan.measured_files.push_back(p);
+    analysis::Recording r = analysis::load_recording(p, "measured");
+    if (!r.has("F_C"))
+      throw InputError(p.string() + ":" + std::to_string(r.header_line),
+                       "no clamping force column (F_C): R_C and NRMSE_C need it",
+                       "add an F_C_N column or drop this file from [measured] files");
+    plan.measured.push_back(std::move(r));
+  }
+  std::vector<analysis::PullCondition> have;
+  for (const auto& r : plan.measured)
+    if (std::find(have.begin(), have.end(), r.condition) == have.end()) have.push_back(r.condition);
+  std::sort(have.begin(), have.end());
+  if (const auto speeds = s.nums("speeds")) {
+    // The plan's conditions: every one must have a measured curve; curves of other speeds are left out.
+    std::vector<analysis::PullCondition> want;
+    std::vector<analysis::Recording> keep;
+    for (double v : *speeds) {
+      bool found = false;
+      for (const auto& c : have)
+        if (std::fabs(c.pull_speed - v) <= 1e-3 * std::fabs(v)) {
+          found = true;
+          if (std::find(want.begin(), want.end(), c) == want.end()) want.push_back(c);
         }
-      }
-      for (auto& r : plan.measured)
-        if (std::find(want.begin(), want.end(), r.condition) != want.end()) keep.push_back(std::move(r));
-      plan.measured = std::move(keep);
-      std::sort(want.begin(), want.end());
-      have = want;
-    }
-    plan.conditions = have;
-    s.finish("files, speeds");
-  }
-
-  // Parameters.
-  const toml::node* pn = root.get("parameter");
-  if (pn) {
-    const toml::array* arr = pn->as_array();
-    if (!arr || !arr->is_array_of_tables())
-      throw InputError(file.string() + ":" + std::to_string(pn->source().begin.line),
-                       "'parameter' must be an array of tables", "write each parameter as [[parameter]]");
-    for (const auto& node : *arr) {
-      Section s(file, *node.as_table(), "parameter");
-      PlanParam p;
-      p.where = s.where();
-      const auto name = s.str("name");
-      if (!name) throw InputError(s.where(), "parameter without a name", "write name = \"X1\"");
-      const auto info = std::find_if(catalogue.begin(), catalogue.end(), [&](const ParamInfo& c) { return c.name == *name; });
-      if (info == catalogue.end()) {
+      if (!found) {
         std::string list;
-        for (const auto& c : catalogue) list += (list.empty() ? "" : ", ") + c.name;
-        throw InputError(s.where("name"), "unknown parameter '" + *name + "'", "use one of: " + list);
+        for (const auto& c : have) list += (list.empty() ? "" : ", ") + c.label(true);
+        throw InputError(s.where("speeds"),
+                         "no measured curve at " + support::num(v) + " m/s (the files have " + list + ")",
+                         "add a measured CSV whose header says '# pull_speed_m_s = " + support::num(v) +
+                             "', or remove the speed");
       }
-      for (const auto& q : plan.params)
-        if (q.name == *name) throw InputError(s.where("name"), "parameter '" + *name + "' given twice", "keep one");
-      p.name = info->name;
-      p.unit = info->unit;
-      const auto lo = s.num("lower"), hi = s.num("upper");
-      auto levels = s.nums("levels");
-      if (levels && plan.method != Method::single_factor)
-        throw InputError(s.where("levels"), "levels are a single_factor setting", "remove them or change the method");
-      if (levels) {
-        if (levels->size() < 2)
-          throw InputError(s.where("levels"), "needs at least 2 levels", "write e.g. levels = [1.0e9, 4.0e9, 8.0e9]");
-        p.levels = *levels;
-      }
-      if (lo && hi) {
-        p.lower = *lo, p.upper = *hi;
-      } else if (!lo && !hi && !p.levels.empty()) {
-        p.lower = *std::min_element(p.levels.begin(), p.levels.end());
-        p.upper = *std::max_element(p.levels.begin(), p.levels.end());
-      } else {
-        throw InputError(s.where(),
-                         "parameter '" + p.name + "' has no " + (lo ? "upper" : "lower") + " bound",
-                         "write lower = ... and upper = ... (SI, " + p.unit + ")");
-      }
-      if (!(p.lower < p.upper))
-        throw InputError(s.where("lower"),
-                         "parameter '" + p.name + "': lower " + g(p.lower) + " is not below upper " + g(p.upper),
-                         "swap them or widen the range");
-      if (p.lower < info->min || p.upper > info->max)
-        throw InputError(s.where(p.lower < info->min ? "lower" : "upper"),
-                         "parameter '" + p.name + "': range " + g(p.lower) + " .. " + g(p.upper) +
-                             " leaves the physical range " + g(info->min) + " .. " + g(info->max) + " " + info->unit,
-                         "keep the range inside it");
-      for (double l : p.levels)
-        if (l < p.lower || l > p.upper)
-          throw InputError(s.where("levels"), "level " + g(l) + " is outside lower .. upper", "move it inside");
-      p.fixed = s.num("fixed").value_or(std::clamp(info->value, p.lower, p.upper));
-      if (p.fixed < p.lower || p.fixed > p.upper)
-        throw InputError(s.where("fixed"), "fixed " + g(p.fixed) + " is outside lower .. upper", "move it inside");
-      p.start = s.num("start").value_or(0.5 * (p.lower + p.upper));
-      if (p.start < p.lower || p.start > p.upper)
-        throw InputError(s.where("start"), "start " + g(p.start) + " is outside lower .. upper", "move it inside");
-      if (plan.method == Method::single_factor && p.levels.empty()) {
-        if (default_levels == 0)
-          throw InputError(s.where(), "parameter '" + p.name + "' has no levels for the single-factor method",
-                           "write levels = [...] here, or levels = N in [method] for N equal steps over each range");
-        for (int k = 0; k < default_levels; ++k)
-          p.levels.push_back(p.lower + k * (p.upper - p.lower) / (default_levels - 1));
-      }
-      s.finish("name, lower, upper, fixed, start, levels");
-      plan.params.push_back(std::move(p));
     }
+    for (auto& r : plan.measured)
+      if (std::find(want.begin(), want.end(), r.condition) != want.end()) keep.push_back(std::move(r));
+    plan.measured = std::move(keep);
+    std::sort(want.begin(), want.end());
+    have = want;
   }
-  if (plan.params.empty()) {
-    if (plan.method != Method::single_factor)
-      throw InputError(file.string(), "no [[parameter]] to calibrate",
-                       "add [[parameter]] tables (name, lower, upper); only single_factor has a default (Table 4)");
-    for (const auto& q : table4_params()) {
-      const auto info = std::find_if(catalogue.begin(), catalogue.end(), [&](const ParamInfo& c) { return c.name == q.name; });
-      if (info == catalogue.end())
-        throw InputError(file.string(), "the default plan (Table 4) needs parameter " + q.name + ", which this model lacks",
-                         "list the parameters as [[parameter]] tables");
-      plan.params.push_back(q);
-    }
+  plan.conditions = have;
+  s.finish("files, speeds");
+}
+
+/// One [[parameter]] table, checked against the catalogue and the method.
+PlanParam read_param(Section s, const std::vector<ParamInfo>& catalogue, const Plan& plan,
+                     int default_levels) {
+  PlanParam p;
+  p.where = s.where();
+  const auto name = s.str("name");
+  if (!name) throw InputError(s.where(), "parameter without a name", "write name = \"X1\"");
+  const auto info =
+      std::find_if(catalogue.begin(), catalogue.end(), [&](const ParamInfo& c) { return c.name == *name; });
+  if (info == catalogue.end()) {
+    std::string list;
+    for (const auto& c : catalogue) list += (list.empty() ? "" : ", ") + c.name;
+    throw InputError(s.where("name"), "unknown parameter '" + *name + "'", "use one of: " + list);
   }
+  for (const auto& q : plan.params)
+    if (q.name == *name)
+      throw InputError(s.where("name"), "parameter '" + *name + "' given twice", "keep one");
+  p.name = info->name;
+  p.unit = info->unit;
+  const auto lo = s.num("lower"), hi = s.num("upper");
+  auto levels = s.nums("levels");
+  if (levels && plan.method != Method::single_factor)
+    throw InputError(s.where("levels"), "levels are a single_factor setting",
+                     "remove them or change the method");
+  if (levels) {
+    if (levels->size() < 2)
+      throw InputError(s.where("levels"), "needs at least 2 levels",
+                       "write e.g. levels = [1.0e9, 4.0e9, 8.0e9]");
+    p.levels = *levels;
+  }
+  if (lo && hi) {
+    p.lower = *lo, p.upper = *hi;
+  } else if (!lo && !hi && !p.levels.empty()) {
+    p.lower = *std::min_element(p.levels.begin(), p.levels.end());
+    p.upper = *std::max_element(p.levels.begin(), p.levels.end());
+  } else {
+    throw InputError(s.where(), "parameter '" + p.name + "' has no " + (lo ? "upper" : "lower") + " bound",
+                     "write lower = ... and upper = ... (SI, " + p.unit + ")");
+  }
+  if (!(p.lower < p.upper))
+    throw InputError(s.where("lower"),
+                     "parameter '" + p.name + "': lower " + support::num(p.lower) + " is not below upper " +
+                         support::num(p.upper),
+                     "swap them or widen the range");
+  if (p.lower < info->min || p.upper > info->max)
+    throw InputError(s.where(p.lower < info->min ? "lower" : "upper"),
+                     "parameter '" + p.name + "': range " + support::num(p.lower) + " .. " +
+                         support::num(p.upper) + " leaves the physical range " + support::num(info->min) +
+                         " .. " + support::num(info->max) + " " + info->unit,
+                     "keep the range inside it");
+  for (double l : p.levels)
+    if (l < p.lower || l > p.upper)
+      throw InputError(s.where("levels"), "level " + support::num(l) + " is outside lower .. upper",
+                       "move it inside");
+  p.fixed = s.num("fixed").value_or(std::clamp(info->value, p.lower, p.upper));
+  if (p.fixed < p.lower || p.fixed > p.upper)
+    throw InputError(s.where("fixed"), "fixed " + support::num(p.fixed) + " is outside lower .. upper",
+                     "move it inside");
+  p.start = s.num("start").value_or(0.5 * (p.lower + p.upper));
+  if (p.start < p.lower || p.start > p.upper)
+    throw InputError(s.where("start"), "start " + support::num(p.start) + " is outside lower .. upper",
+                     "move it inside");
+  if (plan.method == Method::single_factor && p.levels.empty()) {
+    if (default_levels == 0)
+      throw InputError(
+          s.where(), "parameter '" + p.name + "' has no levels for the single-factor method",
+          "write levels = [...] here, or levels = N in [method] for N equal steps over each range");
+    for (int k = 0; k < default_levels; ++k)
+      p.levels.push_back(p.lower + k * (p.upper - p.lower) / (default_levels - 1));
+  }
+  s.finish("name, lower, upper, fixed, start, levels");
+  return p;
+}
+
+void read_params(const toml::table& root, const fs::path& file, const std::vector<ParamInfo>& catalogue,
+                 Plan& plan, int default_levels) {
+  const toml::node* pn = root.get("parameter");
+  if (!pn) return;
+  const toml::array* arr = pn->as_array();
+  if (!arr || !arr->is_array_of_tables())
+    throw InputError(file.string() + ":" + std::to_string(pn->source().begin.line),
+                     "'parameter' must be an array of tables", "write each parameter as [[parameter]]");
+  for (const auto& node : *arr)
+    plan.params.push_back(
+        read_param(Section(file, *node.as_table(), "parameter"), catalogue, plan, default_levels));
+}
+
+/// What the method can take: the design's capacity and BOBYQA's least budget.
+void check_method_capacity(const Plan& plan) {
   if (plan.method == Method::plackett_burman && plan.params.size() > 10)
     throw InputError(plan.where_method,
                      "the 12-run Plackett-Burman design screens at most 10 factors (one column is kept as a dummy "
@@ -448,13 +474,35 @@ Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
                          std::to_string(plan.params.size()) + " parameters (2n + 2 = " +
                          std::to_string(2 * plan.params.size() + 2) + ")",
                      "raise max_evaluations");
+}
 
-  {
-    Section s(file, table_of(root, file, "output", false), "output");
-    const auto d = s.str("dir");
-    plan.output = d ? resolve(file, *d) : file.parent_path() / (file.stem().string() + "-calibration");
-    s.finish("dir");
+}  // namespace
+
+Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
+  Plan plan;
+  plan.source = file;
+  plan.model_kind = plan_model_kind(file, &plan.model);
+  const toml::table root = parse(file);
+  check_tables(root, file);
+  read_model(Section(file, table_of(root, file, "model", true), "model"), plan);
+  // Method first: it decides which parameter keys are needed.
+  const int default_levels = read_method(Section(file, table_of(root, file, "method", true), "method"), plan);
+  read_index(Section(file, table_of(root, file, "index", false), "index"), plan);
+  read_measured(Section(file, table_of(root, file, "measured", true), "measured"), file, plan);
+  read_params(root, file, catalogue, plan, default_levels);
+  if (plan.params.empty()) {
+    if (plan.method != Method::single_factor)
+      throw InputError(
+          file.string(), "no [[parameter]] to calibrate",
+          "add [[parameter]] tables (name, lower, upper); only single_factor has a default (Table 4)");
+    plan.params = table4_params(catalogue, file.string());
   }
+  check_method_capacity(plan);
+
+  Section s(file, table_of(root, file, "output", false), "output");
+  const auto d = s.str("dir");
+  plan.output = d ? resolve(file, *d) : file.parent_path() / (file.stem().string() + "-calibration");
+  s.finish("dir");
   return plan;
 }
 

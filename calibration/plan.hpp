@@ -86,8 +86,10 @@ struct Plan {
   std::string where_method;         ///< "PLAN:LINE" of [method]
 };
 
-/// The paper's Table 4 (single-factor levels and fixed values of X1-X5, SI, X5 as printed).
-std::vector<PlanParam> table4_params();
+/// The paper's Table 4: single-factor levels and fixed values of X1-X5 (SI, X5 as printed), over the
+/// ranges `catalogue` holds for them (pull::model_params() for a DEM plant, whose X1-X5 ranges are the
+/// spans of Table 4's levels). InputError naming `where` when the catalogue lacks one of X1-X5.
+std::vector<PlanParam> table4_params(const std::vector<ParamInfo>& catalogue, const std::string& where);
 
 /// Reads and checks the plan. `catalogue` lists the parameters the model can change (for a DEM plant:
 /// pull::model_params() with the plant's values). Throws InputError naming the plan (or measured file)

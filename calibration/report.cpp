@@ -4,12 +4,12 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::calibration {
 
@@ -18,11 +18,8 @@ using nlohmann::json;
 
 namespace {
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
+/// Nine significant digits: what the tables and plot data files have always carried.
+std::string num9(double v) { return support::format_number("%.9g", v); }
 
 std::string quoted(const std::string& s) {
   std::string q = "\"";
@@ -38,7 +35,7 @@ struct Plot {
 std::string poly_expr(const json& coeffs) {
   std::string e;
   for (std::size_t k = 0; k < coeffs.size(); ++k)
-    e += (k ? "+" : "") + std::string("(") + num(coeffs[k].get<double>()) + ")*x**" + std::to_string(k);
+    e += (k ? "+" : "") + std::string("(") + num9(coeffs[k].get<double>()) + ")*x**" + std::to_string(k);
   return e;
 }
 
@@ -55,8 +52,8 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
         for (const auto& l : f["levels"]) {
           const double v = l["value"].get<double>();
           lo = std::min(lo, v), hi = std::max(hi, v);
-          d << num(v) << " " << num(l["R_C"].get<double>()) << " " << num(l["R_L"].get<double>()) << " "
-            << num(l["index"].get<double>()) << "\n";
+          d << num9(v) << " " << num9(l["R_C"].get<double>()) << " " << num9(l["R_L"].get<double>()) << " "
+            << num9(l["index"].get<double>()) << "\n";
         }
         write_text_atomically(dir / ("single_factor_" + name + ".dat"), d.str());
         std::string s = "set xlabel " + quoted(name + " (" + f["unit"].get<std::string>() + ")") +
@@ -72,20 +69,23 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
       d << "# factor effect_on_index significant\n";
       int k = 0;
       for (const auto& e : r.result["effects"]["index"])
-        d << k++ << " " << quoted(e["name"].get<std::string>()) << " " << num(e["effect"].get<double>()) << " "
-          << (e["significant"].get<bool>() ? 1 : 0) << "\n";
+        d << k++ << " " << quoted(e["name"].get<std::string>()) << " " << num9(e["effect"].get<double>())
+          << " " << (e["significant"].get<bool>() ? 1 : 0) << "\n";
       write_text_atomically(dir / "plackett_burman_effects.dat", d.str());
-      plots.push_back({"plackett_burman_effects",
-                       "set style fill solid 0.6\nset boxwidth 0.6\nset ylabel \"effect on the index (high - low)\"\n"
-                       "set grid ytics\nset xzeroaxis\nplot \"plackett_burman_effects.dat\" u 1:3:xtic(2) w boxes "
-                       "t \"effect (alpha " + num(plan.alpha) + ")\"\n"});
+      plots.push_back(
+          {"plackett_burman_effects",
+           "set style fill solid 0.6\nset boxwidth 0.6\nset ylabel \"effect on the index (high - low)\"\n"
+           "set grid ytics\nset xzeroaxis\nplot \"plackett_burman_effects.dat\" u 1:3:xtic(2) w boxes "
+           "t \"effect (alpha " +
+               num9(plan.alpha) + ")\"\n"});
       break;
     }
     case Method::steepest_ascent: {
       std::ostringstream d;
       d << "# step R_C R_L\n";
       for (const auto& s : r.result["steps"])
-        d << s["step"].get<int>() << " " << num(s["R_C"].get<double>()) << " " << num(s["R_L"].get<double>()) << "\n";
+        d << s["step"].get<int>() << " " << num9(s["R_C"].get<double>()) << " "
+          << num9(s["R_L"].get<double>()) << "\n";
       write_text_atomically(dir / "steepest_ascent.dat", d.str());
       const auto& f = r.result["fits"];
       std::string s = "set xlabel \"step order x\"\nset ylabel \"correlation coefficient\"\nset key bottom center\nset grid\n";
@@ -94,8 +94,9 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
       s += "cc(x)=" + poly_expr(f["R_C"]["cubic"]["coefficients_from_constant"]) + "\n";
       s += "ql(x)=" + poly_expr(f["R_L"]["quadratic"]["coefficients_from_constant"]) + "\n";
       s += "cl(x)=" + poly_expr(f["R_L"]["cubic"]["coefficients_from_constant"]) + "\n";
-      if (r.optimum_step) s += "set arrow from " + num(*r.optimum_step) + ", graph 0 to " + num(*r.optimum_step) +
-                               ", graph 1 nohead dt 2\n";
+      if (r.optimum_step)
+        s += "set arrow from " + num9(*r.optimum_step) + ", graph 0 to " + num9(*r.optimum_step) +
+             ", graph 1 nohead dt 2\n";
       s += "plot \"steepest_ascent.dat\" u 1:2 w p pt 7 t \"R_C\", \"\" u 1:3 w p pt 5 t \"R_L\", qc(x) t \"R_C quadratic\", "
            "cc(x) dt 2 t \"R_C cubic\", ql(x) t \"R_L quadratic\", cl(x) dt 2 t \"R_L cubic\"\n";
       plots.push_back({"steepest_ascent", s});
@@ -105,7 +106,8 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
       std::ostringstream d;
       d << "# call index best\n";
       for (const auto& t : r.result["trace"])
-        d << t["call"].get<int>() << " " << num(t["index"].get<double>()) << " " << num(t["best"].get<double>()) << "\n";
+        d << t["call"].get<int>() << " " << num9(t["index"].get<double>()) << " "
+          << num9(t["best"].get<double>()) << "\n";
       write_text_atomically(dir / "bobyqa.dat", d.str());
       plots.push_back({"bobyqa",
                        "set xlabel \"evaluation\"\nset ylabel " + quoted(std::string("index (") + index_name(plan.index.kind) + ")") +
@@ -133,9 +135,9 @@ std::vector<std::string> write_report(const Evaluator& ev, const MethodResult& r
     t << ",F_C,R_C,F_L,R_L\n";
     for (const auto& s : r.result["steps"]) {
       t << s["step"].get<int>();
-      for (const auto& p : plan.params) t << "," << num(s["params"][p.name].get<double>());
-      t << "," << num(s["F_C"].get<double>()) << "," << num(s["R_C"].get<double>()) << "," << num(s["F_L"].get<double>())
-        << "," << num(s["R_L"].get<double>()) << "\n";
+      for (const auto& p : plan.params) t << "," << num9(s["params"][p.name].get<double>());
+      t << "," << num9(s["F_C"].get<double>()) << "," << num9(s["R_C"].get<double>()) << ","
+        << num9(s["F_L"].get<double>()) << "," << num9(s["R_L"].get<double>()) << "\n";
     }
     write_text_atomically(plan.output / "table5.csv", t.str());
   }

@@ -27,6 +27,7 @@ std::vector<pull::SimJob> SimModel::sim_jobs(const std::vector<Job>& jobs) const
   std::vector<pull::SimJob> out;
   for (const auto& j : jobs) {
     pull::SimJob s;
+    s.variant.effects = j.effects;
     s.variant.params = j.params;
     s.spec.speed = j.condition.pull_speed;
     if (j.condition.clamp_mode == analysis::ClampMode::fixed_force) {
@@ -39,7 +40,7 @@ std::vector<pull::SimJob> SimModel::sim_jobs(const std::vector<Job>& jobs) const
   return out;
 }
 
-std::vector<analysis::Recording> SimModel::run(const std::vector<Job>& jobs) {
+std::vector<analysis::Recording> SimModel::run(const std::vector<Job>& jobs) const {
   const auto results = pull::simulate(*plant_, where_, sim_jobs(jobs), opt_);
   std::vector<analysis::Recording> out;
   for (std::size_t k = 0; k < results.size(); ++k)

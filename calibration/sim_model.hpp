@@ -21,7 +21,7 @@ class SimModel : public CurveModel {
   SimModel(const Model& plant, std::string plant_where, std::string plant_key, bool quick,
            std::filesystem::path cache_dir, int threads, pull::Progress progress,
            std::filesystem::path bed_cache = {});
-  std::vector<analysis::Recording> run(const std::vector<Job>& jobs) override;
+  std::vector<analysis::Recording> run(const std::vector<Job>& jobs) const override;
   std::string key() const override { return "model=" + plant_key_; }
   /// The pull jobs the calibration jobs become (checked by pull::simulate before any runs).
   std::vector<pull::SimJob> sim_jobs(const std::vector<Job>& jobs) const;

@@ -1,7 +1,6 @@
 #include "calibration/surrogate.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include "solver/atomic_file.hpp"
@@ -96,10 +95,15 @@ void write_surrogate_bench(const std::map<std::string, double>& params, double p
   write_text_atomically(csv, s.str());
 }
 
-std::vector<analysis::Recording> SurrogateModel::run(const std::vector<Job>& jobs) {
+std::vector<analysis::Recording> SurrogateModel::run(const std::vector<Job>& jobs) const {
   std::vector<analysis::Recording> out;
   out.reserve(jobs.size());
-  for (const auto& j : jobs) out.push_back(surrogate_curves(j.params, j.condition));
+  for (const auto& j : jobs) {
+    if (!j.effects.empty())
+      throw InputError("surrogate", "the analytic surrogate has no effects to switch on",
+                       "calibrate model parameters (X1-X5) only");
+    out.push_back(surrogate_curves(j.params, j.condition));
+  }
   return out;
 }
 

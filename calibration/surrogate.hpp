@@ -34,7 +34,7 @@ void write_surrogate_bench(const std::map<std::string, double>& params, double p
 
 class SurrogateModel : public CurveModel {
  public:
-  std::vector<analysis::Recording> run(const std::vector<Job>& jobs) override;
+  std::vector<analysis::Recording> run(const std::vector<Job>& jobs) const override;
   std::string key() const override { return "surrogate=analytic-1"; }
 };
 

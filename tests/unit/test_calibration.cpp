@@ -91,8 +91,9 @@ upper = 1.0e7
 /// A curve model that counts its jobs and fails after a set number (an interrupted calibration).
 class CountingModel : public CurveModel {
  public:
-  std::size_t jobs = 0, fail_after = SIZE_MAX;
-  std::vector<analysis::Recording> run(const std::vector<Job>& batch) override {
+  mutable std::size_t jobs = 0;
+  std::size_t fail_after = SIZE_MAX;
+  std::vector<analysis::Recording> run(const std::vector<Job>& batch) const override {
     if (jobs + batch.size() > fail_after) throw StageError("test", "interrupted");
     jobs += batch.size();
     return inner.run(batch);
@@ -241,8 +242,8 @@ TEST(CalibrationMethods, BobyqaRecoversTheIdentifiableParametersAndFlagsTheFlatO
   Evaluator ev(plan, model, farm, {});
   const MethodResult r = run_bobyqa(ev);
   ASSERT_TRUE(r.optimum);
-  // From the middle of Table 3's ranges: mean r >= 0.95 (issue 7) and each identifiable parameter within
-  // 10 % of the truth.
+  // From the middle of Table 3's ranges: mean r >= 0.95 (the calibration's acceptance level) and each
+  // identifiable parameter within 10 % of the truth.
   EXPECT_GE(r.optimum->index, 0.95);
   ASSERT_EQ(r.sensitivity.size(), 5u);
   for (std::size_t i = 0; i < 4; ++i) {
