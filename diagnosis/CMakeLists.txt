@@ -1,6 +1,6 @@
-# The diagnosis loop (issue 6): which candidate effect or model parameter explains the residual, the
-# residual described, add-effect's calibration (NLopt) and the error ledger. Pure functions over curves;
-# simulations come in through a Simulator (pull/simulate.hpp behind make_simulator).
+# The diagnosis loop: which candidate effect or model parameter explains the residual, the residual
+# described, add-effect's calibration (BOBYQA, support/bobyqa.hpp) and the error ledger. Pure functions
+# over curves; simulations come in through a Simulator (pull/simulate.hpp behind make_simulator).
 add_library(plantdem_diagnosis
   candidates.cpp
   diagnose.cpp
@@ -12,4 +12,4 @@ add_library(plantdem_diagnosis
 )
 target_link_libraries(plantdem_diagnosis
   PUBLIC plantdem_analysis plantdem_pull plantdem_effects
-  PRIVATE NLopt::nlopt Eigen3::Eigen nlohmann_json::nlohmann_json plantdem_warnings)
+  PRIVATE plantdem_support_nlopt Eigen3::Eigen nlohmann_json::nlohmann_json plantdem_warnings)

@@ -1,26 +1,20 @@
 // add-effect's calibration with NLopt's BOBYQA (see calibrate.hpp for the rationale).
 #include "diagnosis/calibrate.hpp"
 
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <exception>
 #include <limits>
 
 #include "effects/effect_table.hpp"
 #include "solver/error.hpp"
+#include "support/bobyqa.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::diagnosis {
 
-namespace {
+using support::format_number;
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+namespace {
 
 struct Coord {
   std::string name;
@@ -37,16 +31,65 @@ struct Coord {
   }
 };
 
-const char* nlopt_reason(nlopt::result r) {
-  switch (r) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "objective reached the stop value";
-    case nlopt::FTOL_REACHED: return "objective tolerance reached";
-    case nlopt::XTOL_REACHED: return "parameter tolerance reached";
-    case nlopt::MAXEVAL_REACHED: return "evaluation budget used";
-    case nlopt::MAXTIME_REACHED: return "time budget used";
-    default: return "stopped";
+/// The stop reason add-effect reports; NLopt's own failures are errors.
+std::string stop_reason(const support::BobyqaResult& r) {
+  using S = support::BobyqaStop;
+  switch (r.stop) {
+    case S::success:
+      return "success";
+    case S::stopval_reached:
+      return "objective reached the stop value";
+    case S::ftol_reached:
+      return "objective tolerance reached";
+    case S::xtol_reached:
+      return "parameter tolerance reached";
+    case S::maxeval_reached:
+      return "evaluation budget used";
+    case S::maxtime_reached:
+      return "time budget used";
+    case S::roundoff_limited:
+      return "round-off limited (objective flat at the tolerance)";
+    case S::forced_stop:
+      return "stopped";
+    case S::failure:
+    case S::invalid_args:
+    case S::out_of_memory:
+      break;
   }
+  throw StageError("add-effect", "NLopt failed: " + r.stop_text);
+}
+
+/// The effect's setting at the start: every parameter at its table default, then the probe's values,
+/// then the given start values (each checked), so the model records every one.
+EffectSetting start_setting(const effects::EffectEntry& entry, const EffectProbe& probe,
+                            const CalibrationOptions& opt) {
+  EffectSetting setting;
+  setting.name = std::string(entry.name);
+  for (const auto& p : entry.params) setting.params[std::string(p.name)] = p.default_value;
+  for (const auto& [k, v] : probe.probe) setting.params[k] = v;
+  for (const auto& [k, v] : opt.start) {
+    const auto& p = effects::find_param(entry, k, "--start");
+    effects::check_param_value(entry, p, v, "--start");
+    setting.params[k] = v;
+  }
+  return setting;
+}
+
+/// The coordinates of the parameters to fit (the probe's calibrate list by default); a parameter
+/// without a range is left at its start.
+std::vector<Coord> fit_coords(const effects::EffectEntry& entry, const EffectProbe& probe,
+                              const CalibrationOptions& opt) {
+  const std::vector<std::string> names = opt.params.empty() ? probe.calibrate : opt.params;
+  std::vector<Coord> coords;
+  for (const auto& n : names) {
+    const auto& p = effects::find_param(entry, n, "--params");
+    if (!(p.max > p.min)) continue;
+    coords.push_back({n, p.min, p.max, spans_decades(p.min, p.max), p.whole});
+  }
+  if (coords.empty())
+    throw InputError("--params", std::string(entry.name) + " has no parameter with a range to calibrate",
+                     "name parameters of the effect (plantdem effects lists them)");
+  return coords;
 }
 
 }  // namespace
@@ -82,15 +125,72 @@ ErrorSummary pooled_error(const std::vector<analysis::Recording>& measured,
   return e;
 }
 
-ErrorSummary evaluate(const std::vector<analysis::Recording>& measured, const pull::Variant& v, const Simulator& sim,
-                      const analysis::CompareOptions& opt) {
-  std::vector<SimRequest> req;
-  for (const auto& c : conditions_of(measured)) req.push_back({v, c});
-  return pooled_error(measured, sim(req), opt);
+ErrorSummary evaluate(const std::vector<analysis::Recording>& measured, const pull::Variant& v,
+                      const analysis::CurveModel& sim, const analysis::CompareOptions& opt) {
+  std::vector<analysis::CurveJob> req;
+  for (const auto& c : conditions_of(measured)) req.push_back(curve_job(v, c));
+  return pooled_error(measured, sim.run(req), opt);
 }
 
-CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
-                                   const std::string& effect, const Simulator& sim, const CalibrationOptions& opt) {
+namespace {
+
+/// BOBYQA over the unit coordinates from the start setting; `res` gets the best point seen, its error,
+/// the evaluation count and the stop reason.
+void fit_effect(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
+                const std::vector<Coord>& coords, const analysis::CurveModel& sim,
+                const CalibrationOptions& opt, CalibrationResult& res) {
+  pull::Variant v = base;
+  v.effects.push_back(res.setting);
+  auto& setting = v.effects.back();
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_u;
+  ErrorSummary best_err;
+  int evals = 0;
+
+  const std::size_t n = coords.size();
+  support::BobyqaSettings s;
+  s.lower.assign(n, 0.0);
+  s.upper.assign(n, 1.0);
+  s.initial_step.resize(n);
+  std::vector<double> u(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    u[i] = std::clamp(coords[i].to_unit(setting.params.at(coords[i].name)), 0.0, 1.0);
+    // The first step must stay inside [0, 1] on the side BOBYQA steps to.
+    s.initial_step[i] = std::min(opt.initial_step, std::max(u[i], 1.0 - u[i]));
+  }
+  s.xtol_abs = opt.xtol;
+  s.max_evaluations = opt.max_evaluations;
+  auto objective = [&](const std::vector<double>& x) -> double {
+    for (std::size_t i = 0; i < n; ++i) setting.params[coords[i].name] = coords[i].from_unit(x[i]);
+    const ErrorSummary e = evaluate(measured, v, sim, opt.compare);
+    ++evals;
+    if (e.rmse < best) best = e.rmse, best_u = x, best_err = e;
+    if (opt.progress) {
+      std::string line =
+          "evaluation " + std::to_string(evals) + "/" + std::to_string(opt.max_evaluations) + ":";
+      for (std::size_t i = 0; i < n; ++i)
+        line += " " + coords[i].name + " = " + format_number("%.4g", setting.params[coords[i].name]);
+      opt.progress(line + ", RMSE " + format_number("%.4g", e.rmse) + " N (best " +
+                   format_number("%.4g", best) + ")");
+    }
+    return e.rmse;
+  };
+  res.stop_reason = stop_reason(support::bobyqa(objective, std::move(u), s));
+  if (best_u.empty()) throw StageError("add-effect", "the optimiser evaluated no point");
+  for (std::size_t i = 0; i < n; ++i) {
+    const double val = coords[i].from_unit(best_u[i]);
+    res.setting.params[coords[i].name] = val;
+    res.params[coords[i].name] = val;
+  }
+  res.after = best_err;
+  res.evaluations = evals;
+}
+
+}  // namespace
+
+CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured,
+                                   const pull::Variant& base, const std::string& effect,
+                                   const analysis::CurveModel& sim, const CalibrationOptions& opt) {
   const auto& entry = effects::find_effect(effect, "add-effect NAME");
   for (const auto& e : base.effects)
     if (e.name == effect)
@@ -100,91 +200,12 @@ CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measu
   const EffectProbe probe = effect_probe(effect);
   CalibrationResult res;
   res.effect = effect;
-  res.setting.name = effect;
-  // Start: the probe, then the given start values; every parameter set explicitly, so the model records them.
-  for (const auto& p : entry.params) res.setting.params[std::string(p.name)] = p.default_value;
-  for (const auto& [k, v] : probe.probe) res.setting.params[k] = v;
-  for (const auto& [k, v] : opt.start) {
-    const auto& p = effects::find_param(entry, k, "--start");
-    effects::check_param_value(entry, p, v, "--start");
-    res.setting.params[k] = v;
-  }
-  std::vector<std::string> names = opt.params.empty() ? probe.calibrate : opt.params;
-  std::vector<Coord> coords;
-  for (const auto& n : names) {
-    const auto& p = effects::find_param(entry, n, "--params");
-    if (!(p.max > p.min)) continue;
-    coords.push_back({n, p.min, p.max, spans_decades(p.min, p.max), p.whole});
-  }
-  if (coords.empty())
-    throw InputError("--params", effect + " has no parameter with a range to calibrate",
-                     "name parameters of the effect (plantdem effects lists them)");
+  res.setting = start_setting(entry, probe, opt);
+  const std::vector<Coord> coords = fit_coords(entry, probe, opt);
 
   res.before = evaluate(measured, base, sim, opt.compare);
-  if (opt.progress) opt.progress("model as it is: RMSE " + fmt("%.4g", res.before.rmse) + " N");
-
-  pull::Variant v = base;
-  v.effects.push_back(res.setting);
-  auto& setting = v.effects.back();
-  double best = std::numeric_limits<double>::infinity();
-  std::vector<double> best_u;
-  ErrorSummary best_err;
-  std::exception_ptr failure;
-  int evals = 0;
-
-  const auto n = static_cast<unsigned>(coords.size());
-  nlopt::opt o(nlopt::LN_BOBYQA, n);
-  std::vector<double> lo(n, 0.0), hi(n, 1.0), u(n), step(n);
-  for (unsigned i = 0; i < n; ++i) {
-    u[i] = std::clamp(coords[i].to_unit(setting.params.at(coords[i].name)), 0.0, 1.0);
-    // The first step must stay inside [0, 1] on the side BOBYQA steps to.
-    step[i] = std::min(opt.initial_step, std::max(u[i], 1.0 - u[i]));
-  }
-  struct Ctx {
-    std::function<double(const std::vector<double>&)> f;
-  } ctx;
-  ctx.f = [&](const std::vector<double>& x) -> double {
-    if (failure) return best;
-    for (unsigned i = 0; i < n; ++i) setting.params[coords[i].name] = coords[i].from_unit(x[i]);
-    try {
-      const ErrorSummary e = evaluate(measured, v, sim, opt.compare);
-      ++evals;
-      if (e.rmse < best) best = e.rmse, best_u = x, best_err = e;
-      if (opt.progress) {
-        std::string line = "evaluation " + std::to_string(evals) + "/" + std::to_string(opt.max_evaluations) + ":";
-        for (unsigned i = 0; i < n; ++i) line += " " + coords[i].name + " = " + fmt("%.4g", setting.params[coords[i].name]);
-        opt.progress(line + ", RMSE " + fmt("%.4g", e.rmse) + " N (best " + fmt("%.4g", best) + ")");
-      }
-      return e.rmse;
-    } catch (...) {
-      failure = std::current_exception();
-      throw nlopt::forced_stop();
-    }
-  };
-  o.set_min_objective(
-      [](const std::vector<double>& x, std::vector<double>&, void* d) { return static_cast<Ctx*>(d)->f(x); }, &ctx);
-  o.set_lower_bounds(lo);
-  o.set_upper_bounds(hi);
-  o.set_initial_step(step);
-  o.set_xtol_abs(opt.xtol);
-  o.set_maxeval(opt.max_evaluations);
-  double fmin = 0;
-  try {
-    res.stop_reason = nlopt_reason(o.optimize(u, fmin));
-  } catch (const nlopt::roundoff_limited&) {
-    res.stop_reason = "round-off limited (objective flat at the tolerance)";
-  } catch (const nlopt::forced_stop&) {
-    res.stop_reason = "stopped";
-  }
-  if (failure) std::rethrow_exception(failure);
-  if (best_u.empty()) throw StageError("add-effect", "the optimiser evaluated no point");
-  for (unsigned i = 0; i < n; ++i) {
-    const double val = coords[i].from_unit(best_u[i]);
-    res.setting.params[coords[i].name] = val;
-    res.params[coords[i].name] = val;
-  }
-  res.after = best_err;
-  res.evaluations = evals;
+  if (opt.progress) opt.progress("model as it is: RMSE " + format_number("%.4g", res.before.rmse) + " N");
+  fit_effect(measured, base, coords, sim, opt, res);
   return res;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // add-effect's calibration: the parameters of one effect fitted to the measured curves by a
-// derivative-free optimiser, through the simulator interface.
+// derivative-free optimiser, through the project's curve model (analysis/curve_model.hpp).
 //
 // Rationale.
 // - Objective: the RMSE of every measured curve against its simulated condition, pooled over curves and
@@ -13,6 +13,7 @@
 //   `initial_step` of each coordinate's unit range, kept inside the bounds.
 // - Every evaluation simulates every measured condition in one batch; the best point seen is returned
 //   (BOBYQA's last point is not always its best when the objective is noisy).
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,8 +38,8 @@ ErrorSummary pooled_error(const std::vector<analysis::Recording>& measured,
                           const std::vector<analysis::Recording>& runs, const analysis::CompareOptions& opt);
 
 /// Simulates `v` at every measured condition (one batch) and returns its pooled error.
-ErrorSummary evaluate(const std::vector<analysis::Recording>& measured, const pull::Variant& v, const Simulator& sim,
-                      const analysis::CompareOptions& opt);
+ErrorSummary evaluate(const std::vector<analysis::Recording>& measured, const pull::Variant& v,
+                      const analysis::CurveModel& sim, const analysis::CompareOptions& opt);
 
 struct CalibrationOptions {
   std::vector<std::string> params;      ///< parameters to fit (empty: the probe's calibrate list)
@@ -61,7 +62,8 @@ struct CalibrationResult {
 
 /// Fits `effect`'s parameters; `base` is the model as it is (the effect must not be in it yet).
 /// InputError for an unknown effect or parameter, a start outside the range, or an effect already on.
-CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
-                                   const std::string& effect, const Simulator& sim, const CalibrationOptions& opt);
+CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured,
+                                   const pull::Variant& base, const std::string& effect,
+                                   const analysis::CurveModel& sim, const CalibrationOptions& opt);
 
 }  // namespace plantdem::diagnosis

@@ -191,6 +191,10 @@ analysis::CompareOptions loop_compare_options() {
   return o;
 }
 
+analysis::CurveJob curve_job(const pull::Variant& v, const analysis::PullCondition& c) {
+  return {v.effects, v.params, c};
+}
+
 std::vector<analysis::PullCondition> conditions_of(const std::vector<analysis::Recording>& measured) {
   std::vector<analysis::PullCondition> out;
   for (const auto& m : measured)

@@ -1,7 +1,8 @@
 #pragma once
 // What diagnose and add-effect may blame for a residual: candidate effects (effects/effect_table.hpp)
-// and the model's own parameters (pull::model_params()), each turned into a variant to simulate, and
-// the simulator interface through which every simulation of the loop runs.
+// and the model's own parameters (pull::model_params()), each turned into a variant to simulate
+// through the project's curve model (analysis/curve_model.hpp), which every simulation of the loop
+// runs on.
 //
 // Rationale.
 // - Several effects are switched off by their table defaults (viscous drag with c = 0, a petiole that
@@ -16,26 +17,21 @@
 //   size goes as the inverse of its strength (a load cell's lag, tau = 1 / (2 pi f_c)).
 // - A model parameter is probed at its value times 1.25 (times 0.8 where that leaves its range); its
 //   amplitude may have either sign (a parameter can be off either way), an effect's only a >= 0.
-#include <functional>
 #include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "analysis/compare.hpp"
+#include "analysis/curve_model.hpp"
 #include "pull/simulate.hpp"
 
 namespace plantdem::diagnosis {
 
-/// One simulation the loop asks for: a variant at the condition of a measured curve.
-struct SimRequest {
-  pull::Variant variant;
-  analysis::PullCondition condition;
-};
-
-/// Runs a batch of simulations (in parallel where it can) and returns the sensor curves (pull::to_recording)
-/// in request order. make_simulator() (diagnosis/simulator.hpp) wraps pull::simulate(); tests pass closed forms.
-using Simulator = std::function<std::vector<analysis::Recording>(const std::vector<SimRequest>&)>;
+/// One simulation the loop asks for: variant `v` at the condition of a measured curve. The loop's
+/// simulations run on an analysis::CurveModel: make_simulator() (diagnosis/simulator.hpp) wraps
+/// pull::simulate(); tests pass closed forms.
+analysis::CurveJob curve_job(const pull::Variant& v, const analysis::PullCondition& c);
 
 /// Where an effect's signature is taken and what add-effect calibrates by default.
 struct EffectProbe {

@@ -4,15 +4,17 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
 
 #include "analysis/phases.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::diagnosis {
+
+using support::format_number;
 
 namespace {
 
@@ -20,12 +22,6 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
   for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
   return s;
-}
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 /// Removes from `v` (within [begin, begin+size)) its projection on the orthonormal columns `q`.
@@ -195,6 +191,175 @@ std::vector<double> nnls(const std::vector<std::vector<double>>& columns, const 
   return std::vector<double>(x.data(), x.data() + x.size());
 }
 
+namespace {
+
+/// Candidate `k` fitted alone by one amplitude within its physical range: the fit's gain, its score and
+/// its share of each curve's residual.
+RankEntry rank_candidate(const Stacked& data, const std::vector<Candidate>& candidates, std::size_t k,
+                         const ExplainOptions& opt, const std::vector<Stacked>* own, double rss0,
+                         double ln_n) {
+  const auto& r = data.residual;
+  const auto& cand = candidates[k];
+  // The candidate's own alignment counts only where it keeps most of the base's samples: a shift that
+  // leaves a short overlap would compare the RSS of a few samples with the RSS0 of all of them.
+  const bool has_own = own && k < own->size() && !(*own)[k].signatures.empty() &&
+                       10 * (*own)[k].residual.size() >= 9 * r.size();
+  const Stacked& src = has_own ? (*own)[k] : data;
+  const auto& s = has_own ? src.signatures.front() : data.signatures[k];
+  const auto& rk = src.residual;
+  // Sums over the own alignment's samples, scaled to the base's count so they compare with RSS0.
+  const double scale = rk.empty() ? 1.0 : static_cast<double>(r.size()) / static_cast<double>(rk.size());
+  RankEntry e;
+  e.name = cand.name;
+  e.kind = cand.kind;
+  const double ss = scale * dot(s, s), sr = scale * dot(s, rk);
+  // Least squares within the candidate's physical range (a parameter cannot explain a residual by a
+  // change far outside it).
+  const auto [a_lo, a_hi] = cand.amplitude_range();
+  const double a = std::clamp(ss > 0 ? sr / ss : 0.0, a_lo, a_hi);
+  e.amplitude = a;
+  // RSS0 of the base alignment minus the candidate's RSS in its own alignment: the amplitude's gain
+  // there plus what the realignment gained. The base alignment maximises r, not the fit, so a
+  // realignment can fit the base itself better; that gain is the candidate's only where its own
+  // amplitude is significant in that alignment (the shift it makes right), never by itself.
+  const double gain = 2 * a * sr - a * a * ss, shift_gain = rss0 - scale * dot(rk, rk);
+  e.delta_chi2 = gain + (gain > ln_n ? shift_gain : std::min(0.0, shift_gain));
+  e.explained_fraction = rss0 > 0 ? e.delta_chi2 / rss0 : 0.0;
+  e.score = e.delta_chi2 - e.fitted_parameters * ln_n;
+  e.delta_aic = e.delta_chi2 - 2.0 * e.fitted_parameters;
+  e.beats_noise = e.score > 0 && e.explained_fraction >= opt.min_explained;
+  e.estimate_param = cand.estimate_param;
+  e.unit = cand.unit;
+  e.estimate = cand.estimate(a);
+  e.probe_value = cand.probe_value;
+  e.null_value = cand.null_value;
+  // Per measured curve: the same amplitude, the curve's own blocks.
+  std::map<std::size_t, std::pair<double, double>> per;  // curve -> (rr, rss)
+  for (const auto& b : src.blocks) {
+    auto& [rr, rs] = per[b.curve];
+    for (std::size_t i = b.begin; i < b.begin + b.size; ++i) {
+      const double d = rk[i] - a * s[i];
+      rr += rk[i] * rk[i], rs += d * d;
+    }
+  }
+  for (const auto& [_, v] : per) e.explained_by_curve.push_back(v.first > 0 ? 1.0 - v.second / v.first : 0.0);
+  return e;
+}
+
+/// The verdict: the best effect where it beats every parameter change by the evidence margin, else the
+/// best parameter change, else none, each with its reason in words.
+void give_verdict(Explanation& ex, const ExplainOptions& opt) {
+  const RankEntry* best_effect = nullptr;
+  const RankEntry* best_param = nullptr;
+  double max_param_score = -std::numeric_limits<double>::infinity();
+  for (const auto& e : ex.ranking) {
+    if (e.kind == CandidateKind::param) {
+      max_param_score = std::max(max_param_score, e.score);
+      if (!best_param && e.beats_noise) best_param = &e;
+    } else if (!best_effect && e.beats_noise) {
+      best_effect = &e;
+    }
+  }
+  auto pct = [](double f) { return format_number("%.0f %%", 100.0 * f); };
+  if (best_effect && best_effect->score > max_param_score + opt.evidence_margin) {
+    ex.verdict = best_effect->name;
+    ex.reason = best_effect->name + " explains " + pct(best_effect->explained_fraction) +
+                " of the residual (delta BIC " + format_number("%.1f", best_effect->score) +
+                "), more than any parameter change";
+  } else if (best_param) {
+    ex.verdict = best_param->name;
+    ex.reason = "a change of " + best_param->estimate_param + " explains " +
+                pct(best_param->explained_fraction) + " of the residual (delta BIC " +
+                format_number("%.1f", best_param->score) + ")" +
+                (best_effect ? "; the best effect, " + best_effect->name + ", does not beat it by " +
+                                   format_number("%.0f", opt.evidence_margin)
+                             : std::string());
+  } else {
+    ex.verdict = "none";
+    if (best_effect)
+      ex.reason = "no candidate explains the residual unambiguously: " + best_effect->name + " explains " +
+                  pct(best_effect->explained_fraction) + " but a parameter change scores within " +
+                  format_number("%.0f", opt.evidence_margin) + " of it";
+    else if (!ex.ranking.empty())
+      ex.reason = "no candidate explains the residual beyond the noise (best: " + ex.ranking.front().name +
+                  ", " + pct(std::max(0.0, ex.ranking.front().explained_fraction)) + ", delta BIC " +
+                  format_number("%.1f", ex.ranking.front().score) + ")";
+    else
+      ex.reason = "no candidates";
+  }
+}
+
+/// The best candidate to add to `chosen` in the joint non-negative fit (a parameter enters as +s and
+/// -s): its index (candidates.size() when none lowers the RSS below `rss_prev`), the RSS and the
+/// coefficients of the chosen set with it.
+std::size_t best_addition(const Stacked& joint, const std::vector<Candidate>& candidates,
+                          const std::vector<std::size_t>& chosen, double rss_prev, double& best_rss,
+                          std::vector<double>& best_coef) {
+  const auto& jr = joint.residual;
+  std::size_t best_k = candidates.size();
+  best_rss = rss_prev;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (std::find(chosen.begin(), chosen.end(), k) != chosen.end()) continue;
+    std::vector<std::size_t> set = chosen;
+    set.push_back(k);
+    std::vector<std::vector<double>> cols;
+    std::vector<std::pair<std::size_t, double>> owner;  // column -> (candidate, sign)
+    for (auto j : set) {
+      cols.push_back(joint.signatures[j]);
+      owner.emplace_back(j, 1.0);
+      if (candidates[j].kind == CandidateKind::param) {
+        auto neg = joint.signatures[j];
+        for (auto& v : neg) v = -v;
+        cols.push_back(std::move(neg));
+        owner.emplace_back(j, -1.0);
+      }
+    }
+    const auto x = nnls(cols, jr);
+    std::vector<double> res = jr;
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      for (std::size_t i = 0; i < res.size(); ++i) res[i] -= x[c] * cols[c][i];
+    const double rss = dot(res, res);
+    if (rss < best_rss) {
+      best_rss = rss, best_k = k;
+      best_coef.assign(set.size(), 0.0);
+      for (std::size_t c = 0; c < cols.size(); ++c) {
+        const auto pos = std::find(set.begin(), set.end(), owner[c].first) - set.begin();
+        best_coef[static_cast<std::size_t>(pos)] += owner[c].second * x[c];
+      }
+    }
+  }
+  return best_k;
+}
+
+/// Forward selection: candidates added one at a time to a joint fit while the BIC-like score improves.
+std::vector<SelectionStep> forward_selection(const Stacked& joint, const std::vector<Candidate>& candidates,
+                                             const ExplainOptions& opt, double rss0, double ln_n) {
+  std::vector<SelectionStep> selection;
+  const auto& jr = joint.residual;
+  const double rss_start = dot(jr, jr);
+  std::vector<std::size_t> chosen;
+  double rss_prev = rss_start, score_prev = rss0 - rss_start;  // the alignment alone, no term yet
+  while (chosen.size() < std::min(opt.max_terms, candidates.size())) {
+    double best_rss = 0;
+    std::vector<double> best_coef;
+    const std::size_t best_k = best_addition(joint, candidates, chosen, rss_prev, best_rss, best_coef);
+    if (best_k == candidates.size()) break;
+    const double score = (rss0 - best_rss) - static_cast<double>(chosen.size() + 1) * ln_n;
+    if (score <= score_prev) break;
+    chosen.push_back(best_k);
+    SelectionStep step;
+    step.name = candidates[best_k].name;
+    step.coefficient = best_coef.back();
+    step.explained_fraction = rss0 > 0 ? 1.0 - best_rss / rss0 : 0.0;
+    step.score = score;
+    selection.push_back(step);
+    rss_prev = best_rss, score_prev = score;
+  }
+  return selection;
+}
+
+}  // namespace
+
 Explanation explain(const Stacked& data, const std::vector<Candidate>& candidates, const ExplainOptions& opt,
                     const std::vector<Stacked>* own, const Stacked* joint) {
   if (data.signatures.size() != candidates.size())
@@ -207,163 +372,30 @@ Explanation explain(const Stacked& data, const std::vector<Candidate>& candidate
   ex.residual_chi2_per_sample = rss0 / static_cast<double>(n_eff);
   const double ln_n = std::log(static_cast<double>(std::max<std::size_t>(n_eff, 2)));
 
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
-    const auto& cand = candidates[k];
-    // The candidate's own alignment counts only where it keeps most of the base's samples: a shift that
-    // leaves a short overlap would compare the RSS of a few samples with the RSS0 of all of them.
-    const bool has_own = own && k < own->size() && !(*own)[k].signatures.empty() &&
-                         10 * (*own)[k].residual.size() >= 9 * r.size();
-    const Stacked& src = has_own ? (*own)[k] : data;
-    const auto& s = has_own ? src.signatures.front() : data.signatures[k];
-    const auto& rk = src.residual;
-    // Sums over the own alignment's samples, scaled to the base's count so they compare with RSS0.
-    const double scale = rk.empty() ? 1.0 : static_cast<double>(r.size()) / static_cast<double>(rk.size());
-    RankEntry e;
-    e.name = cand.name;
-    e.kind = cand.kind;
-    const double ss = scale * dot(s, s), sr = scale * dot(s, rk);
-    // Least squares within the candidate's physical range (a parameter cannot explain a residual by a
-    // change far outside it).
-    const auto [a_lo, a_hi] = cand.amplitude_range();
-    const double a = std::clamp(ss > 0 ? sr / ss : 0.0, a_lo, a_hi);
-    e.amplitude = a;
-    // RSS0 of the base alignment minus the candidate's RSS in its own alignment: the amplitude's gain
-    // there plus what the realignment gained. The base alignment maximises r, not the fit, so a
-    // realignment can fit the base itself better; that gain is the candidate's only where its own
-    // amplitude is significant in that alignment (the shift it makes right), never by itself.
-    const double gain = 2 * a * sr - a * a * ss, shift_gain = rss0 - scale * dot(rk, rk);
-    e.delta_chi2 = gain + (gain > ln_n ? shift_gain : std::min(0.0, shift_gain));
-    e.explained_fraction = rss0 > 0 ? e.delta_chi2 / rss0 : 0.0;
-    e.score = e.delta_chi2 - e.fitted_parameters * ln_n;
-    e.delta_aic = e.delta_chi2 - 2.0 * e.fitted_parameters;
-    e.beats_noise = e.score > 0 && e.explained_fraction >= opt.min_explained;
-    e.estimate_param = cand.estimate_param;
-    e.unit = cand.unit;
-    e.estimate = cand.estimate(a);
-    e.probe_value = cand.probe_value;
-    e.null_value = cand.null_value;
-    // Per measured curve: the same amplitude, the curve's own blocks.
-    std::map<std::size_t, std::pair<double, double>> per;  // curve -> (rr, rss)
-    for (const auto& b : src.blocks) {
-      auto& [rr, rs] = per[b.curve];
-      for (std::size_t i = b.begin; i < b.begin + b.size; ++i) {
-        const double d = rk[i] - a * s[i];
-        rr += rk[i] * rk[i], rs += d * d;
-      }
-    }
-    for (const auto& [_, v] : per) e.explained_by_curve.push_back(v.first > 0 ? 1.0 - v.second / v.first : 0.0);
-    ex.ranking.push_back(std::move(e));
-  }
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    ex.ranking.push_back(rank_candidate(data, candidates, k, opt, own, rss0, ln_n));
   std::stable_sort(ex.ranking.begin(), ex.ranking.end(),
                    [](const RankEntry& x, const RankEntry& y) { return x.score > y.score; });
-
-  // Verdict.
-  const RankEntry* best_effect = nullptr;
-  const RankEntry* best_param = nullptr;
-  double max_param_score = -std::numeric_limits<double>::infinity();
-  for (const auto& e : ex.ranking) {
-    if (e.kind == CandidateKind::param) {
-      max_param_score = std::max(max_param_score, e.score);
-      if (!best_param && e.beats_noise) best_param = &e;
-    } else if (!best_effect && e.beats_noise) {
-      best_effect = &e;
-    }
-  }
-  auto pct = [](double f) { return fmt("%.0f %%", 100.0 * f); };
-  if (best_effect && best_effect->score > max_param_score + opt.evidence_margin) {
-    ex.verdict = best_effect->name;
-    ex.reason = best_effect->name + " explains " + pct(best_effect->explained_fraction) +
-                " of the residual (delta BIC " + fmt("%.1f", best_effect->score) + "), more than any parameter change";
-  } else if (best_param) {
-    ex.verdict = best_param->name;
-    ex.reason = "a change of " + best_param->estimate_param + " explains " + pct(best_param->explained_fraction) +
-                " of the residual (delta BIC " + fmt("%.1f", best_param->score) + ")" +
-                (best_effect ? "; the best effect, " + best_effect->name + ", does not beat it by " +
-                                   fmt("%.0f", opt.evidence_margin)
-                             : std::string());
-  } else {
-    ex.verdict = "none";
-    if (best_effect)
-      ex.reason = "no candidate explains the residual unambiguously: " + best_effect->name + " explains " +
-                  pct(best_effect->explained_fraction) + " but a parameter change scores within " +
-                  fmt("%.0f", opt.evidence_margin) + " of it";
-    else if (!ex.ranking.empty())
-      ex.reason = "no candidate explains the residual beyond the noise (best: " + ex.ranking.front().name + ", " +
-                  pct(std::max(0.0, ex.ranking.front().explained_fraction)) + ", delta BIC " +
-                  fmt("%.1f", ex.ranking.front().score) + ")";
-    else
-      ex.reason = "no candidates";
-  }
-
+  give_verdict(ex, opt);
   // Forward selection, joint non-negative fit (a parameter enters as +s and -s).
   if (!joint || joint->signatures.size() != candidates.size()) joint = &data;
-  {
-    const auto& jr = joint->residual;
-    const double rss_start = dot(jr, jr);
-    std::vector<std::size_t> chosen;
-    double rss_prev = rss_start, score_prev = rss0 - rss_start;  // the alignment alone, no term yet
-    while (chosen.size() < std::min(opt.max_terms, candidates.size())) {
-      std::size_t best_k = candidates.size();
-      double best_rss = rss_prev;
-      std::vector<double> best_coef;
-      for (std::size_t k = 0; k < candidates.size(); ++k) {
-        if (std::find(chosen.begin(), chosen.end(), k) != chosen.end()) continue;
-        std::vector<std::size_t> set = chosen;
-        set.push_back(k);
-        std::vector<std::vector<double>> cols;
-        std::vector<std::pair<std::size_t, double>> owner;  // column -> (candidate, sign)
-        for (auto j : set) {
-          cols.push_back(joint->signatures[j]);
-          owner.emplace_back(j, 1.0);
-          if (candidates[j].kind == CandidateKind::param) {
-            auto neg = joint->signatures[j];
-            for (auto& v : neg) v = -v;
-            cols.push_back(std::move(neg));
-            owner.emplace_back(j, -1.0);
-          }
-        }
-        const auto x = nnls(cols, jr);
-        std::vector<double> res = jr;
-        for (std::size_t c = 0; c < cols.size(); ++c)
-          for (std::size_t i = 0; i < res.size(); ++i) res[i] -= x[c] * cols[c][i];
-        const double rss = dot(res, res);
-        if (rss < best_rss) {
-          best_rss = rss, best_k = k;
-          best_coef.assign(set.size(), 0.0);
-          for (std::size_t c = 0; c < cols.size(); ++c) {
-            const auto pos = std::find(set.begin(), set.end(), owner[c].first) - set.begin();
-            best_coef[static_cast<std::size_t>(pos)] += owner[c].second * x[c];
-          }
-        }
-      }
-      if (best_k == candidates.size()) break;
-      const double score = (rss0 - best_rss) - static_cast<double>(chosen.size() + 1) * ln_n;
-      if (score <= score_prev) break;
-      chosen.push_back(best_k);
-      SelectionStep step;
-      step.name = candidates[best_k].name;
-      step.coefficient = best_coef.back();
-      step.explained_fraction = rss0 > 0 ? 1.0 - best_rss / rss0 : 0.0;
-      step.score = score;
-      ex.selection.push_back(step);
-      rss_prev = best_rss, score_prev = score;
-    }
-  }
+  ex.selection = forward_selection(*joint, candidates, opt, rss0, ln_n);
   return ex;
 }
 
 Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
-                   const std::vector<Candidate>& candidates, const Simulator& sim, const DiagnoseOptions& opt) {
+                   const std::vector<Candidate>& candidates, const analysis::CurveModel& sim,
+                   const DiagnoseOptions& opt) {
   if (measured.empty()) throw InputError("--measured", "no measured curve", "give at least one bench CSV");
   Diagnosis d;
   d.conditions = conditions_of(measured);
   d.candidates = candidates;
-  std::vector<SimRequest> req;
-  for (const auto& c : d.conditions) req.push_back({base, c});
+  std::vector<analysis::CurveJob> req;
+  for (const auto& c : d.conditions) req.push_back(curve_job(base, c));
   for (const auto& cand : candidates)
-    for (const auto& c : d.conditions) req.push_back({cand.variant, c});
+    for (const auto& c : d.conditions) req.push_back(curve_job(cand.variant, c));
   d.simulations = req.size();
-  const auto runs = sim(req);
+  const auto runs = sim.run(req);
   if (runs.size() != req.size())
     throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
                                      std::to_string(req.size()) + " requests");

@@ -1,5 +1,5 @@
 #pragma once
-// Which candidate explains the residual between measured curves and the model (issue 6 "Diagnose").
+// Which candidate explains the residual between measured curves and the model (the diagnose verb).
 //
 // Rationale.
 // - Alignment is compare's (analysis/compare): one time shift per measured curve from F_L and a zero
@@ -149,6 +149,7 @@ struct Diagnosis {
 /// effect biases the shift estimated against the base, so each candidate is re-aligned against
 /// base + a x signature with its fitted amplitude a (a few fixed-point rounds), and its RSS read there. Throws InputError when a simulation is missing or has too few samples.
 Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
-                   const std::vector<Candidate>& candidates, const Simulator& sim, const DiagnoseOptions& opt);
+                   const std::vector<Candidate>& candidates, const analysis::CurveModel& sim,
+                   const DiagnoseOptions& opt);
 
 }  // namespace plantdem::diagnosis

@@ -1,4 +1,4 @@
-// The Simulator on pull::simulate() (see simulator.hpp).
+// The diagnosis loop's curve model on pull::simulate() (see simulator.hpp).
 #include "diagnosis/simulator.hpp"
 
 #include "solver/error.hpp"
@@ -15,25 +15,28 @@ pull::PullSpec spec_for(const pull::PullSpec& spec, const analysis::PullConditio
   return s;
 }
 
-Simulator make_simulator(const Model& plant, const std::string& plant_where, const pull::PullSpec& spec,
-                         const pull::SimOptions& opt) {
-  return [&plant, plant_where, spec, opt](const std::vector<SimRequest>& req) {
-    std::vector<pull::SimJob> jobs;
-    jobs.reserve(req.size());
-    for (const auto& r : req) jobs.push_back({r.variant, spec_for(spec, r.condition)});
-    const auto results = pull::simulate(plant, plant_where, jobs, opt);
-    if (results.size() != jobs.size())
-      throw StageError("simulate", "returned " + std::to_string(results.size()) + " pulls for " +
-                                       std::to_string(jobs.size()) + " jobs");
-    std::vector<analysis::Recording> out;
-    out.reserve(results.size());
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const std::string key = pull::variant_key(req[i].variant);
-      out.push_back(pull::to_recording(results[i], "simulated " + req[i].condition.label(true) +
-                                                       (key.empty() ? "" : " [" + key + "]")));
-    }
-    return out;
-  };
+PullSimulator make_simulator(const Model& plant, const std::string& plant_where, const pull::PullSpec& spec,
+                             const pull::SimOptions& opt) {
+  return PullSimulator(plant, plant_where, spec, opt);
+}
+
+std::vector<analysis::Recording> PullSimulator::run(const std::vector<Job>& req) const {
+  std::vector<pull::SimJob> jobs;
+  jobs.reserve(req.size());
+  for (const auto& r : req)
+    jobs.push_back({pull::Variant{r.effects, r.params}, spec_for(spec_, r.condition)});
+  const auto results = pull::simulate(*plant_, where_, jobs, opt_);
+  if (results.size() != jobs.size())
+    throw StageError("simulate", "returned " + std::to_string(results.size()) + " pulls for " +
+                                     std::to_string(jobs.size()) + " jobs");
+  std::vector<analysis::Recording> out;
+  out.reserve(results.size());
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const std::string key = pull::variant_key(jobs[i].variant);
+    out.push_back(pull::to_recording(
+        results[i], "simulated " + req[i].condition.label(true) + (key.empty() ? "" : " [" + key + "]")));
+  }
+  return out;
 }
 
 }  // namespace plantdem::diagnosis

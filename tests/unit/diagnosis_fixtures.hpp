@@ -89,14 +89,22 @@ inline analysis::Recording fake_run(const pull::Variant& v, const analysis::Pull
   return r;
 }
 
-inline Simulator fake_simulator(int* calls = nullptr) {
-  return [calls](const std::vector<SimRequest>& req) {
+/// The closed form as the loop's curve model; counts the simulations in `calls` where given.
+class FakeSimulator : public analysis::CurveModel {
+ public:
+  explicit FakeSimulator(int* calls) : calls_(calls) {}
+  std::vector<analysis::Recording> run(const std::vector<Job>& req) const override {
     std::vector<analysis::Recording> out;
-    for (const auto& q : req) out.push_back(fake_run(q.variant, q.condition));
-    if (calls) *calls += static_cast<int>(req.size());
+    for (const auto& q : req) out.push_back(fake_run(pull::Variant{q.effects, q.params}, q.condition));
+    if (calls_) *calls_ += static_cast<int>(req.size());
     return out;
-  };
-}
+  }
+
+ private:
+  int* calls_;
+};
+
+inline FakeSimulator fake_simulator(int* calls = nullptr) { return FakeSimulator(calls); }
 
 /// A bench curve of the truth: 1 kHz, time shift, zero offset and Gaussian noise (seeded).
 inline analysis::Recording bench_curve(const pull::Variant& truth, double speed, double noise, unsigned seed,
