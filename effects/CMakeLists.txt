@@ -1,6 +1,6 @@
-# Candidate physical effects (issue 6): one file each with a pure kernel, listed in effect_table.hpp.
-# Depends on the standard library, nlohmann_json (the table as JSON) and solver/error.hpp only, so tests can call the kernels
-# without building a world.
+# Candidate physical effects: one file each with a pure kernel, listed in effect_table.hpp. Depends on
+# the standard library, nlohmann_json (the table as JSON) and solver/error.hpp only, so tests can call
+# the kernels without building a world.
 add_library(plantdem_effects
   effect_table.cpp
   effects_json.cpp

@@ -1,8 +1,8 @@
 #pragma once
-// The one table of candidate physical effects (STYLE.md practice 1; see solver/contact/law_table.hpp
-// for the same pattern with contact laws). Every effect is off by default, lives in one file of
-// effects/ with a pure kernel (no World), and is named here once: `plantdem effects`, and later
-// diagnose / add-effect / synth-bench, find effects only through this table.
+// The one table of candidate physical effects: each effect is named in one place, so nothing else keeps
+// a list of them to fall out of step (solver/contact/law_table.hpp does the same for contact laws).
+// Every effect is off by default and lives in one file of effects/ with a pure kernel (no World);
+// `plantdem effects`, diagnose, add-effect and synth-bench find effects only through this table.
 //
 // Adding an effect: write effects/NAME.hpp (+ .cpp) with its kernel, its parameter array and its
 // EffectEntry (formula source, parameters with units, defaults and ranges), add one row below, and add

@@ -21,7 +21,7 @@ using plantdem::InputError;
 
 TEST(EffectTable, EveryEffectHasSourceAndValidParams) {
   std::set<std::string> names;
-  ASSERT_GE(effect_table().size(), 6u);  // the six of issue 6, and any added since
+  ASSERT_GE(effect_table().size(), 6u);  // the six first candidates, and any added since
   for (const auto& e : effect_table()) {
     SCOPED_TRACE(std::string(e.name));
     EXPECT_TRUE(names.insert(std::string(e.name)).second) << "duplicate effect name";
