@@ -296,6 +296,14 @@ void check_consistent_units(const std::vector<const Recording*>& recordings) {
     }
 }
 
+std::vector<PullCondition> conditions_of(const std::vector<Recording>& recordings) {
+  std::vector<PullCondition> out;
+  for (const auto& r : recordings)
+    if (std::find(out.begin(), out.end(), r.condition) == out.end()) out.push_back(r.condition);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------------
 
 const ChannelComparison* CurveComparison::channel(const std::string& q) const {

@@ -79,6 +79,9 @@ Recording load_recording(const std::filesystem::path& csv, const std::string& ro
 /// often a mislabelled column than a deliberate choice). Throws InputError naming the odd file's header.
 void check_consistent_units(const std::vector<const Recording*>& recordings);
 
+/// The distinct conditions of `recordings`, sorted: one simulation each, whatever the repeats.
+std::vector<PullCondition> conditions_of(const std::vector<Recording>& recordings);
+
 // ---------------------------------------------------------------------------------------------------
 // Comparison
 

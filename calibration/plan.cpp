@@ -340,10 +340,7 @@ void read_measured(Section s, const fs::path& file, Plan& plan) {
                        "add an F_C_N column or drop this file from [measured] files");
     plan.measured.push_back(std::move(r));
   }
-  std::vector<analysis::PullCondition> have;
-  for (const auto& r : plan.measured)
-    if (std::find(have.begin(), have.end(), r.condition) == have.end()) have.push_back(r.condition);
-  std::sort(have.begin(), have.end());
+  std::vector<analysis::PullCondition> have = analysis::conditions_of(plan.measured);
   if (const auto speeds = s.nums("speeds")) {
     // The plan's conditions: every one must have a measured curve; curves of other speeds are left out.
     std::vector<analysis::PullCondition> want;

@@ -195,12 +195,4 @@ analysis::CurveJob curve_job(const pull::Variant& v, const analysis::PullConditi
   return {v.effects, v.params, c};
 }
 
-std::vector<analysis::PullCondition> conditions_of(const std::vector<analysis::Recording>& measured) {
-  std::vector<analysis::PullCondition> out;
-  for (const auto& m : measured)
-    if (std::find(out.begin(), out.end(), m.condition) == out.end()) out.push_back(m.condition);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 }  // namespace plantdem::diagnosis

@@ -90,7 +90,7 @@ std::vector<Candidate> param_candidates(const pull::Variant& base, const std::ve
 /// error, several bench noise sigmas, which would be read as model error.
 analysis::CompareOptions loop_compare_options();
 
-/// The distinct conditions of `measured`, sorted.
-std::vector<analysis::PullCondition> conditions_of(const std::vector<analysis::Recording>& measured);
+/// The distinct conditions of the measured curves, sorted (the order of every batch the loop runs).
+using analysis::conditions_of;
 
 }  // namespace plantdem::diagnosis
