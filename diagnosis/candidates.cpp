@@ -191,12 +191,8 @@ analysis::CompareOptions loop_compare_options() {
   return o;
 }
 
-std::vector<analysis::PullCondition> conditions_of(const std::vector<analysis::Recording>& measured) {
-  std::vector<analysis::PullCondition> out;
-  for (const auto& m : measured)
-    if (std::find(out.begin(), out.end(), m.condition) == out.end()) out.push_back(m.condition);
-  std::sort(out.begin(), out.end());
-  return out;
+analysis::CurveJob curve_job(const pull::Variant& v, const analysis::PullCondition& c) {
+  return {v.effects, v.params, c};
 }
 
 }  // namespace plantdem::diagnosis
