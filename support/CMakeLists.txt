@@ -9,3 +9,6 @@ add_library(plantdem_support
 )
 target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
+
+# gnuplot as a child process (POSIX fork/exec; the standard library otherwise).
+target_sources(plantdem_support PRIVATE gnuplot.cpp)
