@@ -47,6 +47,7 @@ configure_file(solver/version.hpp.in ${CMAKE_BINARY_DIR}/generated/plantdem/vers
 add_subdirectory(support)
 add_subdirectory(solver)
 add_subdirectory(builder)
+add_subdirectory(synthetic)
 add_subdirectory(pull)
 add_subdirectory(analysis)
 add_subdirectory(effects)

@@ -1,6 +1,6 @@
 // Benchmark of the geometry stage on a 200k-triangle synthetic corm scan (SYNTHETIC DATA, made by
-// tools/synth_scan): wall time and peak resident memory per stage, printed as a table.
-// Target (issue 2): under 15 s and 1 GiB in all on a 2-core machine.
+// synthetic/synth_scan): wall time and peak resident memory per stage, printed as a table.
+// Target: under 15 s and 1 GiB in all on a 2-core machine.
 //   build/release/bench/bench_mesh_to_model [faces=200000] [spheres=58]
 #include <chrono>
 #include <cstdio>
@@ -8,21 +8,21 @@
 #include <string>
 
 #include "builder/mesh_to_model.hpp"
-#include "tools/synth_scan.hpp"
+#include "synthetic/synth_scan.hpp"
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   const long faces = argc > 1 ? std::stol(argv[1]) : 200000;
   const int spheres = argc > 2 ? std::stoi(argv[2]) : 58;
 
-  plantdem::tools::SynthScanOptions so;
-  // The cube-sphere base mesh has about 3 res^2 faces (tools/synth_scan.hpp).
+  plantdem::synthetic::SynthScanOptions so;
+  // The cube-sphere base mesh has about 3 res^2 faces (synthetic/synth_scan.hpp).
   so.resolution = static_cast<int>(std::lround(std::sqrt(static_cast<double>(faces) / 3.0)));
-  const auto scan = plantdem::tools::make_synthetic_corm(so);
+  const auto scan = plantdem::synthetic::make_synthetic_corm(so);
   const fs::path dir = fs::temp_directory_path() / ("plantdem_bench_m2m_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / "corm.stl";
-  plantdem::tools::write_synthetic_scan(file, scan, so);
+  plantdem::synthetic::write_synthetic_scan(file, scan, so);
 
   plantdem::builder::MeshToModelOptions opt;
   opt.fill.max_spheres = spheres;

@@ -1,6 +1,5 @@
-# The plantdem command: one executable, one file per verb, plus the synthetic-data generators.
+# The plantdem command: one executable, one file per verb (the synthetic scans are synthetic/).
 add_library(plantdem_tools
-  synth_scan.cpp
   cmd_mesh_to_model.cpp
   cmd_synth_scan.cpp
   cmd_run.cpp
@@ -20,7 +19,7 @@ add_library(plantdem_tools
   cmd_history.cpp
 )
 target_link_libraries(plantdem_tools
-  PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis plantdem_synthetic CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE plantdem_warnings)
 # Plant builder and model library (issue 4); the library verb is an MPI task farm when MPI is found.
 target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend)

@@ -12,12 +12,15 @@
 #include <vector>
 
 #include "solver/error.hpp"
+#include "synthetic/synth_scan.hpp"
 #include "tools/commands.hpp"
-#include "tools/synth_scan.hpp"
 
 namespace plantdem::tools {
 
 namespace {
+
+using synthetic::SynthScan;
+using synthetic::SynthScanOptions;
 
 struct SynthScanArgs {
   std::string output;
@@ -52,10 +55,10 @@ void run(const SynthScanArgs& args) {
   if (!args.dims.empty()) {
     opt.dims_mm = parse_dims(args.dims);
   } else {
-    opt.dims_mm = corm_preset_dims_mm(args.preset.empty() ? "mother" : args.preset);
+    opt.dims_mm = synthetic::corm_preset_dims_mm(args.preset.empty() ? "mother" : args.preset);
   }
-  const SynthScan scan = make_synthetic_corm(opt);
-  write_synthetic_scan(args.output, scan, opt);
+  const SynthScan scan = synthetic::make_synthetic_corm(opt);
+  synthetic::write_synthetic_scan(args.output, scan, opt);
   const bool points = std::filesystem::path(args.output).extension() == ".xyz";
   char line[512];
   std::snprintf(line, sizeof line,

@@ -2,7 +2,7 @@ plantdem_add_test(NAME test_scan_io LABELS unit SOURCES test_scan_io.cpp LIBS pl
 plantdem_add_test(NAME test_clean LABELS unit SOURCES test_clean.cpp LIBS plantdem_geom_clean plantdem_geom_fill)
 plantdem_add_test(NAME test_mass_properties LABELS unit SOURCES test_mass_properties.cpp LIBS plantdem_geom_fill)
 plantdem_add_test(NAME test_sphere_fill LABELS unit SOURCES test_sphere_fill.cpp LIBS plantdem_geom_fill)
-plantdem_add_test(NAME test_synth_scan LABELS unit SOURCES test_synth_scan.cpp LIBS plantdem_tools)
+plantdem_add_test(NAME test_synth_scan LABELS unit SOURCES test_synth_scan.cpp LIBS plantdem_synthetic nlohmann_json::nlohmann_json)
 plantdem_add_test(NAME test_model_file LABELS unit SOURCES test_model_file.cpp LIBS plantdem_io HDF5::HDF5)
 plantdem_add_test(NAME test_steepest_ascent LABELS unit SOURCES test_steepest_ascent.cpp LIBS plantdem_analysis)
 plantdem_add_test(NAME test_modulus LABELS unit SOURCES test_modulus.cpp LIBS plantdem_analysis)

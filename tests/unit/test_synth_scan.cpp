@@ -22,9 +22,9 @@
 #include <nlohmann/json.hpp>
 
 #include "solver/error.hpp"
-#include "tools/synth_scan.hpp"
+#include "synthetic/synth_scan.hpp"
 
-namespace plantdem::tools {
+namespace plantdem::synthetic {
 namespace {
 
 namespace fs = std::filesystem;
@@ -211,7 +211,7 @@ TEST(SynthScan, PlainEllipsoidVolumeMatchesClosedForm) {
   const double err_fine = (exact - fine.true_volume_mm3) / exact;
   const double err_coarse = (exact - coarse.true_volume_mm3) / exact;
   EXPECT_GT(err_fine, 0.0) << "an inscribed polyhedron is inside the ellipsoid";
-  EXPECT_LT(err_fine, 0.005) << "the issue's bound for mass properties at fine resolution";
+  EXPECT_LT(err_fine, 0.005) << "the bound on mass properties at fine resolution (0.5 %)";
   // Second-order convergence: halving h divides the deficit by ~4; 0.35 leaves room for the grid's
   // non-uniformity.
   EXPECT_LT(err_fine, 0.35 * err_coarse);
@@ -556,4 +556,4 @@ TEST(SynthScan, UnknownFormatWritesNothing) {
 }
 
 }  // namespace
-}  // namespace plantdem::tools
+}  // namespace plantdem::synthetic

@@ -8,7 +8,7 @@
 
 #include "builder/mesh.hpp"
 
-namespace plantdem::tools {
+namespace plantdem::synthetic {
 
 struct SynthScanOptions {
   /// Target length x width x height, mm: exact axis-aligned extents of the clean surface, the longer
@@ -30,26 +30,26 @@ struct SynthScanOptions {
   int islands = 2;               ///< small disconnected debris pieces (scanner table, dirt)
   int duplicate_faces = 30;
   int flipped_faces = 30;
-  int non_manifold_edges = 2;    ///< extra fins glued to an existing edge
-  bool ascii_stl = false;        ///< .stl written as ascii instead of binary
+  int non_manifold_edges = 2;  ///< extra fins glued to an existing edge
+  bool ascii_stl = false;      ///< .stl written as ascii instead of binary
 };
 
 /// What the artefact stage actually did (counts, for the truth sidecar and the tests).
 struct SynthArtefacts {
-  int holes = 0;                 ///< patches removed
+  int holes = 0;  ///< patches removed
   int hole_faces_removed = 0;
   int spikes = 0;
-  int island_faces = 0;          ///< faces of all debris pieces together
+  int island_faces = 0;  ///< faces of all debris pieces together
   int duplicate_faces = 0;
   int flipped_faces = 0;
-  int non_manifold_edges = 0;    ///< edges shared by three faces after the fins were glued on
+  int non_manifold_edges = 0;  ///< edges shared by three faces after the fins were glued on
 };
 
 struct SynthScan {
-  builder::TriMesh mesh;          ///< the scan with artefacts, mm
-  double true_volume_mm3 = 0.0;   ///< of the clean surface
+  builder::TriMesh mesh;                                   ///< the scan with artefacts, mm
+  double true_volume_mm3 = 0.0;                            ///< of the clean surface
   Eigen::Vector3d true_dims_mm = Eigen::Vector3d::Zero();  ///< length >= width, height along z
-  builder::TriMesh clean;         ///< the clean closed surface the truth was measured on, mm
+  builder::TriMesh clean;  ///< the clean closed surface the truth was measured on, mm
   SynthArtefacts artefacts;
 };
 
@@ -73,4 +73,4 @@ double closed_mesh_volume(const builder::TriMesh& mesh);
 void write_synthetic_scan(const std::filesystem::path& file, const SynthScan& scan,
                           const SynthScanOptions& opt);
 
-}  // namespace plantdem::tools
+}  // namespace plantdem::synthetic

@@ -23,7 +23,7 @@
 // variates are derived from it here (53-bit uniforms, Box-Muller), not by the standard library's
 // distributions, whose algorithms differ between implementations. Each artefact draws from its own
 // stream (seed mixed with a stage number), so changing one count does not move the others.
-#include "tools/synth_scan.hpp"
+#include "synthetic/synth_scan.hpp"
 
 #include <algorithm>
 #include <array>
@@ -46,8 +46,9 @@
 #include "plantdem/version.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
-namespace plantdem::tools {
+namespace plantdem::synthetic {
 
 namespace {
 
@@ -77,8 +78,8 @@ class Rng {
   /// Uniform integer in [0, n), by rejection so that no value is favoured.
   int index(int n) {
     const auto range = static_cast<std::uint64_t>(n);
-    const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                                std::numeric_limits<std::uint64_t>::max() % range;
+    const std::uint64_t limit =
+        std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % range;
     std::uint64_t x = 0;
     do {
       x = gen_();
@@ -159,8 +160,8 @@ Soup unit_cube_sphere(int n) {
   auto add_tri = [&](int a, int b, int c) {
     const Vector3d nrm = (s.V[static_cast<std::size_t>(b)] - s.V[static_cast<std::size_t>(a)])
                              .cross(s.V[static_cast<std::size_t>(c)] - s.V[static_cast<std::size_t>(a)]);
-    const Vector3d mid =
-        s.V[static_cast<std::size_t>(a)] + s.V[static_cast<std::size_t>(b)] + s.V[static_cast<std::size_t>(c)];
+    const Vector3d mid = s.V[static_cast<std::size_t>(a)] + s.V[static_cast<std::size_t>(b)] +
+                         s.V[static_cast<std::size_t>(c)];
     if (nrm.dot(mid) >= 0.0) {
       s.F.push_back({a, b, c});
     } else {
@@ -285,13 +286,22 @@ Vector3d centroid(const Soup& s, const Face& f) {
 Soup icosphere(int subdivisions) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   Soup s;
-  for (const auto& p : std::vector<Vector3d>{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                                              {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                                              {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}})
+  for (const auto& p : std::vector<Vector3d>{{-1, t, 0},
+                                             {1, t, 0},
+                                             {-1, -t, 0},
+                                             {1, -t, 0},
+                                             {0, -1, t},
+                                             {0, 1, t},
+                                             {0, -1, -t},
+                                             {0, 1, -t},
+                                             {t, 0, -1},
+                                             {t, 0, 1},
+                                             {-t, 0, -1},
+                                             {-t, 0, 1}})
     s.V.push_back(p.normalized());
-  s.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+  s.F = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
          {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int it = 0; it < subdivisions; ++it) {
     std::map<std::int64_t, int> mid;
     auto midpoint = [&](int a, int b) {
@@ -318,223 +328,270 @@ Soup icosphere(int subdivisions) {
   return s;
 }
 
-/// Applies every artefact of `opt` to the clean surface; counts go to `art`.
-Soup with_artefacts(const Soup& clean, const SynthScanOptions& opt, SynthArtefacts& art) {
-  Soup s = clean;
-  const auto normals = vertex_normals(clean);
-  const double edge = mean_edge_length(clean);
-  const Vector3d& dims = opt.dims_mm;
-  const double max_dim = dims.maxCoeff();
-  const std::size_t nF = s.F.size();
-
-  // Vertex -> faces and edge -> faces adjacency of the clean surface.
-  std::vector<std::vector<int>> vfaces(s.V.size());
-  std::unordered_map<std::int64_t, std::vector<int>> efaces;
-  for (std::size_t f = 0; f < nF; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = s.F[f][static_cast<std::size_t>(k)];
-      const int b = s.F[f][static_cast<std::size_t>((k + 1) % 3)];
-      vfaces[static_cast<std::size_t>(a)].push_back(static_cast<int>(f));
-      efaces[edge_key(a, b)].push_back(static_cast<int>(f));
-    }
-
-  std::vector<char> removed(nF, 0);   // deleted by a hole
-  std::vector<char> reserved(nF, 0);  // next to a spike or a fin: other artefacts keep off
-
-  // Noise along the normals (the scanner's range error).
-  if (opt.noise_mm > 0.0) {
-    Rng rng(opt.seed, kNoise);
-    for (std::size_t v = 0; v < s.V.size(); ++v) s.V[v] += normals[v] * (opt.noise_mm * rng.normal());
+/// The artefacts of `opt` applied to a clean surface, one method per artefact in the order the file's
+/// rationale gives; counts go to `art`. Faces of the clean surface keep their index while artefacts are
+/// added (`removed` and `reserved` are indexed by them), until compacted() drops the holes' faces.
+class ArtefactMaker {
+ public:
+  ArtefactMaker(const Soup& clean, const SynthScanOptions& opt, SynthArtefacts& art)
+      : clean_(clean),
+        opt_(opt),
+        art_(art),
+        s_(clean),
+        normals_(vertex_normals(clean)),
+        edge_(mean_edge_length(clean)),
+        dims_(opt.dims_mm),
+        max_dim_(dims_.maxCoeff()),
+        nF_(s_.F.size()),
+        vfaces_(s_.V.size()),
+        removed_(nF_, 0),
+        reserved_(nF_, 0) {
+    // Vertex -> faces and edge -> faces adjacency of the clean surface.
+    for (std::size_t f = 0; f < nF_; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = s_.F[f][static_cast<std::size_t>(k)];
+        const int b = s_.F[f][static_cast<std::size_t>((k + 1) % 3)];
+        vfaces_[static_cast<std::size_t>(a)].push_back(static_cast<int>(f));
+        efaces_[edge_key(a, b)].push_back(static_cast<int>(f));
+      }
   }
 
-  // Spikes: one vertex pulled out along its normal by a quarter of the largest dimension. Only in the
-  // upper three quarters, so a spike never points down through the scanner table below the corm.
-  std::vector<Vector3d> spike_tips;
-  {
-    Rng rng(opt.seed, kSpikes);
-    std::vector<char> near(s.V.size(), 0);
-    for (int i = 0, tries = 0; i < opt.spikes && tries < 1000 * (opt.spikes + 1); ++tries) {
-      const auto v = static_cast<std::size_t>(rng.index(static_cast<int>(s.V.size())));
-      if (near[v] || clean.V[v].z() < 0.25 * dims.z()) continue;
-      s.V[v] += normals[v] * (0.25 * max_dim);
-      spike_tips.push_back(clean.V[v]);
-      for (int f : vfaces[v]) {
-        reserved[static_cast<std::size_t>(f)] = 1;
-        for (int w : s.F[static_cast<std::size_t>(f)]) near[static_cast<std::size_t>(w)] = 1;
+  /// Noise along the normals (the scanner's range error).
+  void add_noise() {
+    if (!(opt_.noise_mm > 0.0)) return;
+    Rng rng(opt_.seed, kNoise);
+    for (std::size_t v = 0; v < s_.V.size(); ++v) s_.V[v] += normals_[v] * (opt_.noise_mm * rng.normal());
+  }
+
+  /// Spikes: one vertex pulled out along its normal by a quarter of the largest dimension. Only in the
+  /// upper three quarters, so a spike never points down through the scanner table below the corm.
+  void add_spikes() {
+    Rng rng(opt_.seed, kSpikes);
+    std::vector<char> near(s_.V.size(), 0);
+    for (int i = 0, tries = 0; i < opt_.spikes && tries < 1000 * (opt_.spikes + 1); ++tries) {
+      const auto v = static_cast<std::size_t>(rng.index(static_cast<int>(s_.V.size())));
+      if (near[v] || clean_.V[v].z() < 0.25 * dims_.z()) continue;
+      s_.V[v] += normals_[v] * (0.25 * max_dim_);
+      spike_tips_.push_back(clean_.V[v]);
+      for (int f : vfaces_[v]) {
+        reserved_[static_cast<std::size_t>(f)] = 1;
+        for (int w : s_.F[static_cast<std::size_t>(f)]) near[static_cast<std::size_t>(w)] = 1;
       }
       ++i;
-      art.spikes = i;
+      art_.spikes = i;
     }
   }
 
-  // Holes: connected patches of faces within a radius of a random seed face, apart from each other
-  // and from the spikes so that each hole stays one hole.
-  {
-    Rng rng(opt.seed, kHoles);
-    const double radius = opt.hole_radius * dims.mean();
+  /// Holes: connected patches of faces within a radius of a random seed face, apart from each other
+  /// and from the spikes so that each hole stays one hole.
+  void add_holes() {
+    Rng rng(opt_.seed, kHoles);
+    const double radius = opt_.hole_radius * dims_.mean();
     std::vector<Vector3d> centres;
-    for (int tries = 0; art.holes < opt.holes && tries < 1000 * (opt.holes + 1); ++tries) {
-      const auto seed_face = static_cast<std::size_t>(rng.index(static_cast<int>(nF)));
-      if (removed[seed_face] || reserved[seed_face]) continue;
-      const Vector3d c = centroid(clean, clean.F[seed_face]);
+    for (int tries = 0; art_.holes < opt_.holes && tries < 1000 * (opt_.holes + 1); ++tries) {
+      const auto seed_face = static_cast<std::size_t>(rng.index(static_cast<int>(nF_)));
+      if (removed_[seed_face] || reserved_[seed_face]) continue;
+      const Vector3d c = centroid(clean_, clean_.F[seed_face]);
       bool apart = true;
       for (const auto& o : centres) apart = apart && (o - c).norm() > 4.0 * radius;
-      for (const auto& o : spike_tips) apart = apart && (o - c).norm() > 2.0 * radius;
+      for (const auto& o : spike_tips_) apart = apart && (o - c).norm() > 2.0 * radius;
       if (!apart) continue;
-      std::vector<int> queue{static_cast<int>(seed_face)};
-      removed[seed_face] = 1;
-      int count = 0;
-      while (!queue.empty()) {
-        const auto f = static_cast<std::size_t>(queue.back());
-        queue.pop_back();
-        ++count;
-        for (int k = 0; k < 3; ++k) {
-          const auto key = edge_key(clean.F[f][static_cast<std::size_t>(k)],
-                                    clean.F[f][static_cast<std::size_t>((k + 1) % 3)]);
-          for (int g : efaces[key]) {
-            const auto gu = static_cast<std::size_t>(g);
-            if (removed[gu] || reserved[gu]) continue;
-            if ((centroid(clean, clean.F[gu]) - c).norm() > radius) continue;
-            removed[gu] = 1;
-            queue.push_back(g);
-          }
-        }
-      }
+      art_.hole_faces_removed += remove_patch(seed_face, c, radius);
       centres.push_back(c);
-      art.hole_faces_removed += count;
-      ++art.holes;
+      ++art_.holes;
     }
   }
-  auto alive = [&](std::size_t f) { return !removed[f] && !reserved[f]; };
 
-  // Fins: a quad of two triangles standing on an existing edge, which then has three faces.
-  {
-    Rng rng(opt.seed, kFins);
-    const double height = 1.5 * edge;
-    for (int tries = 0; art.non_manifold_edges < opt.non_manifold_edges &&
-                        tries < 1000 * (opt.non_manifold_edges + 1);
+  /// Fins: a quad of two triangles standing on an existing edge, which then has three faces.
+  void add_fins() {
+    Rng rng(opt_.seed, kFins);
+    const double height = 1.5 * edge_;
+    for (int tries = 0;
+         art_.non_manifold_edges < opt_.non_manifold_edges && tries < 1000 * (opt_.non_manifold_edges + 1);
          ++tries) {
-      const auto f = static_cast<std::size_t>(rng.index(static_cast<int>(nF)));
+      const auto f = static_cast<std::size_t>(rng.index(static_cast<int>(nF_)));
       const int k = rng.index(3);
-      const int a = s.F[f][static_cast<std::size_t>(k)];
-      const int b = s.F[f][static_cast<std::size_t>((k + 1) % 3)];
-      const auto& both = efaces[edge_key(a, b)];
+      const int a = s_.F[f][static_cast<std::size_t>(k)];
+      const int b = s_.F[f][static_cast<std::size_t>((k + 1) % 3)];
+      const auto& both = efaces_[edge_key(a, b)];
       if (both.size() != 2 || !alive(static_cast<std::size_t>(both[0])) ||
           !alive(static_cast<std::size_t>(both[1])))
         continue;
-      const Vector3d up = (normals[static_cast<std::size_t>(a)] + normals[static_cast<std::size_t>(b)]).normalized();
-      const int w1 = static_cast<int>(s.V.size());
-      s.V.push_back(s.V[static_cast<std::size_t>(a)] + height * up);
-      s.V.push_back(s.V[static_cast<std::size_t>(b)] + height * up);
-      s.F.push_back({a, b, w1 + 1});
-      s.F.push_back({a, w1 + 1, w1});
-      for (int g : both) reserved[static_cast<std::size_t>(g)] = 1;
-      ++art.non_manifold_edges;
+      const Vector3d up =
+          (normals_[static_cast<std::size_t>(a)] + normals_[static_cast<std::size_t>(b)]).normalized();
+      const int w1 = static_cast<int>(s_.V.size());
+      s_.V.push_back(s_.V[static_cast<std::size_t>(a)] + height * up);
+      s_.V.push_back(s_.V[static_cast<std::size_t>(b)] + height * up);
+      s_.F.push_back({a, b, w1 + 1});
+      s_.F.push_back({a, w1 + 1, w1});
+      for (int g : both) reserved_[static_cast<std::size_t>(g)] = 1;
+      ++art_.non_manifold_edges;
     }
   }
 
-  // Duplicate faces (some with their indices rotated: same triangle, different first vertex), then
-  // flipped faces; the two sets are disjoint so each artefact stays what it says.
-  {
-    Rng rng(opt.seed, kDuplicates);
-    for (int tries = 0; art.duplicate_faces < opt.duplicate_faces &&
-                        tries < 1000 * (opt.duplicate_faces + 1);
-         ++tries) {
-      const auto f = static_cast<std::size_t>(rng.index(static_cast<int>(nF)));
+  /// Duplicate faces (some with their indices rotated: same triangle, different first vertex). Each
+  /// face used is reserved, so the flipped faces after them are a disjoint set.
+  void add_duplicates() {
+    Rng rng(opt_.seed, kDuplicates);
+    for (int tries = 0;
+         art_.duplicate_faces < opt_.duplicate_faces && tries < 1000 * (opt_.duplicate_faces + 1); ++tries) {
+      const auto f = static_cast<std::size_t>(rng.index(static_cast<int>(nF_)));
       if (!alive(f)) continue;
-      const Face g = s.F[f];
-      s.F.push_back(art.duplicate_faces % 2 == 0 ? g : Face{g[1], g[2], g[0]});
-      reserved[f] = 1;
-      ++art.duplicate_faces;
-    }
-  }
-  {
-    Rng rng(opt.seed, kFlips);
-    for (int tries = 0; art.flipped_faces < opt.flipped_faces &&
-                        tries < 1000 * (opt.flipped_faces + 1);
-         ++tries) {
-      const auto f = static_cast<std::size_t>(rng.index(static_cast<int>(nF)));
-      if (!alive(f)) continue;
-      std::swap(s.F[f][1], s.F[f][2]);
-      reserved[f] = 1;
-      ++art.flipped_faces;
+      const Face g = s_.F[f];
+      s_.F.push_back(art_.duplicate_faces % 2 == 0 ? g : Face{g[1], g[2], g[0]});
+      reserved_[f] = 1;
+      ++art_.duplicate_faces;
     }
   }
 
-  // Drop the removed faces and the vertices only they used (a scanner does not keep them). The kept
-  // vertices keep their order, so without holes vertex i of the scan is vertex i of the clean surface.
-  Soup out;
-  {
-    std::vector<int> remap(s.V.size(), -1);
-    std::vector<char> used(s.V.size(), 0);
-    for (std::size_t f = 0; f < s.F.size(); ++f)
-      if (f >= nF || !removed[f])
-        for (int v : s.F[f]) used[static_cast<std::size_t>(v)] = 1;
-    for (std::size_t v = 0; v < s.V.size(); ++v)
+  void add_flips() {
+    Rng rng(opt_.seed, kFlips);
+    for (int tries = 0; art_.flipped_faces < opt_.flipped_faces && tries < 1000 * (opt_.flipped_faces + 1);
+         ++tries) {
+      const auto f = static_cast<std::size_t>(rng.index(static_cast<int>(nF_)));
+      if (!alive(f)) continue;
+      std::swap(s_.F[f][1], s_.F[f][2]);
+      reserved_[f] = 1;
+      ++art_.flipped_faces;
+    }
+  }
+
+  /// The surface without the removed faces and the vertices only they used (a scanner does not keep
+  /// them). The kept vertices keep their order, so without holes vertex i of the scan is vertex i of the
+  /// clean surface.
+  Soup compacted() const {
+    Soup out;
+    std::vector<int> remap(s_.V.size(), -1);
+    std::vector<char> used(s_.V.size(), 0);
+    for (std::size_t f = 0; f < s_.F.size(); ++f)
+      if (f >= nF_ || !removed_[f])
+        for (int v : s_.F[f]) used[static_cast<std::size_t>(v)] = 1;
+    for (std::size_t v = 0; v < s_.V.size(); ++v)
       if (used[v]) {
         remap[v] = static_cast<int>(out.V.size());
-        out.V.push_back(s.V[v]);
+        out.V.push_back(s_.V[v]);
       }
-    for (std::size_t f = 0; f < s.F.size(); ++f) {
-      if (f < nF && removed[f]) continue;
-      Face g = s.F[f];
+    for (std::size_t f = 0; f < s_.F.size(); ++f) {
+      if (f < nF_ && removed_[f]) continue;
+      Face g = s_.F[f];
       for (auto& v : g) v = remap[static_cast<std::size_t>(v)];
       out.F.push_back(g);
     }
+    return out;
   }
 
-  // Islands: alternately a flat piece of scanner table below the corm and a small closed blob of
-  // debris beside it. Each is kept under 1 % of the corm's faces (at resolution >= 32), well under any
-  // sensible island threshold, and placed where it cannot touch the corm.
-  if (opt.islands > 0) {
-    Rng rng(opt.seed, kIslands);
-    const double corm_faces = static_cast<double>(nF);
+  /// Islands: alternately a flat piece of scanner table below the corm and a small closed blob of
+  /// debris beside it. Each is kept under 1 % of the corm's faces (at resolution >= 32), well under any
+  /// sensible island threshold, and placed where it cannot touch the corm.
+  void add_islands(Soup& out) const {
+    if (opt_.islands <= 0) return;
+    Rng rng(opt_.seed, kIslands);
+    const double corm_faces = static_cast<double>(nF_);
     const int grid = std::clamp(static_cast<int>(std::sqrt(0.004 * corm_faces)), 1, 8);  // 2 grid^2 faces
-    const int blob_subdiv = corm_faces >= 10000.0 ? 1 : 0;  // 80 or 20 faces
+    const int blob_subdiv = corm_faces >= 10000.0 ? 1 : 0;                               // 80 or 20 faces
     const Soup blob_unit = icosphere(blob_subdiv);
-    const int blobs = opt.islands / 2;
-    auto append = [&](const Soup& piece) {
+    const int blobs = opt_.islands / 2;
+    for (int k = 0; k < opt_.islands; ++k) {
+      const Soup piece = k % 2 == 0 ? table_piece(rng, k, grid) : debris_piece(rng, k, blobs, blob_unit);
       const int base = static_cast<int>(out.V.size());
       out.V.insert(out.V.end(), piece.V.begin(), piece.V.end());
       for (const auto& f : piece.F) out.F.push_back({f[0] + base, f[1] + base, f[2] + base});
-      art.island_faces += static_cast<int>(piece.F.size());
-    };
-    for (int k = 0; k < opt.islands; ++k) {
-      Soup piece;
-      if (k % 2 == 0) {
-        // Table: an open square grid facing up, a few mm below the bottom; successive pieces lower.
-        const double side = 0.3 * dims.x();
-        const double z = -0.03 * dims.z() * (1.0 + 0.5 * (k / 2));
-        const Vector3d o(rng.uniform(-0.15, 0.15) * dims.x() - side / 2,
-                         rng.uniform(-0.15, 0.15) * dims.y() - side / 2, z);
-        for (int i = 0; i <= grid; ++i)
-          for (int j = 0; j <= grid; ++j)
-            piece.V.push_back(o + Vector3d(side * i / grid, side * j / grid, 0.0));
-        for (int i = 0; i < grid; ++i)
-          for (int j = 0; j < grid; ++j) {
-            const int v00 = i * (grid + 1) + j, v10 = v00 + grid + 1;
-            piece.F.push_back({v00, v10, v10 + 1});
-            piece.F.push_back({v00, v10 + 1, v00 + 1});
-          }
-      } else {
-        // Debris: a small closed blob outside the corm's bounding box, spread round the corm.
-        const double r = 0.035 * dims.x();
-        const double az = 2.0 * std::numbers::pi * ((k / 2) + rng.uniform(0.0, 0.5)) / blobs;
-        const double dist = 0.5 * std::hypot(dims.x(), dims.y()) + 2.0 * r;
-        const Vector3d c(dist * std::cos(az), dist * std::sin(az), rng.uniform(0.1, 0.9) * dims.z());
-        piece = blob_unit;
-        for (auto& v : piece.V) v = c + r * v;
-      }
-      append(piece);
+      art_.island_faces += static_cast<int>(piece.F.size());
     }
   }
 
-  // A scanner writes faces in no particular order; nor does this one (Fisher-Yates, own stream).
-  {
-    Rng rng(opt.seed, kShuffle);
+  /// A scanner writes faces in no particular order; nor does this one (Fisher-Yates, own stream).
+  void shuffle(Soup& out) const {
+    Rng rng(opt_.seed, kShuffle);
     for (std::size_t i = out.F.size(); i > 1; --i)
       std::swap(out.F[i - 1], out.F[static_cast<std::size_t>(rng.index(static_cast<int>(i)))]);
   }
+
+ private:
+  bool alive(std::size_t f) const { return !removed_[f] && !reserved_[f]; }
+
+  /// Removes the connected faces round `seed_face` whose centroids lie within `radius` of `c`, sparing
+  /// reserved ones; returns how many were removed.
+  int remove_patch(std::size_t seed_face, const Vector3d& c, double radius) {
+    std::vector<int> queue{static_cast<int>(seed_face)};
+    removed_[seed_face] = 1;
+    int count = 0;
+    while (!queue.empty()) {
+      const auto f = static_cast<std::size_t>(queue.back());
+      queue.pop_back();
+      ++count;
+      for (int k = 0; k < 3; ++k) {
+        const auto key = edge_key(clean_.F[f][static_cast<std::size_t>(k)],
+                                  clean_.F[f][static_cast<std::size_t>((k + 1) % 3)]);
+        for (int g : efaces_[key]) {
+          const auto gu = static_cast<std::size_t>(g);
+          if (removed_[gu] || reserved_[gu]) continue;
+          if ((centroid(clean_, clean_.F[gu]) - c).norm() > radius) continue;
+          removed_[gu] = 1;
+          queue.push_back(g);
+        }
+      }
+    }
+    return count;
+  }
+
+  /// Table: an open square grid facing up, a few mm below the bottom; successive pieces lower.
+  Soup table_piece(Rng& rng, int k, int grid) const {
+    Soup piece;
+    const double side = 0.3 * dims_.x();
+    const double z = -0.03 * dims_.z() * (1.0 + 0.5 * (k / 2));
+    const Vector3d o(rng.uniform(-0.15, 0.15) * dims_.x() - side / 2,
+                     rng.uniform(-0.15, 0.15) * dims_.y() - side / 2, z);
+    for (int i = 0; i <= grid; ++i)
+      for (int j = 0; j <= grid; ++j) piece.V.push_back(o + Vector3d(side * i / grid, side * j / grid, 0.0));
+    for (int i = 0; i < grid; ++i)
+      for (int j = 0; j < grid; ++j) {
+        const int v00 = i * (grid + 1) + j, v10 = v00 + grid + 1;
+        piece.F.push_back({v00, v10, v10 + 1});
+        piece.F.push_back({v00, v10 + 1, v00 + 1});
+      }
+    return piece;
+  }
+
+  /// Debris: a small closed blob outside the corm's bounding box, spread round the corm.
+  Soup debris_piece(Rng& rng, int k, int blobs, const Soup& blob_unit) const {
+    const double r = 0.035 * dims_.x();
+    const double az = 2.0 * std::numbers::pi * ((k / 2) + rng.uniform(0.0, 0.5)) / blobs;
+    const double dist = 0.5 * std::hypot(dims_.x(), dims_.y()) + 2.0 * r;
+    const Vector3d c(dist * std::cos(az), dist * std::sin(az), rng.uniform(0.1, 0.9) * dims_.z());
+    Soup piece = blob_unit;
+    for (auto& v : piece.V) v = c + r * v;
+    return piece;
+  }
+
+  const Soup& clean_;
+  const SynthScanOptions& opt_;
+  SynthArtefacts& art_;
+  Soup s_;  ///< the surface being damaged
+  const std::vector<Vector3d> normals_;
+  const double edge_;
+  const Vector3d dims_;
+  const double max_dim_;
+  const std::size_t nF_;  ///< faces of the clean surface
+  std::vector<std::vector<int>> vfaces_;
+  std::unordered_map<std::int64_t, std::vector<int>> efaces_;
+  std::vector<char> removed_;   ///< deleted by a hole
+  std::vector<char> reserved_;  ///< next to a spike or a fin: other artefacts keep off
+  std::vector<Vector3d> spike_tips_;
+};
+
+/// Applies every artefact of `opt` to the clean surface; counts go to `art`.
+Soup with_artefacts(const Soup& clean, const SynthScanOptions& opt, SynthArtefacts& art) {
+  ArtefactMaker m(clean, opt, art);
+  m.add_noise();
+  m.add_spikes();
+  m.add_holes();
+  m.add_fins();
+  m.add_duplicates();
+  m.add_flips();
+  Soup out = m.compacted();
+  m.add_islands(out);
+  m.shuffle(out);
   return out;
 }
 
@@ -548,22 +605,15 @@ std::string lower_extension(const std::filesystem::path& file) {
   return ext;
 }
 
-std::string fmt_mm(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.6f", v);
-  return buf;
-}
-
-std::string fmt_short(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+/// Millimetres in the text formats: six decimals (a micrometre's thousandth), fixed point.
+std::string fmt_mm(double v) { return support::format_number("%.6f", v); }
 
 void put_u32(std::string& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFFu));
 }
-void put_f32(std::string& out, double v) { put_u32(out, std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
+void put_f32(std::string& out, double v) {
+  put_u32(out, std::bit_cast<std::uint32_t>(static_cast<float>(v)));
+}
 
 Vector3d face_normal(const builder::TriMesh& m, Index f) {
   const Vector3d a = m.V.row(m.F(f, 0)).transpose();
@@ -599,7 +649,8 @@ std::string ascii_stl(const builder::TriMesh& m) {
   std::string out = "solid synthetic_corm\n";
   for (Index f = 0; f < m.F.rows(); ++f) {
     const Vector3d n = face_normal(m, f);
-    out += "  facet normal " + fmt_mm(n.x()) + " " + fmt_mm(n.y()) + " " + fmt_mm(n.z()) + "\n    outer loop\n";
+    out +=
+        "  facet normal " + fmt_mm(n.x()) + " " + fmt_mm(n.y()) + " " + fmt_mm(n.z()) + "\n    outer loop\n";
     for (int j = 0; j < 3; ++j) {
       const Index v = m.F(f, j);
       out += "      vertex " + fmt_mm(m.V(v, 0)) + " " + fmt_mm(m.V(v, 1)) + " " + fmt_mm(m.V(v, 2)) + "\n";
@@ -616,11 +667,14 @@ std::string vertex_line(const builder::TriMesh& m, Index v) {
 
 std::string ascii_ply(const builder::TriMesh& m) {
   std::string out = "ply\nformat ascii 1.0\ncomment " + std::string(kBanner) + "\n";
-  out += "element vertex " + std::to_string(m.V.rows()) + "\nproperty float x\nproperty float y\nproperty float z\n";
-  out += "element face " + std::to_string(m.F.rows()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  out += "element vertex " + std::to_string(m.V.rows()) +
+         "\nproperty float x\nproperty float y\nproperty float z\n";
+  out +=
+      "element face " + std::to_string(m.F.rows()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   for (Index v = 0; v < m.V.rows(); ++v) out += vertex_line(m, v) + "\n";
   for (Index f = 0; f < m.F.rows(); ++f)
-    out += "3 " + std::to_string(m.F(f, 0)) + " " + std::to_string(m.F(f, 1)) + " " + std::to_string(m.F(f, 2)) + "\n";
+    out += "3 " + std::to_string(m.F(f, 0)) + " " + std::to_string(m.F(f, 1)) + " " +
+           std::to_string(m.F(f, 2)) + "\n";
   return out;
 }
 
@@ -638,7 +692,8 @@ std::string off(const builder::TriMesh& m) {
   std::string out = "OFF\n" + std::to_string(m.V.rows()) + " " + std::to_string(m.F.rows()) + " 0\n";
   for (Index v = 0; v < m.V.rows(); ++v) out += vertex_line(m, v) + "\n";
   for (Index f = 0; f < m.F.rows(); ++f)
-    out += "3 " + std::to_string(m.F(f, 0)) + " " + std::to_string(m.F(f, 1)) + " " + std::to_string(m.F(f, 2)) + "\n";
+    out += "3 " + std::to_string(m.F(f, 0)) + " " + std::to_string(m.F(f, 1)) + " " +
+           std::to_string(m.F(f, 2)) + "\n";
   return out;
 }
 
@@ -649,16 +704,20 @@ std::string xyz(const builder::TriMesh& m) {
   return out;
 }
 
-void write_bytes(const std::filesystem::path& tmp, const std::string& bytes, const std::filesystem::path& shown) {
+void write_bytes(const std::filesystem::path& tmp, const std::string& bytes,
+                 const std::filesystem::path& shown) {
   std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
   os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   os.close();
-  if (!os) throw InputError(shown.string(), "could not write the scan", "check the folder is writable and has space");
+  if (!os)
+    throw InputError(shown.string(), "could not write the scan",
+                     "check the folder is writable and has space");
 }
 
 void check_count(const char* option, int value, int max) {
   if (value < 0 || value > max)
-    throw InputError(option, "must be between 0 and " + std::to_string(max) + ", got " + std::to_string(value),
+    throw InputError(option,
+                     "must be between 0 and " + std::to_string(max) + ", got " + std::to_string(value),
                      "pass a count in that range");
 }
 
@@ -686,12 +745,16 @@ Eigen::Vector3d corm_preset_dims_mm(const std::string& name) {
 void validate(const SynthScanOptions& opt) {
   const Vector3d& d = opt.dims_mm;
   if (!d.allFinite() || d.minCoeff() <= 0.0)
-    throw InputError("--dims", "every dimension must be a positive number of mm", "pass e.g. --dims 64.46,64.26,83.01");
+    throw InputError("--dims", "every dimension must be a positive number of mm",
+                     "pass e.g. --dims 64.46,64.26,83.01");
   if (d.x() < d.y())
-    throw InputError("--dims", "length " + fmt_short(d.x()) + " mm < width " + fmt_short(d.y()) + " mm",
+    throw InputError("--dims",
+                     "length " + support::format_number("%g", d.x()) + " mm < width " +
+                         support::format_number("%g", d.y()) + " mm",
                      "give the longer horizontal extent first (x is the length)");
   if (d.z() < d.x())
-    throw InputError("--dims", "height " + fmt_short(d.z()) + " mm is not the largest dimension",
+    throw InputError("--dims",
+                     "height " + support::format_number("%g", d.z()) + " mm is not the largest dimension",
                      "give L,W,H with H >= L >= W (a corm's height is its principal z axis)");
   if (opt.resolution < 8 || opt.resolution > 2000)
     throw InputError("--resolution", "must be between 8 and 2000, got " + std::to_string(opt.resolution),
@@ -739,36 +802,46 @@ SynthScan make_synthetic_corm(const SynthScanOptions& opt) {
       {"--flipped", {opt.flipped_faces, scan.artefacts.flipped_faces}}};
   for (const auto& [option, counts] : asked)
     if (counts.first != counts.second)
-      throw InputError(option, "only " + std::to_string(counts.second) + " of " + std::to_string(counts.first) +
-                                   " fit on a surface of " + std::to_string(clean.F.size()) + " faces",
+      throw InputError(option,
+                       "only " + std::to_string(counts.second) + " of " + std::to_string(counts.first) +
+                           " fit on a surface of " + std::to_string(clean.F.size()) + " faces",
                        "ask for fewer or raise --resolution");
   scan.mesh = to_mesh(raw);
   return scan;
 }
 
-void write_synthetic_scan(const std::filesystem::path& file, const SynthScan& scan, const SynthScanOptions& opt) {
+namespace {
+
+/// The scan in the format its extension names; `format` is set to that format's name for the truth.
+std::string encoded_scan(const std::filesystem::path& file, const SynthScan& scan,
+                         const SynthScanOptions& opt, std::string& format) {
   const std::string ext = lower_extension(file);
-  std::string format;
-  std::string bytes;
   if (ext == ".stl") {
     format = opt.ascii_stl ? "stl-ascii" : "stl-binary";
-    bytes = opt.ascii_stl ? ascii_stl(scan.mesh) : binary_stl(scan.mesh);
-  } else if (ext == ".ply") {
-    format = "ply-ascii";
-    bytes = ascii_ply(scan.mesh);
-  } else if (ext == ".obj") {
-    format = "obj";
-    bytes = obj(scan.mesh);
-  } else if (ext == ".off") {
-    format = "off";
-    bytes = off(scan.mesh);
-  } else if (ext == ".xyz") {
-    format = "xyz-points";
-    bytes = xyz(scan.mesh);
-  } else {
-    throw InputError(file.string(), "unknown scan format '" + ext + "'", "use .stl, .ply, .obj, .off or .xyz");
+    return opt.ascii_stl ? ascii_stl(scan.mesh) : binary_stl(scan.mesh);
   }
+  if (ext == ".ply") {
+    format = "ply-ascii";
+    return ascii_ply(scan.mesh);
+  }
+  if (ext == ".obj") {
+    format = "obj";
+    return obj(scan.mesh);
+  }
+  if (ext == ".off") {
+    format = "off";
+    return off(scan.mesh);
+  }
+  if (ext == ".xyz") {
+    format = "xyz-points";
+    return xyz(scan.mesh);
+  }
+  throw InputError(file.string(), "unknown scan format '" + ext + "'", "use .stl, .ply, .obj, .off or .xyz");
+}
 
+/// The sidecar FILE.truth.json: what the scan is, its truth, its artefacts and the options that made it.
+nlohmann::json truth_json(const std::filesystem::path& file, const std::string& format, const SynthScan& scan,
+                          const SynthScanOptions& opt) {
   using nlohmann::json;
   const auto& d = opt.dims_mm;
   json truth;
@@ -813,10 +886,18 @@ void write_synthetic_scan(const std::filesystem::path& file, const SynthScan& sc
                       {"non_manifold_edges", opt.non_manifold_edges},
                       {"ascii_stl", opt.ascii_stl}};
   truth["generator"] = {{"name", "plantdem synth-scan"}, {"version", kVersion}};
+  return truth;
+}
 
+}  // namespace
+
+void write_synthetic_scan(const std::filesystem::path& file, const SynthScan& scan,
+                          const SynthScanOptions& opt) {
+  std::string format;
+  const std::string bytes = encoded_scan(file, scan, opt, format);
   std::filesystem::path sidecar = file;
   sidecar += ".truth.json";
-  const std::string truth_text = truth.dump(2) + "\n";
+  const std::string truth_text = truth_json(file, format, scan, opt).dump(2) + "\n";
   // The sidecar is renamed into place once the scan's temporary is complete, and the scan is renamed
   // last: a failure anywhere leaves no new scan without its truth.
   write_atomically(file, [&](const std::filesystem::path& tmp) {
@@ -825,4 +906,4 @@ void write_synthetic_scan(const std::filesystem::path& file, const SynthScan& sc
   });
 }
 
-}  // namespace plantdem::tools
+}  // namespace plantdem::synthetic
