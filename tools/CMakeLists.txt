@@ -10,7 +10,6 @@ add_library(plantdem_tools
   cmd_library.cpp
   plant_job.cpp
   cmd_compare.cpp
-  report_compare.cpp
   cmd_pull.cpp
   cmd_effects.cpp
   cmd_synth_bench.cpp

@@ -1,18 +1,19 @@
 // `plantdem compare RUN_DIR... --measured CSV... [--report DIR] [--json F]`: simulated pull runs
-// against measured bench curves (issue 6). Every input is read and checked, and every measured curve
+// against measured bench curves. Every input is read and checked, and every measured curve
 // paired with its run, before anything is written: bad input leaves no report and no JSON behind.
 // The comparison itself is analysis/compare; this file is the command line, the console summary and
-// the JSON; tools/report_compare draws the HTML report.
+// the JSON; analysis/report_html draws the HTML report.
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "analysis/compare.hpp"
+#include "analysis/report_html.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 #include "tools/commands.hpp"
-#include "tools/report_compare.hpp"
 
 namespace plantdem::tools {
 
@@ -145,11 +146,7 @@ json result_json(const analysis::CompareResult& r, const Args& a) {
           {"report", a.report.empty() ? json(nullptr) : json(a.report)}};
 }
 
-std::string f3(double v, const char* f = "%.3f") {
-  char b[48];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+std::string f3(double v, const char* f = "%.3f") { return support::format_number(f, v); }
 
 void print_summary(const analysis::CompareResult& r) {
   std::cout << "compared " << r.curves.size() << " measured curve(s) in " << r.conditions.size()
@@ -187,7 +184,7 @@ fs::path sensors_file(const std::string& run) {
 void run(const Args& a) {
   // Refuse early: a missing plotting tool should not cost a whole comparison first.
   fs::path gnuplot;
-  if (!a.report.empty()) gnuplot = find_gnuplot();
+  if (!a.report.empty()) gnuplot = analysis::find_gnuplot();
   if (a.max_shift < 0) throw InputError("--max-shift", "must not be negative", "give a time in s, e.g. 0.5");
 
   std::vector<analysis::Recording> sims, meas;
@@ -203,7 +200,7 @@ void run(const Args& a) {
   const auto result = analysis::compare_recordings(meas, sims, opt);
   print_summary(result);
   if (!a.report.empty()) {
-    write_compare_report(a.report, result, ReportInputs{a.runs, a.measured}, gnuplot);
+    analysis::write_compare_report(a.report, result, analysis::ReportInputs{a.runs, a.measured}, gnuplot);
     std::cout << "report: " << (fs::path(a.report) / "index.html").string() << "\n";
   }
   if (!a.json_path.empty()) write_text_atomically(a.json_path, result_json(result, a).dump(2) + "\n");

@@ -1,21 +1,22 @@
 // `plantdem history LEDGER [--json F] [--plot PNG]`: every model version of a ledger (diagnosis/ledger)
-// with its effects and its errors per condition, and a plot of the error falling (gnuplot, run on a
-// data file and a script in a temporary folder; the PNG is renamed into place once gnuplot succeeded).
-#include <unistd.h>
-
+// with its effects and its errors per condition, and a plot of the error falling (support/gnuplot:
+// drawn in a temporary folder, the PNG renamed into place once gnuplot succeeded).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
+#include "analysis/report_html.hpp"
 #include "diagnosis/ledger.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
+#include "support/gnuplot.hpp"
 #include "tools/commands.hpp"
-#include "tools/report_compare.hpp"
 
 namespace plantdem::tools {
 
@@ -28,11 +29,7 @@ struct Args {
   std::string ledger, json_path, plot;
 };
 
-std::string f(const char* fm, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, fm, v);
-  return b;
-}
+std::string f(const char* fm, double v) { return support::format_number(fm, v); }
 
 std::string effects_text(const diagnosis::LedgerEntry& e) {
   if (e.effects.empty()) return "-";
@@ -55,74 +52,57 @@ double rmse_at(const diagnosis::LedgerEntry& e, const std::string& label) {
   return std::nan("");
 }
 
-std::string gp_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
+/// The plot's data: one row per version, its RMSE, the noise and the RMSE of each condition.
+std::string history_data(const diagnosis::Ledger& l, const std::vector<std::string>& labels) {
+  std::ostringstream d;
+  d << "# version rmse_N noise_N";
+  for (const auto& s : labels) d << " \"" << s << "\"";
+  d << "\n";
+  for (const auto& e : l.entries) {
+    d << e.version << ' ' << f("%.6g", e.rmse) << ' ' << f("%.6g", e.noise);
+    for (const auto& s : labels) {
+      const double v = rmse_at(e, s);
+      d << ' ' << (std::isfinite(v) ? f("%.6g", v) : "NaN");
+    }
+    d << "\n";
   }
-  return o + "\"";
+  return d.str();
 }
 
 void write_plot(const diagnosis::Ledger& l, const fs::path& png, const fs::path& gnuplot) {
+  using support::gnuplot_string;
   const auto labels = labels_of(l);
-  const fs::path tmp = fs::temp_directory_path() / ("plantdem_history_" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(p, ec);
-    }
-  } cleanup{tmp};
-  {
-    std::ofstream d(tmp / "history.dat");
-    d << "# version rmse_N noise_N";
-    for (const auto& s : labels) d << " \"" << s << "\"";
-    d << "\n";
-    for (const auto& e : l.entries) {
-      d << e.version << ' ' << f("%.6g", e.rmse) << ' ' << f("%.6g", e.noise);
-      for (const auto& s : labels) {
-        const double v = rmse_at(e, s);
-        d << ' ' << (std::isfinite(v) ? f("%.6g", v) : "NaN");
-      }
-      d << "\n";
-    }
-  }
   std::string xt;
   for (const auto& e : l.entries)
-    xt += (xt.empty() ? "" : ", ") + gp_string(std::to_string(e.version) + ": " + effects_text(e)) + " " +
-          std::to_string(e.version);
-  const fs::path out_tmp = tmp / "history.png";
+    xt += (xt.empty() ? "" : ", ") + gnuplot_string(std::to_string(e.version) + ": " + effects_text(e)) +
+          " " + std::to_string(e.version);
   std::string gp = "set terminal pngcairo size 900,520 font \"DejaVu Sans,10\" noenhanced\n";
-  gp += "set output " + gp_string(out_tmp.string()) + "\n";
+  gp += "set output \"history.png\"\n";
   gp += "set datafile missing \"NaN\"\nset grid\nset key top right\n";
-  gp += "set title " + gp_string("error per model version: " + l.file.filename().string()) + "\n";
+  gp += "set title " + gnuplot_string("error per model version: " + l.file.filename().string()) + "\n";
   gp += "set xlabel \"model version (effects carried)\"\nset ylabel \"RMSE of the pull curves (N)\"\n";
   gp += "set xtics (" + xt + ") rotate by -20\nset yrange [0:*]\nset offsets 0.2, 0.2, 0, 0\n";
-  std::string plot = "plot " + gp_string((tmp / "history.dat").string()) +
-                     " using 1:2 with linespoints lw 2.5 pt 7 lc rgb \"#cc3311\" title \"all curves\", '' using 1:3 "
-                     "with lines dt 2 lc rgb \"#555555\" title \"bench noise\"";
+  std::string plot =
+      "plot \"history.dat\" using 1:2 with linespoints lw 2.5 pt 7 lc rgb \"#cc3311\" title \"all "
+      "curves\", '' using 1:3 with lines dt 2 lc rgb \"#555555\" title \"bench noise\"";
   for (std::size_t i = 0; i < labels.size(); ++i)
-    plot += ", '' using 1:" + std::to_string(4 + i) + " with linespoints lw 1 pt 6 title " + gp_string(labels[i]);
+    plot += ", '' using 1:" + std::to_string(4 + i) + " with linespoints lw 1 pt 6 title " +
+            gnuplot_string(labels[i]);
   gp += plot + "\n";
-  {
-    std::ofstream s(tmp / "history.gp");
-    s << gp;
+  try {
+    support::draw_png(
+        gnuplot, gp, {{"history.dat", history_data(l, labels)}}, "history.png", [&](const fs::path& drawn) {
+          write_atomically(
+              png, [&](const fs::path& t) { fs::copy_file(drawn, t, fs::copy_options::overwrite_existing); });
+        });
+  } catch (const support::GnuplotError& e) {
+    throw StageError("history --plot", "gnuplot failed: " + e.log());
   }
-  const std::string cmd = "'" + gnuplot.string() + "' '" + (tmp / "history.gp").string() + "' 2> '" +
-                          (tmp / "err.txt").string() + "'";
-  if (std::system(cmd.c_str()) != 0 || !fs::exists(out_tmp)) {
-    std::ifstream e(tmp / "err.txt");
-    std::string msg((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
-    throw StageError("history --plot", "gnuplot failed: " + msg);
-  }
-  write_atomically(png, [&](const fs::path& t) { fs::copy_file(out_tmp, t, fs::copy_options::overwrite_existing); });
 }
 
 void run(const Args& a) {
   fs::path gnuplot;
-  if (!a.plot.empty()) gnuplot = find_gnuplot();
+  if (!a.plot.empty()) gnuplot = analysis::find_gnuplot();
   const auto l = diagnosis::read_ledger(a.ledger);
   if (l.entries.empty()) throw InputError(a.ledger, "the ledger holds no version", "run add-effect first");
   const auto labels = labels_of(l);

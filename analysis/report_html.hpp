@@ -8,7 +8,7 @@
 
 #include "analysis/compare.hpp"
 
-namespace plantdem::tools {
+namespace plantdem::analysis {
 
 /// gnuplot on PATH. Throws InputError("--report", ...) with the fix when it is missing, so the verb can
 /// refuse before doing any work.
@@ -21,7 +21,7 @@ struct ReportInputs {
 /// Writes `dir`/index.html and its plots. Everything is built in a temporary folder beside `dir`
 /// and renamed into place when complete; an earlier report at `dir` is replaced only then.
 /// Throws StageError when gnuplot fails (with its message), InputError for an unusable `dir`.
-void write_compare_report(const std::filesystem::path& dir, const analysis::CompareResult& result,
+void write_compare_report(const std::filesystem::path& dir, const CompareResult& result,
                           const ReportInputs& inputs, const std::filesystem::path& gnuplot);
 
 /// Builds a folder atomically: build(tmp) fills a fresh temporary folder beside `dir`, which then
@@ -29,4 +29,4 @@ void write_compare_report(const std::filesystem::path& dir, const analysis::Comp
 void write_directory_atomically(const std::filesystem::path& dir,
                                 const std::function<void(const std::filesystem::path& tmp)>& build);
 
-}  // namespace plantdem::tools
+}  // namespace plantdem::analysis
