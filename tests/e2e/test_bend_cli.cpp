@@ -3,7 +3,7 @@
 //    X2, and a curve CSV from which `plantdem modulus` (the paper's eq 3 on a measured curve) gets the
 //    same modulus to 1e-6 (same fit, same numbers: only the CSV's 9 digits differ);
 //  - a build calibrated to a target modulus writes the chosen stiffness into the model, and `bend` on
-//    that model gives the target within 5 % (issue 4) and reports it as its target;
+//    that model gives the target within 5 % and reports it as its target;
 //  - bad input (span longer than the segment, non-positive speed, unknown file type, missing file,
 //    non-positive target) ends in one line naming the option or file, exit code 2, nothing written.
 #include <gtest/gtest.h>
@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "solver/io/model_file.hpp"
 
 namespace fs = std::filesystem;
@@ -25,36 +26,13 @@ using nlohmann::json;
 
 namespace {
 
-struct CliRun {
-  int code = 0;
-  std::string out, err;
-};
+using plantdem::e2e::CliRun;
+using plantdem::e2e::slurp;
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// One thread: the segments are small, and parallel ctest jobs share the two cores.
+CliRun run(const std::string& args) { return plantdem::e2e::run_plantdem(args, "OMP_NUM_THREADS=1"); }
 
-CliRun run(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / ".stdout.txt", err = dir / ".stderr.txt";
-  // One thread: the segments are small, and parallel ctest jobs share the two cores.
-  const std::string cmd =
-      "OMP_NUM_THREADS=1 " + std::string(PLANTDEM_EXE) + " " + args + " > " + out.string() + " 2> " + err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r{WEXITSTATUS(status), slurp(out), slurp(err)};
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("plantdem_bend_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return plantdem::e2e::fresh_dir("bend", name); }
 
 /// A small plant (analytic corm, short petioles): the bending test only reads petiole_1 (26 mm at
 /// 5-10 cm, 5 mm wall, 2.5 mm spheres: the paper's defaults).
@@ -81,7 +59,7 @@ TEST(BendCli, RecipeGivesModulusCurveAndReport) {
   const fs::path d = fresh_dir("recipe");
   const fs::path recipe = write_recipe(d);
   const CliRun r = run("bend " + recipe.string() + " -q --json " + (d / "bend.json").string() + " --curve " +
-                           (d / "curve.csv").string(), d);
+                       (d / "curve.csv").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("modulus_pa = "), std::string::npos);
   const json j = json::parse(slurp(d / "bend.json"));
@@ -99,7 +77,7 @@ TEST(BendCli, RecipeGivesModulusCurveAndReport) {
   EXPECT_GT(j["curve"]["force_n"].size(), 50u);
 
   const CliRun m = run("modulus " + (d / "curve.csv").string() + " --span 40 --diameter 26 --wall 5 --json " +
-                           (d / "modulus.json").string(), d);
+                       (d / "modulus.json").string());
   ASSERT_EQ(m.code, 0) << m.err;
   const json mj = json::parse(slurp(d / "modulus.json"));
   EXPECT_NEAR(mj["modulus_pa"].get<double>() / j["modulus_pa"].get<double>(), 1.0, 1e-6);
@@ -111,7 +89,7 @@ TEST(BendCli, CalibratedBuildReproducesTargetModulus) {
   const fs::path recipe = write_recipe(d);
   const double target = 1.0e8;
   const CliRun b = run("build " + recipe.string() + " -q --no-exports --target-modulus 1.0e8 -o " +
-                           (d / "plant.h5").string() + " --json " + (d / "plant.json").string(), d);
+                       (d / "plant.h5").string() + " --json " + (d / "plant.json").string());
   ASSERT_EQ(b.code, 0) << b.err;
   const json rep = json::parse(slurp(d / "plant.json"));
   ASSERT_TRUE(rep.contains("bend_calibration"));
@@ -130,7 +108,7 @@ TEST(BendCli, CalibratedBuildReproducesTargetModulus) {
     }
   EXPECT_TRUE(found);
   // The virtual test on the built model gives the target within 5 % and names it as its target.
-  const CliRun r = run("bend " + (d / "plant.h5").string() + " -q --json " + (d / "bend.json").string(), d);
+  const CliRun r = run("bend " + (d / "plant.h5").string() + " -q --json " + (d / "bend.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(slurp(d / "bend.json"));
   EXPECT_DOUBLE_EQ(j["target_modulus_pa"].get<double>(), target);
@@ -158,7 +136,7 @@ TEST(BendCli, RefusesBadInputWithOneLine) {
       {"build " + recipe.string() + " --target-modulus 0 -o " + (d / "p.h5").string(), "--target-modulus"},
   };
   for (const Case& c : cases) {
-    const CliRun r = run(c.args + json_out, d);
+    const CliRun r = run(c.args + json_out);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -1,6 +1,7 @@
 // `plantdem build` and `plantdem library` as a user meets them: a recipe becomes a readable plant model
 // with XDMF, CSV and LIGGGHTS exports and a JSON report with the documented keys; identical builds are
-// identical; each bad recipe of issue 4 ends in one line naming FILE:LINE, exit code 2 and no file; a
+// identical; each bad recipe (an unknown key, a leaf below its petiole top, moisture over 100 %, a
+// missing scan) ends in one line naming FILE:LINE, exit code 2 and no file; a
 // 12-model library is the same built on 2 threads, on 1 thread, and under mpirun with 2 ranks, skips
 // up-to-date models and resumes after an interruption.
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "solver/io/model_file.hpp"
 
 namespace fs = std::filesystem;
@@ -23,35 +25,15 @@ using nlohmann::json;
 
 namespace {
 
-struct CliRun {
-  int code = 0;
-  std::string err;
-};
+using plantdem::e2e::CliRun;
+using plantdem::e2e::slurp;
 
-CliRun run(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
-  const fs::path err = dir / ".stderr.txt";
-  const std::string cmd = prefix + std::string(PLANTDEM_EXE) + " " + args + " 2> " + err.string() + " > /dev/null";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(err);
-  return {WEXITSTATUS(status), s.str()};
+/// plantdem with `args`, after `prefix` (e.g. mpirun) when given.
+CliRun run(const std::string& args, const std::string& prefix = "") {
+  return plantdem::e2e::run_plantdem(args, prefix);
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("plantdem_build_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path fresh_dir(const std::string& name) { return plantdem::e2e::fresh_dir("build", name); }
 
 void write(const fs::path& f, const std::string& text) { std::ofstream(f) << text; }
 
@@ -82,8 +64,7 @@ TEST(BuildCli, WritesModelViewExportsAndReport) {
   const fs::path d = fresh_dir("ok");
   write(d / "r.toml", kRecipe);
   const CliRun r = run("build " + (d / "r.toml").string() + " -o " + (d / "p.h5").string() + " --json " +
-                        (d / "p.json").string() + " -q",
-                    d);
+                       (d / "p.json").string() + " -q");
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"p.h5", "p.xdmf", "p.particles.csv", "p.bonds.csv", "p.corm.multisphere.txt", "p.liggghts.data", "p.json"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
@@ -95,7 +76,7 @@ TEST(BuildCli, WritesModelViewExportsAndReport) {
   EXPECT_EQ(by_kind, bonds);  // the kinds partition the bonds
   EXPECT_EQ(j["bonds"]["paper_count"], 5876);
   for (const auto& o : j["organs"]) {
-    // Issue 4: every organ's particles carry its volume x density within 0.1 %.
+    // Every organ's particles carry its volume x density within 0.1 %.
     EXPECT_NEAR(o["particle_mass_kg"].get<double>(), o["mass_kg"].get<double>(), 1e-3 * o["mass_kg"].get<double>())
         << o["name"];
   }
@@ -119,9 +100,9 @@ TEST(BuildCli, IdenticalBuildsHashIdentically) {
   const fs::path d = fresh_dir("same");
   write(d / "r.toml", kRecipe);
   for (const char* n : {"a", "b"}) {
-    const CliRun r = run("build " + (d / "r.toml").string() + " -o " + (d / (std::string(n) + ".h5")).string() +
-                          " --no-exports -q --json " + (d / (std::string(n) + ".json")).string(),
-                      d);
+    const CliRun r =
+        run("build " + (d / "r.toml").string() + " -o " + (d / (std::string(n) + ".h5")).string() +
+            " --no-exports -q --json " + (d / (std::string(n) + ".json")).string());
     ASSERT_EQ(r.code, 0) << r.err;
   }
   const json a = json::parse(slurp(d / "a.json")), b = json::parse(slurp(d / "b.json"));
@@ -145,9 +126,8 @@ TEST(BuildCli, BadRecipesNameTheLineAndWriteNothing) {
     const fs::path out = d / "out";
     fs::create_directories(out);
     write(d / (c.name + ".toml"), c.text);
-    const CliRun r = run("build " + (d / (c.name + ".toml")).string() + " -o " + (out / "p.h5").string() + " --json " +
-                          (out / "p.json").string(),
-                      d);
+    const CliRun r = run("build " + (d / (c.name + ".toml")).string() + " -o " + (out / "p.h5").string() +
+                         " --json " + (out / "p.json").string());
     EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
     // A key after [petioles] belongs to [petioles]: the unknown key is on the recipe's last line.
     const int line = c.line > 0 ? c.line : 13;
@@ -176,9 +156,9 @@ TEST(LibraryCli, ParallelSerialAndResumedCatalogsAreIdentical) {
   const fs::path d = fresh_dir("lib");
   write_library(d);
   const std::string lib = (d / "lib.toml").string();
-  CliRun r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports", d);
+  CliRun r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run("library " + lib + " -o " + (d / "ser").string() + " --threads 1 --no-exports", d);
+  r = run("library " + lib + " -o " + (d / "ser").string() + " --threads 1 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(d / "par" / "catalog.csv");
   EXPECT_EQ(csv, slurp(d / "ser" / "catalog.csv"));
@@ -189,19 +169,19 @@ TEST(LibraryCli, ParallelSerialAndResumedCatalogsAreIdentical) {
   EXPECT_TRUE(fs::exists(d / "par" / "m0012.h5"));
 
   // Up to date: nothing rebuilt.
-  r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports", d);
+  r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("0 built, 12 up to date"), std::string::npos) << r.err;
   // An interrupted run: one model never finished (no report). The re-run builds that one only.
   fs::remove(d / "par" / "m0005.json");
   fs::remove(d / "par" / "m0005.h5");
-  r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports", d);
+  r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("1 built, 11 up to date"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(d / "par" / "catalog.csv"), csv);
   // A changed input rebuilds exactly the models it touches.
   write(d / "base.toml", std::string(kRecipe) + "wall_mm = 4.5\n");  // lands in [petioles]
-  r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports", d);
+  r = run("library " + lib + " -o " + (d / "par").string() + " --threads 2 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("12 built, 0 up to date"), std::string::npos) << r.err;
 }
@@ -211,10 +191,10 @@ TEST(LibraryCli, MpiTaskFarmWithTwoRanksGivesTheSerialCatalog) {
   const fs::path d = fresh_dir("mpi");
   write_library(d);
   const std::string lib = (d / "lib.toml").string();
-  CliRun r = run("library " + lib + " -o " + (d / "ser").string() + " --threads 1 --no-exports", d);
+  CliRun r = run("library " + lib + " -o " + (d / "ser").string() + " --threads 1 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run("library " + lib + " -o " + (d / "mpi").string() + " --threads 1 --no-exports", d,
-          "mpirun --allow-run-as-root --oversubscribe -np 2 ");
+  r = run("library " + lib + " -o " + (d / "mpi").string() + " --threads 1 --no-exports",
+          "mpirun --allow-run-as-root --oversubscribe -np 2");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("rank 1/2"), std::string::npos) << "two ranks took part: " << r.err;
   EXPECT_EQ(slurp(d / "mpi" / "catalog.csv"), slurp(d / "ser" / "catalog.csv"));
@@ -222,7 +202,7 @@ TEST(LibraryCli, MpiTaskFarmWithTwoRanksGivesTheSerialCatalog) {
 }
 
 TEST(BuildCli, SisterCormsFromTheirOwnScansKeepTheirVolumeAndAreBondedToTheMother) {
-  // Issue 4: sister corms from their own scans. The two synthetic sister scans in scans/ (PLY and OBJ,
+  // Sister corms from their own scans. The two synthetic sister scans in scans/ (PLY and OBJ,
   // with scanner artefacts) go through mesh-to-model's cleaning; their truth files give the clean volume.
   const fs::path d = fresh_dir("sisters");
   const fs::path scans = fs::path(PLANTDEM_SOURCE_DIR) / "scans";
@@ -232,9 +212,8 @@ TEST(BuildCli, SisterCormsFromTheirOwnScansKeepTheirVolumeAndAreBondedToTheMothe
                       "[[sister_corms]]\nscan = \"" + (scans / "taro-sister-corm-2.obj").string() +
                       "\"\nunits = \"mm\"\nspheres = 8\nazimuth_deg = 90\n"
                       "[petioles]\ncount = 3\nheight_cm = 12\nleaf_height_cm = 15\n");
-  const CliRun r = run("build " + (d / "r.toml").string() + " -o " + (d / "p.h5").string() + " --no-exports -q --json " +
-                           (d / "p.json").string(),
-                       d);
+  const CliRun r = run("build " + (d / "r.toml").string() + " -o " + (d / "p.h5").string() +
+                       " --no-exports -q --json " + (d / "p.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(slurp(d / "p.json"));
   const std::map<std::string, std::string> truth = {{"sister_corm_1", "taro-sister-corm-1.ply.truth.json"},

@@ -15,35 +15,16 @@
 #include <string>
 
 #include "calibration/surrogate.hpp"
+#include "cli_runner.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CmdResult {
-  int code = 0;
-  std::string out, err;
-};
+using plantdem::e2e::run_shell;
+using plantdem::e2e::slurp;
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CmdResult run_cmd(const std::string& cmd, const fs::path& dir) {
-  const std::string full = cmd + " > " + (dir / "stdout.txt").string() + " 2> " + (dir / "stderr.txt").string();
-  const int status = std::system(full.c_str());
-  return {WEXITSTATUS(status), slurp(dir / "stdout.txt"), slurp(dir / "stderr.txt")};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("plantdem_calibrate_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return plantdem::e2e::fresh_dir("calibrate", name); }
 
 const std::map<std::string, double> kTruth = {{"X1", 8.15e9}, {"X2", 1.22e9}, {"X3", 6.65e6}, {"X4", 1.18e5}, {"X5", 4.15e6}};
 
@@ -71,12 +52,13 @@ std::string exe() { return PLANTDEM_EXE; }
 TEST(CalibrateCli, BobyqaPlanWritesTablesJsonAndPlotsAndFlagsTheInertParameter) {
   const auto d = fresh_dir("bobyqa");
   const auto plan = make_plan(d);
-  const auto r = run_cmd(exe() + " calibrate " + plan.string() + " --json " + (d / "summary.json").string(), d);
+  const auto r =
+      run_shell(exe() + " calibrate " + plan.string() + " --json " + (d / "summary.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
   EXPECT_EQ(slurp(d / "summary.json"), slurp(d / "out" / "results.json"));
   EXPECT_EQ(j["method"], "bobyqa");
-  // Truth within 10 % for the identifiable parameters; mean r >= 0.95 (issue 7).
+  // Truth within 10 % for the identifiable parameters; mean r >= 0.95.
   EXPECT_GE(j["optimum"]["R_C"].get<double>() * 0.5 + j["optimum"]["R_L"].get<double>() * 0.5, 0.95);
   for (const char* p : {"X1", "X3", "X4"})
     EXPECT_NEAR(j["optimum"]["params"][p].get<double>() / kTruth.at(p), 1.0, 0.10) << p;
@@ -95,10 +77,10 @@ TEST(CalibrateCli, BobyqaPlanWritesTablesJsonAndPlotsAndFlagsTheInertParameter) 
 TEST(CalibrateCli, ARerunResumesFromTheEvaluationsFileWithTheSameResult) {
   const auto d = fresh_dir("resume");
   const auto plan = make_plan(d, "", "steepest_ascent");
-  const auto a = run_cmd(exe() + " calibrate " + plan.string(), d);
+  const auto a = run_shell(exe() + " calibrate " + plan.string());
   ASSERT_EQ(a.code, 0) << a.err;
   const std::string first = slurp(d / "out" / "results.json");
-  const auto b = run_cmd(exe() + " calibrate " + plan.string(), d);
+  const auto b = run_shell(exe() + " calibrate " + plan.string());
   ASSERT_EQ(b.code, 0) << b.err;
   const auto j = nlohmann::json::parse(first);
   // Every evaluation of the second run comes from the first run's file.
@@ -117,10 +99,12 @@ TEST(CalibrateCli, MpiTaskFarmGivesTheSerialJson) {
   fs::create_directories(serial);
   fs::create_directories(farm);
   const auto ps = make_plan(serial), pf = make_plan(farm);
-  const auto a = run_cmd(exe() + " calibrate -q " + ps.string(), serial);
+  const auto a = run_shell(exe() + " calibrate -q " + ps.string());
   ASSERT_EQ(a.code, 0) << a.err;
-  const auto b = run_cmd("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-                         "mpirun -np 2 " + exe() + " calibrate -q " + pf.string(), farm);
+  const auto b = run_shell(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+      "mpirun -np 2 " +
+      exe() + " calibrate -q " + pf.string());
   ASSERT_EQ(b.code, 0) << b.err;
   if (b.err.find("built without MPI") != std::string::npos) GTEST_SKIP() << "plantdem built without MPI";
   // The plan paths differ; everything else is the same to the last digit.
@@ -144,7 +128,7 @@ TEST(CalibrateCli, BadPlansStopBeforeAnySimulationWithOneLine) {
   for (const auto& c : cases) {
     const auto d = fresh_dir("bad_" + c.name);
     const auto plan = make_plan(d, c.params, "bobyqa", c.measured);
-    const auto r = run_cmd(exe() + " calibrate " + plan.string() + " --json " + (d / "s.json").string(), d);
+    const auto r = run_shell(exe() + " calibrate " + plan.string() + " --json " + (d / "s.json").string());
     EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(plan.string()), std::string::npos) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
@@ -157,10 +141,11 @@ TEST(CalibrateCli, BadPlansStopBeforeAnySimulationWithOneLine) {
 TEST(CalibrateCli, EvaluationsOfTable5StillGiveThePapersOptimum) {
   const auto d = fresh_dir("table5");
   const fs::path csv = fs::path(PLANTDEM_SOURCE_DIR) / "tests" / "data" / "paper_table5.csv";
-  const auto r = run_cmd(exe() + " calibrate --evaluations " + csv.string() + " --json " + (d / "t5.json").string(), d);
+  const auto r =
+      run_shell(exe() + " calibrate --evaluations " + csv.string() + " --json " + (d / "t5.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(d / "t5.json"));
-  // Issue 7: step 6.3-6.45 and X1 = 8.15e9 N/m^3 within 1.5 %.
+  // The paper's optimum: step 6.3-6.45 and X1 = 8.15e9 N/m^3 within 1.5 %.
   EXPECT_GE(j["optimum"]["step"].get<double>(), 6.3);
   EXPECT_LE(j["optimum"]["step"].get<double>(), 6.45);
   EXPECT_NEAR(j["optimum"]["params"]["X1"].get<double>() / 8.15e9, 1.0, 0.015);

@@ -1,4 +1,4 @@
-// Issue 7 "A calibration that must find known answers", on the DEM pull (slow): SYNTHETIC bench curves
+// A calibration that must find known answers, on the DEM pull (slow): SYNTHETIC bench curves
 // of the compact plant in the quick configuration with the paper's calibrated X3 and X4 (corm-soil bond
 // stiffness and critical stress; made with pull::simulate directly, no hidden effect), calibrated by
 // BOBYQA from the middle of Table 3's ranges of X3, X4 and X5. Every parameter the curves identify is

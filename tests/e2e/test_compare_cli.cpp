@@ -16,40 +16,19 @@
 #include <string>
 
 #include "../unit/pull_fixtures.hpp"
+#include "cli_runner.hpp"
 
 namespace fs = std::filesystem;
 using namespace plantdem::test;
 
 namespace {
 
-struct CmdResult {
-  int code = 0;
-  std::string out, err;
-};
+using plantdem::e2e::CliRun;
+using plantdem::e2e::run_plantdem;
+using plantdem::e2e::run_shell;
+using plantdem::e2e::slurp;
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CmdResult run_cmd(const std::string& cmd, const fs::path& dir) {
-  const std::string full = cmd + " > " + (dir / "stdout.txt").string() + " 2> " + (dir / "stderr.txt").string();
-  const int status = std::system(full.c_str());
-  return {WEXITSTATUS(status), slurp(dir / "stdout.txt"), slurp(dir / "stderr.txt")};
-}
-
-CmdResult run_plantdem(const std::string& args, const fs::path& dir, const std::string& env = "") {
-  return run_cmd(env + (env.empty() ? "" : " ") + std::string(PLANTDEM_EXE) + " " + args, dir);
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("plantdem_compare_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return plantdem::e2e::fresh_dir("compare", name); }
 
 const std::vector<double> kSpeeds = {0.1, 0.2, 0.3, 0.4, 0.5};
 
@@ -99,7 +78,8 @@ void expect_no_outputs(const fs::path& d) {
 }
 
 /// Non-zero exit, one error line that names `where` (file:line) and says `word` and `fix`.
-void expect_error(const CmdResult& r, const std::string& where, const std::string& word, const std::string& fix) {
+void expect_error(const CliRun& r, const std::string& where, const std::string& word,
+                  const std::string& fix) {
   EXPECT_NE(r.code, 0);
   const auto pos = r.err.find("plantdem: error: ");
   ASSERT_NE(pos, std::string::npos) << r.err;
@@ -141,7 +121,7 @@ std::vector<std::string> img_sources(const std::string& html) {
 
 TEST(CompareCli, NamesTheFailingBreakoutInJsonConsoleAndReport) {
   const fs::path d = fresh_dir("ok");
-  const CmdResult r = run_plantdem("compare" + write_bench(d) + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + write_bench(d) + outputs(d));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("where it fails: breakout peak"), std::string::npos) << r.out;
 
@@ -180,7 +160,7 @@ TEST(CompareCli, NamesTheFailingBreakoutInJsonConsoleAndReport) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 
   // A second run replaces the report in place.
-  const CmdResult again = run_plantdem("compare" + write_bench(d) + outputs(d), d);
+  const CliRun again = run_plantdem("compare" + write_bench(d) + outputs(d));
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_TRUE(fs::is_regular_file(d / "report" / "index.html"));
   for (const auto& e : fs::directory_iterator(d))
@@ -191,11 +171,11 @@ TEST(CompareCli, ReportRendersInHeadlessChromium) {
   const fs::path d = fresh_dir("chromium");
   const std::string chromium = chromium_cmd(d);
   if (chromium.empty()) GTEST_SKIP() << "chromium not installed (apt-get install chromium): report not rendered";
-  const CmdResult r = run_plantdem("compare" + write_bench(d) + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + write_bench(d) + outputs(d));
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path index = fs::absolute(d / "report" / "index.html");
 
-  const CmdResult dom = run_cmd(chromium + " --dump-dom file://" + index.string(), d);
+  const CliRun dom = run_shell(chromium + " --dump-dom file://" + index.string());
   ASSERT_EQ(dom.code, 0) << dom.err;
   const auto imgs = img_sources(dom.out);
   EXPECT_EQ(imgs.size(), 12u) << dom.out.substr(0, 400);
@@ -206,7 +186,8 @@ TEST(CompareCli, ReportRendersInHeadlessChromium) {
   EXPECT_EQ(m[2], m[1]) << "plots that decoded in the browser";
 
   const fs::path shot = d / "report.png";
-  const CmdResult s = run_cmd(chromium + " --window-size=1100,1600 --screenshot=" + shot.string() + " file://" + index.string(), d);
+  const CliRun s = run_shell(chromium + " --window-size=1100,1600 --screenshot=" + shot.string() +
+                             " file://" + index.string());
   ASSERT_EQ(s.code, 0) << s.err;
   ASSERT_TRUE(fs::is_regular_file(shot));
   EXPECT_GT(fs::file_size(shot), 20000u);  // a rendered page with plots, not a blank one
@@ -226,7 +207,7 @@ TEST(CompareCli, MissingColumn) {
     out << line.substr(0, a) << line.substr(b) << "\n";
   }
   write_file(d / "bench_0.3_0.csv", out.str());
-  const CmdResult r = run_plantdem("compare" + args + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + args + outputs(d));
   expect_error(r, (d / "bench_0.3_0.csv").string() + ":5", "missing column F_L_N", "add the pull force as F_L_N");
   expect_no_outputs(d);
 }
@@ -239,7 +220,7 @@ TEST(CompareCli, MixedUnits) {
   CsvOptions o = bench_options(5);
   o.f_l_in_kn = true;
   write_file(d / "bench_0.5_1.csv", pull_csv(p, o));
-  const CmdResult r = run_plantdem("compare" + args + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + args + outputs(d));
   expect_error(r, (d / "bench_0.5_1.csv").string() + ":5", "mixed units", "convert this column to F_L_N");
   expect_no_outputs(d);
 }
@@ -256,7 +237,7 @@ TEST(CompareCli, NonMonotonicTime) {
   std::string out;
   for (const auto& l : lines) out += l + "\n";
   write_file(d / "bench_0.2_1.csv", out);
-  const CmdResult r = run_plantdem("compare" + args + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + args + outputs(d));
   expect_error(r, (d / "bench_0.2_1.csv").string() + ":106", "does not increase", "sort the rows by time");
   expect_no_outputs(d);
 }
@@ -271,7 +252,7 @@ TEST(CompareCli, NanRow) {
   std::string out;
   for (const auto& l : lines) out += l + "\n";
   write_file(d / "bench_0.4_0.csv", out);
-  const CmdResult r = run_plantdem("compare" + args + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + args + outputs(d));
   expect_error(r, (d / "bench_0.4_0.csv").string() + ":300", "not a finite number", "fix or delete the row");
   expect_no_outputs(d);
 }
@@ -279,7 +260,7 @@ TEST(CompareCli, NanRow) {
 TEST(CompareCli, ConditionWithoutSimulatedRun) {
   const fs::path d = fresh_dir("unpaired");
   const std::string args = write_bench(d, {0.1, 0.2, 0.3, 0.4});
-  const CmdResult r = run_plantdem("compare" + args + outputs(d), d);
+  const CliRun r = run_plantdem("compare" + args + outputs(d));
   expect_error(r, (d / "bench_0.5_0.csv").string() + ":2", "no simulated run has this condition",
                "run the pull simulation at 0.5 m/s");
   expect_no_outputs(d);
@@ -289,7 +270,8 @@ TEST(CompareCli, RunFolderWithoutSensors) {
   const fs::path d = fresh_dir("nosensors");
   const std::string args = write_bench(d);
   fs::create_directories(d / "empty_run");
-  const CmdResult r = run_plantdem("compare " + (d / "empty_run").string() + args.substr(args.find(' ', 1)) + outputs(d), d);
+  const CliRun r =
+      run_plantdem("compare " + (d / "empty_run").string() + args.substr(args.find(' ', 1)) + outputs(d));
   expect_error(r, (d / "empty_run").string(), "no sensors.csv", "pass a folder written by the pull simulation");
   expect_no_outputs(d);
 }
@@ -298,7 +280,7 @@ TEST(CompareCli, GnuplotMissingFailsBeforeAnyOutput) {
   const fs::path d = fresh_dir("nognuplot");
   const std::string args = write_bench(d);
   fs::create_directories(d / "emptybin");
-  const CmdResult r = run_plantdem("compare" + args + outputs(d), d, "PATH=" + (d / "emptybin").string());
+  const CliRun r = run_plantdem("compare" + args + outputs(d), "PATH=" + (d / "emptybin").string());
   expect_error(r, "--report", "gnuplot not found", "install gnuplot");
   expect_no_outputs(d);
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "../unit/pull_fixtures.hpp"
+#include "cli_runner.hpp"
 #include "diagnosis/ledger.hpp"
 #include "pull/compact_plant.hpp"
 #include "solver/io/model_file.hpp"
@@ -20,31 +21,11 @@ using namespace plantdem::test;
 
 namespace {
 
-struct CmdResult {
-  int code = 0;
-  std::string out, err;
-};
+using plantdem::e2e::slurp;
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path fresh_dir(const std::string& name) { return plantdem::e2e::fresh_dir("diagnose", name); }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("plantdem_diagnose_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-CmdResult plantdem(const std::string& args, const fs::path& dir) {
-  const std::string full = std::string(PLANTDEM_EXE) + " " + args + " > " + (dir / "stdout.txt").string() + " 2> " +
-                           (dir / "stderr.txt").string();
-  const int status = std::system(full.c_str());
-  return {WEXITSTATUS(status), slurp(dir / "stdout.txt"), slurp(dir / "stderr.txt")};
-}
+plantdem::e2e::CliRun plantdem(const std::string& args) { return plantdem::e2e::run_plantdem(args); }
 
 std::string good_csv(double speed, unsigned seed) {
   SynthPull p;
@@ -113,7 +94,7 @@ TEST(DiagnoseCli, BadInputFailsBeforeAnySimulation) {
       {"add-effect viscous_drag" + m + " --measured " + good + " --start coefficient -o " + (d / "p2.h5").string(), "PARAM=VALUE"},
   };
   for (const auto& c : cases) {
-    const auto r = plantdem(c.args, d);
+    const auto r = plantdem(c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << "\n" << r.err;
     // One line, and nothing written.
@@ -134,8 +115,7 @@ TEST(HistoryCli, PrintsTheLedgerAndPlotsTheFall) {
                 0.5, {{"0.1 m/s", 0.1, 0.55, 0.5}, {"0.3 m/s", 0.3, 0.64, 0.5}}, {"b1.csv"}, "2026-12-17T08:10:00Z", "c"};
   plantdem::diagnosis::append_to_ledger(d / "ledger.json", {a, b});
   const auto r = plantdem("history " + (d / "ledger.json").string() + " --json " + (d / "h.json").string() +
-                              " --plot " + (d / "h.png").string(),
-                          d);
+                          " --plot " + (d / "h.png").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("plant2.h5"), std::string::npos);
   EXPECT_NE(r.out.find("viscous_drag"), std::string::npos);
@@ -150,7 +130,7 @@ TEST(HistoryCli, PrintsTheLedgerAndPlotsTheFall) {
   EXPECT_EQ(png.substr(1, 3), "PNG");
   // A file that is not a ledger: exit 2 naming it.
   write_file(d / "not.json", "{\"entries\": []}");
-  const auto bad = plantdem("history " + (d / "not.json").string(), d);
+  const auto bad = plantdem("history " + (d / "not.json").string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("not.json"), std::string::npos);
   fs::remove_all(d);

@@ -12,31 +12,19 @@
 #include <sstream>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "effects/effect_table.hpp"
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-}  // namespace
+using plantdem::e2e::slurp;
 
 TEST(EffectsCli, JsonListsEveryEffectWithItsParameters) {
-  const fs::path dir = fs::temp_directory_path() / ("plantdem_effects_cli_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = plantdem::e2e::fresh_dir("effects_cli", "json");
   const fs::path json = dir / "effects.json";
-  const std::string cmd = std::string(PLANTDEM_EXE) + " effects --json " + json.string() + " > " +
-                          (dir / "stdout.txt").string() + " 2> " + (dir / "stderr.txt").string();
-  const int status = std::system(cmd.c_str());
-  ASSERT_EQ(WEXITSTATUS(status), 0) << slurp(dir / "stderr.txt");
-  const std::string out = slurp(dir / "stdout.txt");
+  const plantdem::e2e::CliRun r = plantdem::e2e::run_plantdem("effects --json " + json.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string& out = r.out;
   const auto j = nlohmann::json::parse(slurp(json));
   ASSERT_EQ(j.at("effects").size(), plantdem::effects::effect_table().size());
   ASSERT_EQ(j.at("effects").size(), 6u);
@@ -56,19 +44,15 @@ TEST(EffectsCli, JsonListsEveryEffectWithItsParameters) {
     }
   }
   for (const auto& f : fs::directory_iterator(dir))
-    EXPECT_TRUE(f.path().filename() == "effects.json" || f.path().extension() == ".txt")
-        << "left behind: " << f.path();
+    EXPECT_EQ(f.path().filename(), "effects.json") << "left behind: " << f.path();
   fs::remove_all(dir);
 }
 
 TEST(EffectsCli, UnwritableJsonPathFailsWithOneLine) {
-  const fs::path dir = fs::temp_directory_path() / ("plantdem_effects_cli_bad_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string cmd = std::string(PLANTDEM_EXE) + " effects --json " + (dir / "no/such/dir/e.json").string() +
-                          " > /dev/null 2> " + (dir / "stderr.txt").string();
-  const int status = std::system(cmd.c_str());
-  EXPECT_NE(WEXITSTATUS(status), 0);
-  EXPECT_NE(slurp(dir / "stderr.txt").find("does not exist"), std::string::npos) << "the message names the missing folder";
+  const fs::path dir = plantdem::e2e::fresh_dir("effects_cli", "bad");
+  const plantdem::e2e::CliRun r =
+      plantdem::e2e::run_plantdem("effects --json " + (dir / "no/such/dir/e.json").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << "the message names the missing folder";
   fs::remove_all(dir);
 }

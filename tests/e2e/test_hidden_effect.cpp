@@ -1,4 +1,4 @@
-// Data with a hidden effect (issue 6), on the quick configuration from the command line: synth-bench
+// Data with a hidden effect, on the quick configuration from the command line: synth-bench
 // makes bench curves from a truth that has an effect (or a changed parameter, or nothing) the model
 // lacks, with noise, offset and a time shift; diagnose must name the hidden effect first, the parameter
 // in the parameter case and "none" in the null case; add-effect must bring the RMSE down by at least
@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "pull/compact_plant.hpp"
 #include "solver/io/model_file.hpp"
 
@@ -32,17 +33,10 @@ const std::string kCaches = std::string(" --cache ") + PLANTDEM_TEST_PULL_CACHE 
 // Model parameters as candidates: ones that act from the pull on (no new bed to settle per probe).
 const std::string kParams = " --params X3,X4,petiole_steel.static_friction";
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using plantdem::e2e::slurp;
 
 int plantdem(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(PLANTDEM_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return plantdem::e2e::run_plantdem_logged(args, log);
 }
 
 fs::path work() {
@@ -111,7 +105,7 @@ TEST_P(HiddenEffect, IsRankedFirstAndCalibrated) {
 
   const json a = add_effect(c.effect, c.effect, measured);
   const double before = a.at("rmse_before"), after = a.at("rmse_after"), noise = a.at("noise");
-  // The issue's bar: at least 50 % down, and within 1.5 times the noise of the bench curves.
+  // The bar add-effect must clear: at least 50 % down, and within 1.5 times the noise of the bench curves.
   EXPECT_LE(after, 0.5 * before);
   EXPECT_LE(after, 1.5 * noise);
   // Recovered within 25 % of the truth.

@@ -12,33 +12,18 @@
 #include <sstream>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "solver/io/model_file.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = 0;
-  std::string err;
-};
+using plantdem::e2e::CliRun;
 
-CliRun run(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(PLANTDEM_EXE) + " mesh-to-model " + args + " 2> " + err.string() + " > /dev/null";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WEXITSTATUS(status), s.str()};
-}
+CliRun run(const std::string& args) { return plantdem::e2e::run_plantdem("mesh-to-model " + args); }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("plantdem_m2m_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return plantdem::e2e::fresh_dir("m2m", name); }
 
 /// Ascii STL of an ellipsoid with semi-axes a, b, c (in the file's unit), latitude/longitude grid.
 void write_ellipsoid_stl(const fs::path& f, double a, double b, double c, int n = 48) {
@@ -91,7 +76,7 @@ TEST(MeshToModelCli, EllipsoidGivesModelExportsAndReport) {
   const fs::path d = fresh_dir("ok");
   const double a = 32.1, b = 32.2, c = 41.5;  // mm: the paper's mother corm as an ellipsoid
   write_ellipsoid_stl(d / "e.stl", a, b, c);
-  const CliRun r = run((d / "e.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "e.stl").string() + " " + outputs(d));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto model = plantdem::io::read_model(d / "m.h5");
   ASSERT_EQ(model.templates.size(), 1u);
@@ -109,15 +94,15 @@ TEST(MeshToModelCli, EllipsoidGivesModelExportsAndReport) {
   EXPECT_TRUE(j["clean"]["manifold"].get<bool>());
   EXPECT_EQ(j["clean"]["self_intersections"].get<long>(), 0);
   // The polygonal ellipsoid (n = 48) has 0.3 % less volume than the smooth one; cleaning and remeshing
-  // keep it within 2 % (issue 2's volume tolerance).
+  // keep it within 2 % (the tolerance on a cleaned scan's volume).
   const double v_true = 4.0 / 3.0 * std::numbers::pi * a * b * c;
   EXPECT_NEAR(j["clean"]["volume_mm3"].get<double>(), v_true, 0.02 * v_true);
-  // Height along z after alignment: within 1 mm of 2c (issue 2's dimension tolerance).
+  // Height along z after alignment: within 1 mm of 2c (the tolerance on its dimensions).
   EXPECT_NEAR(j["clean"]["dims_mm"][2].get<double>(), 2 * c, 1.0);
   // Mass is the cleaned volume times the density exactly (same numbers, one multiplication).
   EXPECT_NEAR(j["mass"]["mass_kg"].get<double>(), j["clean"]["volume_mm3"].get<double>() * 1e-9 * 1540.0, 1e-12);
   EXPECT_LE(j["fill"]["spheres"].get<int>(), 58);
-  EXPECT_GE(j["fill"]["coverage"].get<double>(), 0.90);  // issue 2: 58 spheres on a corm-sized ellipsoid
+  EXPECT_GE(j["fill"]["coverage"].get<double>(), 0.90);  // 58 spheres on a corm-sized ellipsoid
   EXPECT_LE(j["fill"]["outside_fraction"].get<double>(), 0.03);
   // The spheres carry the real mass: corrected density times summed sphere volume equals the mass.
   const auto& t = model.templates[0];
@@ -130,7 +115,7 @@ TEST(MeshToModelCli, EllipsoidGivesModelExportsAndReport) {
 TEST(MeshToModelCli, EmptyFile) {
   const fs::path d = fresh_dir("empty");
   std::ofstream(d / "empty.stl").close();
-  const CliRun r = run((d / "empty.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "empty.stl").string() + " " + outputs(d));
   expect_one_line_error(r, d / "empty.stl", "empty");
   expect_no_outputs(d);
 }
@@ -145,7 +130,7 @@ TEST(MeshToModelCli, TruncatedBinaryStl) {
   const std::vector<char> tris(2 * 50, 0);
   o.write(tris.data(), static_cast<std::streamsize>(tris.size()));
   o.close();
-  const CliRun r = run((d / "t.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "t.stl").string() + " " + outputs(d));
   expect_one_line_error(r, d / "t.stl", "truncated");
   expect_no_outputs(d);
 }
@@ -158,7 +143,7 @@ TEST(MeshToModelCli, NanCoordinates) {
     o << "solid bad\nfacet normal 0 0 0\nouter loop\nvertex nan 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
          "endloop\nendfacet\nendsolid bad\n";
   }
-  const CliRun r = run((d / "n.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "n.stl").string() + " " + outputs(d));
   expect_one_line_error(r, d / "n.stl", "NaN");
   expect_no_outputs(d);
 }
@@ -166,18 +151,18 @@ TEST(MeshToModelCli, NanCoordinates) {
 TEST(MeshToModelCli, MetresWithoutUnitsIsRefusedAndNamesTheFix) {
   const fs::path d = fresh_dir("metres");
   write_ellipsoid_stl(d / "m_in_metres.stl", 0.0321, 0.0322, 0.0415);
-  const CliRun r = run((d / "m_in_metres.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "m_in_metres.stl").string() + " " + outputs(d));
   expect_one_line_error(r, d / "m_in_metres.stl", "--units m");
   expect_no_outputs(d);
   // With the unit given, the same file is a valid corm.
-  const CliRun ok = run((d / "m_in_metres.stl").string() + " --units m " + outputs(d), d);
+  const CliRun ok = run((d / "m_in_metres.stl").string() + " --units m " + outputs(d));
   EXPECT_EQ(ok.code, 0) << ok.err;
 }
 
 TEST(MeshToModelCli, UnknownFormat) {
   const fs::path d = fresh_dir("unknown");
   std::ofstream(d / "scan.foo") << "some bytes that are no mesh\n";
-  const CliRun r = run((d / "scan.foo").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "scan.foo").string() + " " + outputs(d));
   expect_one_line_error(r, d / "scan.foo", "format");
   expect_no_outputs(d);
 }
@@ -195,7 +180,7 @@ TEST(MeshToModelCli, FlatPatch) {
       }
     o << "endsolid flat\n";
   }
-  const CliRun r = run((d / "flat.stl").string() + " " + outputs(d), d);
+  const CliRun r = run((d / "flat.stl").string() + " " + outputs(d));
   expect_one_line_error(r, d / "flat.stl", "flat");
   expect_no_outputs(d);
 }
@@ -203,7 +188,7 @@ TEST(MeshToModelCli, FlatPatch) {
 TEST(MeshToModelCli, ImpossibleDensityNamesTheOption) {
   const fs::path d = fresh_dir("density");
   write_ellipsoid_stl(d / "e.stl", 30, 30, 40, 12);
-  const CliRun r = run((d / "e.stl").string() + " --density 1.54 " + outputs(d), d);
+  const CliRun r = run((d / "e.stl").string() + " --density 1.54 " + outputs(d));
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("--density"), std::string::npos) << r.err;
   expect_no_outputs(d);

@@ -3,7 +3,7 @@
 // and pulled by `plantdem pull --quick`, both from the command line. The checks are test_pull_quick's
 // on the built plant: the protocol's order (touch, pull start, slip stop, peak, detachment), a breakout
 // peak well above the hanging weight (at least 3x), F_L after detachment at the weight of the plant and
-// its carried soil within 5 % (issue 5), nothing lost or created, and the pulled plant is the built one
+// its carried soil within 5 %, nothing lost or created, and the pulled plant is the built one
 // (its mass equals the build report's to round-off). Label slow: the build, the settling of a bed and
 // the pull take a few minutes of one core.
 #include <gtest/gtest.h>
@@ -14,27 +14,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string err;
-};
+using plantdem::e2e::CliRun;
 
-CliRun plantdem(const std::string& args) {
-  const fs::path err = fs::path(testing::TempDir()) / "pull_built_stderr.txt";
-  const std::string cmd = std::string(PLANTDEM_EXE) + " " + args + " 2> " + err.string() + " > /dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.err = ss.str();
-  return r;
-}
+CliRun plantdem(const std::string& args) { return plantdem::e2e::run_plantdem(args); }
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "pull/compact_plant.hpp"
 #include "solver/io/model_file.hpp"
 
@@ -15,23 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string err;
-};
+using plantdem::e2e::CliRun;
 
-CliRun plantdem(const std::string& args) {
-  const fs::path err = fs::path(testing::TempDir()) / "pull_cli_stderr.txt";
-  const std::string cmd = std::string(PLANTDEM_EXE) + " " + args + " 2> " + err.string() + " > /dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.err = ss.str();
-  return r;
-}
+CliRun plantdem(const std::string& args) { return plantdem::e2e::run_plantdem(args); }
 
 fs::path plant_file() {
   static const fs::path f = [] {

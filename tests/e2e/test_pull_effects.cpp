@@ -1,4 +1,4 @@
-// Effects in the quick pull end to end (issue 6): root anchorage raises the breakout peak; the
+// Effects in the quick pull end to end: root anchorage raises the breakout peak; the
 // measurement chain changes only what the load cells record (the recorded series is exactly
 // apply_measurement_chain of the series the same pull records without it); a pull with every stateful
 // effect resumes from a checkpoint bit-identically. Label slow: three quick pulls and three short ones.

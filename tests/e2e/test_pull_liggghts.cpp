@@ -1,4 +1,4 @@
-// Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5, "Cross-check with a peer engine"):
+// Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8, a peer engine:
 // the quick bin settled by plantdem around the held paper-size corm (no petioles), exported, and the
 // corm pulled out at 0.3 m/s in both engines from the same positions and parameters. The export checks
 // need no LIGGGHTS; the curve comparison skips when `liggghts` is not on PATH. About 20 s of one core
@@ -157,7 +157,7 @@ TEST(PullLiggghts, QuickBedPullOutCurvesAgreeWithLiggghts) {
   RecordProperty("peak_plantdem_N", std::to_string(r.peak_plantdem));
   RecordProperty("peak_liggghts_N", std::to_string(r.peak_liggghts));
   RecordProperty("pearson_r", std::to_string(r.pearson_r));
-  // The issue's acceptance: peaks within 15 %, Pearson r >= 0.8 on the common time base. Measured here:
+  // The cross-check's bar: peaks within 15 %, Pearson r >= 0.8 on the common time base. Measured here:
   // peaks 10.7 N (plantdem) and 10.2 N (LIGGGHTS), 5 % apart, r = 0.986 over 0.2 s (40 windows); an
   // earlier settle of the same inputs gave 10.2 N and 9.3 N (9 %), r = 0.986 (docs/pull.md).
   EXPECT_LE(r.peak_difference, 0.15) << "plantdem " << r.peak_plantdem << " N, LIGGGHTS " << r.peak_liggghts

@@ -1,4 +1,4 @@
-// End-to-end pull on the quick configuration (issue 5 checks): the compact plant planted in the quick
+// End-to-end pull on the quick configuration: the compact plant planted in the quick
 // soil bin, settled, pulled until it is out. The phases of the curves, the hanging weight after
 // detachment, the particle and mass bookkeeping and the bed reuse are tested facts with tolerances.
 // Label slow: each pull takes about a minute of one core.

@@ -1,4 +1,4 @@
-// The pull's run.h5 and run.xdmf (issue 5 "Output"): the compact plant pulled in the quick configuration
+// The pull's run.h5 and run.xdmf: the compact plant pulled in the quick configuration
 // with particle snapshots every 0.005 s. The snapshot count and spacing follow the interval, the last
 // snapshot is the run's final state (its time, step and plate rise equal the run's last sample), every
 // particle carries its organ (soil its own id), and every dataset the XDMF sidecar names exists. A run

@@ -96,15 +96,16 @@ TEST_P(SampleScan, CleansToAClosedMeshWithTheTrueVolumeAndDimensions) {
     cleaned = clean_mesh(in.mesh, CleanOptions{}, report);
   }
 
-  // The guarantees of the clean stage (issue 2), checked independently of its own report.
+  // The guarantees of the clean stage (closed, manifold, no self-intersection, outward), checked
+  // independently of its own report.
   EXPECT_TRUE(is_closed(cleaned));
   EXPECT_TRUE(is_manifold(cleaned));
   EXPECT_EQ(count_self_intersections(cleaned), 0);
   EXPECT_TRUE(report.closed && report.manifold && report.outward) << "the report agrees with the checks";
 
   // Outward: the divergence-theorem volume of an outward mesh is positive. Within 2 % of the clean
-  // surface's volume (issue 2): the scan's noise (0.1 mm) and hole filling move it far less, so this
-  // fails when islands, spikes or fins survive or the remesh shrinks the corm.
+  // surface's volume (the tolerance on a cleaned scan): the scan's noise (0.1 mm) and hole filling move it
+  // far less, so this fails when islands, spikes or fins survive or the remesh shrinks the corm.
   const MassProperties mp = mass_properties(cleaned, 1540.0);
   const double volume_mm3 = mp.volume * 1e9;
   EXPECT_GT(volume_mm3, 0.0) << "inward faces";
@@ -133,7 +134,7 @@ TEST(SampleScans, FolderHoldsSyntheticScansOfEveryKindWithProvenance) {
     const auto truth = truth_of(s);
     ASSERT_FALSE(truth.is_null()) << s << " has no .truth.json sidecar";
     EXPECT_EQ(truth.at("synthetic"), true) << s;
-    // Kept small for the repository (the issue's sample scans are examples, not a data set).
+    // Kept small for the repository (the sample scans are examples, not a data set).
     EXPECT_LT(fs::file_size(s), 2u * 1024u * 1024u) << s;
   }
   // Every reader path the property test exercises: binary STL, PLY, OBJ, OFF and a point cloud.

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "analysis/compare.hpp"
+#include "cli_runner.hpp"
 #include "pull/compact_plant.hpp"
 #include "solver/io/model_file.hpp"
 
@@ -40,27 +41,22 @@ const fs::path& dir() {
   return d;
 }
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using plantdem::e2e::slurp;
 
 constexpr double kRate = 500.0, kShift = 0.05, kNoise = 0.8, kOffset = 1.5;
 
 /// Runs synth-bench at 0.5 m/s into dir()/name and returns the bench CSV it wrote.
 fs::path synth(const std::string& name, double noise, double offset, double shift, int seed) {
   const fs::path out = dir() / name;
-  std::ostringstream cmd;
-  cmd << "PLANTDEM_CACHE=" << kBeds.string() << " " << PLANTDEM_EXE << " synth-bench --model "
-      << (dir() / "plant.h5").string() << " --quick --speed 0.5 --effect viscous_drag"
-      << " --set viscous_drag.coefficient=20 --set X4=1.0e5 --noise " << noise << " --offset " << offset
-      << " --rate " << kRate << " --shift " << shift << " --seed " << seed << " --cache " << kPulls.string()
-      << " -o " << out.string() << " --json " << (out.string() + ".json") << " > " << (dir() / "stdout.txt").string()
-      << " 2> " << (dir() / (name + ".log")).string();
-  const int status = std::system(cmd.str().c_str());
-  EXPECT_EQ(WEXITSTATUS(status), 0) << slurp(dir() / (name + ".log"));
+  std::ostringstream args;
+  args << "synth-bench --model " << (dir() / "plant.h5").string()
+       << " --quick --speed 0.5 --effect viscous_drag"
+       << " --set viscous_drag.coefficient=20 --set X4=1.0e5 --noise " << noise << " --offset " << offset
+       << " --rate " << kRate << " --shift " << shift << " --seed " << seed << " --cache " << kPulls.string()
+       << " -o " << out.string() << " --json " << (out.string() + ".json");
+  const fs::path log = dir() / (name + ".log");
+  const int code = plantdem::e2e::run_plantdem_logged(args.str(), log, "PLANTDEM_CACHE=" + kBeds.string());
+  EXPECT_EQ(code, 0) << slurp(log);
   return out / "bench_0.5_m_s.csv";
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "pull/compact_plant.hpp"
 #include "solver/io/model_file.hpp"
 
@@ -28,23 +29,14 @@ const fs::path& dir() {
   return d;
 }
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 /// Runs synth-bench with `extra` options on the compact plant; expects failure with `text` in stderr.
 void expect_refused(const std::string& extra, const std::string& text) {
   const fs::path out = dir() / "out", beds = dir() / "beds";
-  const std::string cmd = "PLANTDEM_CACHE=" + beds.string() + " " + std::string(PLANTDEM_EXE) +
-                          " synth-bench --model " + (dir() / "plant.h5").string() + " --quick -o " + out.string() +
-                          " " + extra + " > " + (dir() / "stdout.txt").string() + " 2> " +
-                          (dir() / "stderr.txt").string();
-  const int status = std::system(cmd.c_str());
-  const std::string err = slurp(dir() / "stderr.txt");
-  EXPECT_NE(WEXITSTATUS(status), 0) << extra;
+  const plantdem::e2e::CliRun r = plantdem::e2e::run_plantdem(
+      "synth-bench --model " + (dir() / "plant.h5").string() + " --quick -o " + out.string() + " " + extra,
+      "PLANTDEM_CACHE=" + beds.string());
+  const std::string& err = r.err;
+  EXPECT_NE(r.code, 0) << extra;
   EXPECT_NE(err.find(text), std::string::npos) << extra << "\n" << err;
   // One line: the message names the option and the fix, nothing else.
   EXPECT_LE(std::count(err.begin(), err.end(), '\n'), 1) << err;
