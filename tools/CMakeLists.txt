@@ -11,6 +11,7 @@ add_library(plantdem_tools
   plant_job.cpp
   cmd_compare.cpp
   cmd_pull.cpp
+  sim_options.cpp
   cmd_effects.cpp
   cmd_synth_bench.cpp
   cmd_diagnose.cpp

@@ -20,7 +20,9 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "support/format.hpp"
 #include "tools/commands.hpp"
+#include "tools/sim_options.hpp"
 
 namespace plantdem::tools {
 
@@ -30,22 +32,18 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct Args {
-  std::string effect, model, output, json_path, cache, bed_cache, ledger;
+  std::string effect, model, output, json_path, ledger;
   std::vector<std::string> measured, params, start;
-  bool quick = false;
-  int threads = 0, max_evaluations = 40;
+  SimFlags sim;
+  int max_evaluations = 40;
 };
 
-std::string f(const char* fm, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, fm, v);
-  return b;
-}
+std::string f(const char* fm, double v) { return support::format_number(fm, v); }
 
 std::string command_line(const Args& a) {
   std::string s = "plantdem add-effect " + a.effect + " --model " + a.model + " --measured";
   for (const auto& m : a.measured) s += " " + m;
-  if (a.quick) s += " --quick";
+  if (a.sim.quick) s += " --quick";
   return s + " -o " + a.output;
 }
 
@@ -67,16 +65,9 @@ diagnosis::LedgerEntry entry_of(const std::string& model, const std::vector<Effe
   return l;
 }
 
-void run(const Args& a) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto& entry = effects::find_effect(a.effect, "add-effect NAME");
-  std::error_code ec;
-  if (fs::exists(a.output, ec) && fs::equivalent(a.output, a.model, ec))
-    throw InputError("-o", "is the model itself (" + a.model + ")", "write the new version to a new file, e.g. PLANT2.h5");
-  const auto measured = diagnosis::load_measured(a.measured);
-  const Model plant = io::read_model(a.model);
-  pull::Variant base;
-  base.effects = plant.effects;
+/// The optimiser's options: --params (checked against the effect's table entry), --start PARAM=VALUE
+/// and --max-evaluations.
+diagnosis::CalibrationOptions calibration_options(const Args& a, const effects::EffectEntry& entry) {
   diagnosis::CalibrationOptions opt;
   opt.params = a.params;
   opt.max_evaluations = a.max_evaluations;
@@ -90,17 +81,12 @@ void run(const Args& a) {
   }
   for (const auto& p : a.params) effects::find_param(entry, p, "--params");
   opt.progress = [](const std::string& s) { std::cerr << "add-effect: " << s << "\n"; };
+  return opt;
+}
 
-  pull::SimOptions so;
-  so.quick = a.quick;
-  so.threads = a.threads;
-  so.bed_cache = a.bed_cache;
-  so.cache_dir = a.cache.empty() ? pull::default_pull_cache() : fs::path(a.cache);
-  so.progress = [](const std::string& s) { std::cerr << s << "\n"; };
-  const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, so);
-  const auto r = diagnosis::calibrate_effect(measured, base, a.effect, sim, opt);
-
-  // The new version: the parent with the calibrated effect, its provenance pointing at the parent.
+/// The new version: the parent with the calibrated effect, its provenance pointing at the parent.
+Model new_version(const Args& a, const Model& plant, const effects::EffectEntry& entry,
+                  const diagnosis::CalibrationResult& r) {
   Model out = plant;
   out.effects.push_back(r.setting);
   out.provenance.parameters["parent.source_file"] = plant.provenance.source_file;
@@ -112,7 +98,68 @@ void run(const Args& a) {
   out.provenance.created_utc = diagnosis::utc_now();
   for (const auto& p : entry.params)
     out.provenance.parameters[a.effect + "." + std::string(p.name) + " [" + std::string(p.unit) + "]"] =
-        f("%.17g", r.setting.params.at(std::string(p.name)));
+        support::exact(r.setting.params.at(std::string(p.name)));
+  return out;
+}
+
+void print_result(const Args& a, const diagnosis::CalibrationResult& r,
+                  const std::vector<analysis::PullCondition>& conds, const fs::path& ledger,
+                  std::size_t versions) {
+  std::cout << "add-effect " << a.effect << ": RMSE " << f("%.4g", r.before.rmse) << " N -> "
+            << f("%.4g", r.after.rmse) << " N ("
+            << f("%+.1f", r.before.rmse > 0 ? 100 * (r.after.rmse / r.before.rmse - 1) : 0.0) << " %), noise "
+            << f("%.3g", r.after.noise) << " N, " << r.evaluations << " evaluations (" << r.stop_reason
+            << ")\n";
+  for (const auto& [k, v] : r.params)
+    std::cout << "  " << a.effect << "." << k << " = " << support::num(v) << "\n";
+  for (std::size_t i = 0; i < conds.size(); ++i)
+    std::cout << "  " << r.before.labels[i] << ": " << f("%.4g", r.before.rmse_by_condition[i]) << " N -> "
+              << f("%.4g", r.after.rmse_by_condition[i]) << " N\n";
+  std::cout << "model: " << a.output << "\nledger: " << ledger.string() << " (" << versions << " versions)\n";
+}
+
+json result_json(const Args& a, const diagnosis::CalibrationResult& r,
+                 const std::vector<analysis::PullCondition>& conds, const fs::path& ledger, double wall) {
+  json by = json::array();
+  for (std::size_t i = 0; i < conds.size(); ++i)
+    by.push_back({{"condition", r.before.labels[i]},
+                  {"pull_speed_m_s", conds[i].pull_speed},
+                  {"rmse_before", r.before.rmse_by_condition[i]},
+                  {"rmse_after", r.after.rmse_by_condition[i]},
+                  {"noise", r.after.noise_by_condition[i]}});
+  return {{"effect", a.effect},
+          {"rmse_before", r.before.rmse},
+          {"rmse_after", r.after.rmse},
+          {"noise", r.after.noise},
+          {"params", r.params},
+          {"effect_params", r.setting.params},
+          {"conditions", by},
+          {"evaluations", r.evaluations},
+          {"stop_reason", r.stop_reason},
+          {"model", a.output},
+          {"parent", a.model},
+          {"ledger", ledger.string()},
+          {"configuration", a.sim.quick ? "quick" : "paper"},
+          {"wall_s", wall},
+          {"units", "SI: RMSE in N over all measured curves and channels"}};
+}
+
+void run(const Args& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& entry = effects::find_effect(a.effect, "add-effect NAME");
+  std::error_code ec;
+  if (fs::exists(a.output, ec) && fs::equivalent(a.output, a.model, ec))
+    throw InputError("-o", "is the model itself (" + a.model + ")",
+                     "write the new version to a new file, e.g. PLANT2.h5");
+  const auto measured = diagnosis::load_measured(a.measured);
+  const Model plant = io::read_model(a.model);
+  pull::Variant base;
+  base.effects = plant.effects;
+  const diagnosis::CalibrationOptions opt = calibration_options(a, entry);
+  const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, sim_options(a.sim));
+  const auto r = diagnosis::calibrate_effect(measured, base, a.effect, sim, opt);
+
+  const Model out = new_version(a, plant, entry, r);
   io::write_model(a.output, out);
 
   const auto conds = diagnosis::conditions_of(measured);
@@ -125,40 +172,9 @@ void run(const Args& a) {
   const auto written = diagnosis::append_to_ledger(ledger, {parent, child});
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << "add-effect " << a.effect << ": RMSE " << f("%.4g", r.before.rmse) << " N -> " << f("%.4g", r.after.rmse)
-            << " N (" << f("%+.1f", r.before.rmse > 0 ? 100 * (r.after.rmse / r.before.rmse - 1) : 0.0)
-            << " %), noise " << f("%.3g", r.after.noise) << " N, " << r.evaluations << " evaluations ("
-            << r.stop_reason << ")\n";
-  for (const auto& [k, v] : r.params) std::cout << "  " << a.effect << "." << k << " = " << f("%.6g", v) << "\n";
-  for (std::size_t i = 0; i < conds.size(); ++i)
-    std::cout << "  " << r.before.labels[i] << ": " << f("%.4g", r.before.rmse_by_condition[i]) << " N -> "
-              << f("%.4g", r.after.rmse_by_condition[i]) << " N\n";
-  std::cout << "model: " << a.output << "\nledger: " << ledger.string() << " (" << written.entries.size()
-            << " versions)\n";
-
-  if (!a.json_path.empty()) {
-    json by = json::array();
-    for (std::size_t i = 0; i < conds.size(); ++i)
-      by.push_back({{"condition", r.before.labels[i]}, {"pull_speed_m_s", conds[i].pull_speed},
-                    {"rmse_before", r.before.rmse_by_condition[i]}, {"rmse_after", r.after.rmse_by_condition[i]},
-                    {"noise", r.after.noise_by_condition[i]}});
-    const json j = {{"effect", a.effect},
-                    {"rmse_before", r.before.rmse},
-                    {"rmse_after", r.after.rmse},
-                    {"noise", r.after.noise},
-                    {"params", r.params},
-                    {"effect_params", r.setting.params},
-                    {"conditions", by},
-                    {"evaluations", r.evaluations},
-                    {"stop_reason", r.stop_reason},
-                    {"model", a.output},
-                    {"parent", a.model},
-                    {"ledger", ledger.string()},
-                    {"configuration", a.quick ? "quick" : "paper"},
-                    {"wall_s", wall},
-                    {"units", "SI: RMSE in N over all measured curves and channels"}};
-    write_text_atomically(a.json_path, j.dump(2) + "\n");
-  }
+  print_result(a, r, conds, ledger, written.entries.size());
+  if (!a.json_path.empty())
+    write_text_atomically(a.json_path, result_json(a, r, conds, ledger, wall).dump(2) + "\n");
 }
 
 }  // namespace
@@ -172,15 +188,15 @@ void register_add_effect(CLI::App& app) {
   c->add_option("--measured", args->measured, "Measured bench CSVs (time_s, F_L_N, ...; conditions in the header)")
       ->required();
   c->add_option("-o,--output", args->output, "The new model version (HDF5)")->required();
-  c->add_flag("--quick", args->quick, "Simulate in the quick configuration (small bin; tests, first looks)");
+  add_quick_flag(*c, args->sim, kQuickFitHelp);
   c->add_option("--params", args->params, "Effect parameters to calibrate (default: the effect's main ones)")
       ->delimiter(',');
   c->add_option("--start", args->start, "Start value of a parameter, PARAM=VALUE (repeatable)");
   c->add_option("--max-evaluations", args->max_evaluations, "Simulation rounds the optimiser may use");
   c->add_option("--ledger", args->ledger, "Ledger file (default: ledger.json beside the new model)");
-  c->add_option("--cache", args->cache, "Folder of finished pulls (default: pulls/ in the bed cache, shared with synth-bench)");
-  c->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: the pull's bed cache)");
-  c->add_option("--threads", args->threads, "Cores for the simulations (0: all)");
+  add_cache_option(*c, args->sim, kCacheFitHelp);
+  add_bed_cache_option(*c, args->sim, kBedCacheFitHelp);
+  add_threads_option(*c, args->sim, kThreadsFitHelp);
   c->add_option("--json", args->json_path, "Write rmse_before, rmse_after and the calibrated params as JSON");
   c->callback([args] { run(*args); });
 }

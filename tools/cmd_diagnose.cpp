@@ -1,6 +1,6 @@
 // `plantdem diagnose --model PLANT.h5 --measured CSV... [--quick] [--effects a,b,...] [--json F]`: which
 // candidate effect, or which model parameter, explains the residual between the bench curves and the
-// model, or that none does (issue 6). Every input is read and checked before the first simulation; the
+// model, or that none does. Every input is read and checked before the first simulation; the
 // simulations (base + one probe per candidate, at every measured condition) run as one batch of
 // pull::simulate and are cached, so a second diagnosis, or add-effect after it, reuses them.
 // The analysis is diagnosis/diagnose; this file is the command line, the console summary and the JSON.
@@ -16,7 +16,9 @@
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
+#include "support/format.hpp"
 #include "tools/commands.hpp"
+#include "tools/sim_options.hpp"
 
 namespace plantdem::tools {
 
@@ -26,17 +28,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct Args {
-  std::string model, json_path, cache, bed_cache;
+  std::string model, json_path;
   std::vector<std::string> measured, effects, params, probes;
-  bool quick = false, no_params = false;
-  int threads = 0;
+  SimFlags sim;
+  bool no_params = false;
 };
 
-std::string f(const char* fm, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, fm, v);
-  return b;
-}
+std::string f(const char* fm, double v) { return support::format_number(fm, v); }
 
 json residual_json(const diagnosis::ResidualDescription& d) {
   json speeds = json::array();
@@ -107,7 +105,7 @@ json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
           {"conditions", conds},
           {"curves", curves},
           {"model", a.model},
-          {"configuration", a.quick ? "quick" : "paper"},
+          {"configuration", a.sim.quick ? "quick" : "paper"},
           {"simulations", d.simulations},
           {"wall_s", wall},
           {"score", "delta BIC against no change, noise-whitened: (RSS0 - RSS)/sigma^2 - k ln n"}};
@@ -134,6 +132,27 @@ void print(const diagnosis::Diagnosis& d) {
   for (const auto& t : d.residual.text) std::cout << "  " << t << "\n";
 }
 
+/// The model parameters as candidates: --params, or every one of model_params() the model has.
+std::vector<diagnosis::Candidate> parameter_candidates(const Args& a, const Model& plant,
+                                                       const pull::Variant& base) {
+  std::vector<pull::ModelParam> params;
+  if (a.params.empty())
+    params = pull::model_params();
+  else
+    for (const auto& p : a.params) params.push_back(pull::find_model_param(p, "--params"));
+  const pull::BinConfig cfg = bin_config(a.sim.quick);
+  std::map<std::string, double> values;
+  for (const auto& p : params) {
+    try {
+      values[p.name] = pull::model_param_value(plant, cfg, p.name);
+    } catch (const InputError& e) {
+      if (!a.params.empty()) throw;  // named by the user: the model must have it
+      std::cerr << "diagnose: not a candidate: " << e.what() << "\n";
+    }
+  }
+  return diagnosis::param_candidates(base, params, values);
+}
+
 void run(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto measured = diagnosis::load_measured(a.measured);
@@ -143,38 +162,19 @@ void run(const Args& a) {
   base.effects = plant.effects;  // the model's own effects: not candidates, and part of every variant
   auto candidates = diagnosis::effect_candidates(base, a.effects, probes, "--effects");
   if (!a.no_params) {
-    std::vector<pull::ModelParam> params;
-    if (a.params.empty())
-      params = pull::model_params();
-    else
-      for (const auto& p : a.params) params.push_back(pull::find_model_param(p, "--params"));
-    const pull::BinConfig cfg = a.quick ? pull::quick_bin() : pull::paper_bin();
-    std::map<std::string, double> values;
-    for (const auto& p : params) {
-      try {
-        values[p.name] = pull::model_param_value(plant, cfg, p.name);
-      } catch (const InputError& e) {
-        if (!a.params.empty()) throw;  // named by the user: the model must have it
-        std::cerr << "diagnose: not a candidate: " << e.what() << "\n";
-      }
-    }
-    const auto pc = diagnosis::param_candidates(base, params, values);
+    const auto pc = parameter_candidates(a, plant, base);
     candidates.insert(candidates.end(), pc.begin(), pc.end());
   }
   if (candidates.empty())
     throw InputError("--effects", "no candidate left (the model carries every effect named)",
                      "name effects the model lacks, or drop --no-params");
 
-  pull::SimOptions so;
-  so.quick = a.quick;
-  so.threads = a.threads;
-  so.bed_cache = a.bed_cache;
-  so.cache_dir = a.cache.empty() ? pull::default_pull_cache() : fs::path(a.cache);
-  so.progress = [](const std::string& s) { std::cerr << s << "\n"; };
+  const pull::SimOptions so = sim_options(a.sim);
   const auto conds = diagnosis::conditions_of(measured);
-  std::cerr << "diagnose: " << candidates.size() << " candidates x " << conds.size() << " condition(s) + base = "
-            << (candidates.size() + 1) * conds.size() << " pulls (" << (a.quick ? "quick" : "paper")
-            << " configuration, cache " << so.cache_dir.string() << ")\n";
+  std::cerr << "diagnose: " << candidates.size() << " candidates x " << conds.size()
+            << " condition(s) + base = " << (candidates.size() + 1) * conds.size() << " pulls ("
+            << (a.sim.quick ? "quick" : "paper") << " configuration, cache " << so.cache_dir.string()
+            << ")\n";
   const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, so);
   const auto d = diagnosis::diagnose(measured, base, candidates, sim, {});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -192,14 +192,14 @@ void register_diagnose(CLI::App& app) {
   c->add_option("--model", args->model, "Plant model (HDF5) to diagnose")->required()->check(CLI::ExistingFile);
   c->add_option("--measured", args->measured, "Measured bench CSVs (time_s, F_L_N, ...; conditions in the header)")
       ->required();
-  c->add_flag("--quick", args->quick, "Simulate in the quick configuration (small bin; tests, first looks)");
+  add_quick_flag(*c, args->sim, kQuickFitHelp);
   c->add_option("--effects", args->effects, "Candidate effects (default: every effect the model lacks)")->delimiter(',');
   c->add_option("--params", args->params, "Candidate model parameters (default: all of model_params)")->delimiter(',');
   c->add_flag("--no-params", args->no_params, "Do not consider model parameter changes");
   c->add_option("--probe", args->probes, "Probe value of an effect's signature, EFFECT.PARAM=VALUE (repeatable)");
-  c->add_option("--cache", args->cache, "Folder of finished pulls (default: pulls/ in the bed cache, shared with synth-bench)");
-  c->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: the pull's bed cache)");
-  c->add_option("--threads", args->threads, "Cores for the simulations (0: all)");
+  add_cache_option(*c, args->sim, kCacheFitHelp);
+  add_bed_cache_option(*c, args->sim, kBedCacheFitHelp);
+  add_threads_option(*c, args->sim, kThreadsFitHelp);
   c->add_option("--json", args->json_path, "Write the diagnosis as JSON");
   c->callback([args] { run(*args); });
 }

@@ -19,16 +19,16 @@
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
 #include "tools/commands.hpp"
+#include "tools/sim_options.hpp"
 
 namespace plantdem::tools {
 
 namespace {
 
 struct Args {
-  std::string plant, out, json_path, speeds = "0.3", bed_cache;
-  double clamp_force = 0.0;
-  bool fixed_force = false;
-  bool quick = false;
+  std::string plant, out, json_path, speeds = "0.3";
+  SimFlags sim;
+  ClampFlags clamp;
   double plate_height = 0.05;
   double gap = -1.0;
   double sample_rate = 1000.0;
@@ -36,51 +36,18 @@ struct Args {
   double checkpoint_interval = 0.0;
   bool resume = false;
   double interrupt_at = 0.0;
-  int threads = 0;
   int seed = 1;
   std::string command;
 };
 
-std::vector<double> parse_speeds(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      const double s = std::stod(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-      v.push_back(s);
-    } catch (const std::exception&) {
-      throw InputError("--speed", "'" + item + "' is not a number", "give speeds in m/s, e.g. --speed 0.1,0.3,0.5");
-    }
-  }
-  if (v.empty()) throw InputError("--speed", "no speed given", "e.g. --speed 0.3");
-  for (double s : v)
-    if (!(s > 0.0))
-      throw InputError("--speed", "pull speed " + item + " m/s is not positive", "give speeds above 0 m/s, e.g. 0.3");
-  return v;
-}
-
-std::string speed_label(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-void run(const Args& a) {
-  const std::vector<double> speeds = parse_speeds(a.speeds);
-  pull::BinConfig cfg = a.quick ? pull::quick_bin() : pull::paper_bin();
-  cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
+/// One spec per speed, each with its run folder (RUN_DIR itself for one speed).
+std::vector<pull::PullSpec> pull_specs(const Args& a, const std::vector<double>& speeds) {
   std::vector<pull::PullSpec> specs;
   for (double v : speeds) {
     pull::PullSpec s;
     s.speed = v;
-    if (a.fixed_force) {
-      s.mode = pull::ClampMode::fixed_force;
-      s.clamp_force = a.clamp_force;
-    }
-    if (a.quick) pull::apply_quick(s);
+    apply_clamp(a.clamp, s);
+    if (a.sim.quick) pull::apply_quick(s);
     s.plates.bottom = a.plate_height;
     if (a.gap >= 0.0) s.plates.gap = a.gap;
     if (!(a.sample_rate > 0.0)) throw InputError("--sample-rate", "must be positive", "e.g. 1000");
@@ -94,23 +61,15 @@ void run(const Args& a) {
                     .string();
     specs.push_back(s);
   }
-  const Model plant = io::read_model(a.plant);
-  // Everything is checked before anything runs.
-  for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
+  return specs;
+}
 
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = a.threads > 0 ? a.threads : hw;
-  const int jobs = std::min(static_cast<int>(specs.size()), threads);
-  const int per_run = std::max(1, threads / jobs);
-  std::mutex out_mutex;
-  auto say = [&](const std::string& line) {
-    std::lock_guard<std::mutex> lock(out_mutex);
-    std::cerr << line << "\n";
-  };
-  const std::filesystem::path cache = a.bed_cache.empty() ? pull::default_bed_cache() : std::filesystem::path(a.bed_cache);
-  const pull::SettledBed bed = pull::prepare_bed(plant, cfg, cache, a.plant, say, threads);
-  pull::RunInfo info{a.plant, io::sha256_file(a.plant), a.command};
-
+/// Runs every spec on the one settled bed, `jobs` at a time with `per_run` threads each; results in
+/// spec order. The first failure is rethrown once every run has ended.
+std::vector<pull::PullResult> run_specs(const Model& plant, const pull::SettledBed& bed,
+                                        const pull::BinConfig& cfg, const std::vector<pull::PullSpec>& specs,
+                                        const std::string& where, int jobs, int per_run,
+                                        const pull::Progress& say) {
   std::vector<pull::PullResult> results(specs.size());
   std::vector<std::exception_ptr> errors(specs.size());
   std::vector<std::thread> pool;
@@ -128,7 +87,7 @@ void run(const Args& a) {
         try {
           pull::PullSpec s = specs[k];
           s.threads = per_run;
-          results[k] = pull::run_pull(plant, bed, cfg, s, a.plant, say);
+          results[k] = pull::run_pull(plant, bed, cfg, s, where, say);
         } catch (...) {
           errors[k] = std::current_exception();
         }
@@ -137,7 +96,14 @@ void run(const Args& a) {
   for (auto& t : pool) t.join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
+  return results;
+}
 
+/// Writes each run's folder, prints its line, and writes --json; throws StageError naming the speeds
+/// at which the plant stayed in the soil (after every output is written).
+void write_results(const Args& a, const std::vector<pull::PullSpec>& specs,
+                   const std::vector<pull::PullResult>& results, const pull::SettledBed& bed,
+                   const pull::BinConfig& cfg, const pull::RunInfo& info) {
   nlohmann::json all = nlohmann::json::array();
   std::vector<std::string> not_out;
   for (size_t k = 0; k < specs.size(); ++k) {
@@ -159,8 +125,45 @@ void run(const Args& a) {
     std::string list;
     for (const auto& s : not_out) list += (list.empty() ? "" : ", ") + s;
     throw StageError("pull", "the plant was not out of the soil within the time limit at " + list +
-                     " m/s (outputs written; see the notes in summary.json)");
+                                 " m/s (outputs written; see the notes in summary.json)");
   }
+}
+
+void run(const Args& a) {
+  const std::vector<double> speeds = parse_speeds(a.speeds);
+  pull::BinConfig cfg = bin_config(a.sim.quick);
+  cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
+  const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
+  const Model plant = io::read_model(a.plant);
+  // Everything is checked before anything runs.
+  for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
+
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = a.sim.threads > 0 ? a.sim.threads : hw;
+  const int jobs = std::min(static_cast<int>(specs.size()), threads);
+  const int per_run = std::max(1, threads / jobs);
+  std::mutex out_mutex;
+  auto say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(out_mutex);
+    std::cerr << line << "\n";
+  };
+  const pull::SettledBed bed = pull::prepare_bed(plant, cfg, bed_cache_dir(a.sim), a.plant, say, threads);
+  const pull::RunInfo info{a.plant, io::sha256_file(a.plant), a.command};
+  const auto results = run_specs(plant, bed, cfg, specs, a.plant, jobs, per_run, say);
+  write_results(a, specs, results, bed, cfg, info);
+}
+
+/// The equivalent command line, for provenance.
+std::string command_line(const Args& a) {
+  std::ostringstream c;
+  c << "plantdem pull " << a.plant << " --speed " << a.speeds;
+  if (a.clamp.fixed()) c << " --clamp-force " << a.clamp.force;
+  if (a.sim.quick) c << " --quick";
+  c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
+    << a.snapshot_interval;
+  if (a.checkpoint_interval > 0.0) c << " --checkpoint-interval " << a.checkpoint_interval;
+  c << " -o " << a.out;
+  return c.str();
 }
 
 }  // namespace
@@ -171,12 +174,11 @@ void register_pull(CLI::App& app) {
   cmd->add_option("plant", args->plant, "Plant model (HDF5, schema 2: `plantdem build`)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--speed", args->speeds, "Pull speed(s), m/s; a comma list runs in parallel on one bed")
       ->default_str("0.3");
-  auto* force = cmd->add_option("--clamp-force", args->clamp_force,
-                                "Hold this clamp force, N (paper 3.3: 300); default: close until no slip (paper 3.2)");
-  cmd->add_flag("--quick", args->quick, "Quick configuration: smaller trough, larger soil spheres (docs/pull.md)");
+  add_clamp_force_option(*cmd, args->clamp);
+  add_quick_flag(*cmd, args->sim, kQuickHelp);
   cmd->add_option("-o,--output", args->out, "Run folder")->required();
   cmd->add_option("--json", args->json_path, "Write the summary as JSON to this file");
-  cmd->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: $PLANTDEM_CACHE or ~/.cache/plantdem/beds)");
+  add_bed_cache_option(*cmd, args->sim, kBedCacheHelp);
   cmd->add_option("--plate-height", args->plate_height, "Plate bottom edge above the soil, m (paper: 0.05)")->default_val(0.05);
   cmd->add_option("--gap", args->gap, "Initial plate clearance to the petiole on each side, m (default 0.005; quick 0.001)");
   cmd->add_option("--sample-rate", args->sample_rate, "Rows of sensors.csv per second, Hz")->default_val(1000.0);
@@ -191,20 +193,10 @@ void register_pull(CLI::App& app) {
   // Stops each run right after its first checkpoint at or after this simulated time, as an interrupted
   // run would: used to test --resume.
   cmd->add_option("--interrupt-at", args->interrupt_at, "")->group("");
-  cmd->add_option("--threads", args->threads, "Threads in all (0: every core); split among the speeds");
+  add_threads_option(*cmd, args->sim, "Threads in all (0: every core); split among the speeds");
   cmd->add_option("--seed", args->seed, "Seed of the soil bed (radii, lattice jitter)")->default_val(1);
-  cmd->callback([args, force]() {
-    args->fixed_force = force->count() > 0;
-    // The equivalent command line, for provenance.
-    std::ostringstream c;
-    c << "plantdem pull " << args->plant << " --speed " << args->speeds;
-    if (args->fixed_force) c << " --clamp-force " << args->clamp_force;
-    if (args->quick) c << " --quick";
-    c << " --plate-height " << args->plate_height << " --seed " << args->seed
-      << " --snapshot-interval " << args->snapshot_interval;
-    if (args->checkpoint_interval > 0.0) c << " --checkpoint-interval " << args->checkpoint_interval;
-    c << " -o " << args->out;
-    args->command = c.str();
+  cmd->callback([args]() {
+    args->command = command_line(*args);
     run(*args);
   });
 }

@@ -21,10 +21,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -35,60 +35,34 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "support/format.hpp"
 #include "tools/commands.hpp"
+#include "tools/sim_options.hpp"
 
 namespace plantdem::tools {
 
 namespace {
 
 struct Args {
-  std::string model, out, json_path, speeds, cache, bed_cache;
+  std::string model, out, json_path, speeds;
   std::vector<std::string> effects, sets;
-  double clamp_force = 0.0;
-  bool fixed_force = false;
-  bool quick = false;
+  SimFlags sim;
+  ClampFlags clamp;
   double noise = 0.0, offset = 0.0, rate = 1000.0, shift = 0.0;
   std::uint64_t seed = 1;
-  int threads = 0;
 };
 
-std::string g(double v, const char* f = "%.9g") {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+/// Nine significant digits: the bench CSV's columns.
+std::string g(double v) { return support::format_number("%.9g", v); }
 
 /// The shortest text that reads back as exactly `v` (truth values in the header: exact, and legible).
-std::string exact(double v) {
+std::string shortest_exact(double v) {
   char buf[40];
   for (int digits = 6; digits <= 17; ++digits) {
     std::snprintf(buf, sizeof buf, "%.*g", digits, v);
     if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
-}
-
-std::vector<double> parse_speeds(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    double s = 0.0;
-    try {
-      std::size_t used = 0;
-      s = std::stod(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw InputError("--speed", "'" + item + "' is not a number", "give speeds in m/s, e.g. --speed 0.1,0.3,0.5");
-    }
-    if (!(s > 0.0) || !std::isfinite(s))
-      throw InputError("--speed", "pull speed " + item + " m/s is not positive", "give speeds above 0 m/s, e.g. 0.3");
-    for (double w : v)
-      if (w == s) throw InputError("--speed", "speed " + item + " m/s given twice", "give each speed once");
-    v.push_back(s);
-  }
-  if (v.empty()) throw InputError("--speed", "no speed given", "e.g. --speed 0.1,0.3,0.5");
-  return v;
 }
 
 /// splitmix64 (Steele, Lea, Flood 2014): the same stream on every machine.
@@ -125,8 +99,6 @@ struct Channel {
   }
 };
 
-std::string speed_label(double v) { return g(v, "%g"); }
-
 /// The truth's effects with every parameter (table defaults filled in), for the header and the JSON.
 std::vector<pull::EffectSetting> complete(const std::vector<pull::EffectSetting>& list) {
   std::vector<pull::EffectSetting> out = list;
@@ -136,18 +108,21 @@ std::vector<pull::EffectSetting> complete(const std::vector<pull::EffectSetting>
   return out;
 }
 
-void run(const Args& a) {
-  // ---- everything checked before anything runs ----
-  const std::vector<double> speeds = parse_speeds(a.speeds);
+/// Every input but the model checked, and the truth variant: --effect and --set as given.
+pull::Variant checked_truth(const Args& a) {
   if (!(a.rate > 0.0) || !std::isfinite(a.rate))
-    throw InputError("--rate", "sample rate " + g(a.rate, "%g") + " Hz is not positive", "e.g. --rate 1000");
+    throw InputError("--rate", "sample rate " + support::format_number("%g", a.rate) + " Hz is not positive",
+                     "e.g. --rate 1000");
   if (!(a.noise >= 0.0) || !std::isfinite(a.noise))
-    throw InputError("--noise", "noise sd " + g(a.noise, "%g") + " N is negative or not finite", "e.g. --noise 0.5");
+    throw InputError("--noise",
+                     "noise sd " + support::format_number("%g", a.noise) + " N is negative or not finite",
+                     "e.g. --noise 0.5");
   if (!std::isfinite(a.offset)) throw InputError("--offset", "offset is not finite", "e.g. --offset 1.5");
   if (!(a.shift >= 0.0) || !std::isfinite(a.shift))
-    throw InputError("--shift", "shift " + g(a.shift, "%g") + " s is negative or not finite",
+    throw InputError("--shift",
+                     "shift " + support::format_number("%g", a.shift) + " s is negative or not finite",
                      "give how long the bench recorded before the pull started, s (>= 0)");
-  if (a.fixed_force && !(a.clamp_force > 0.0))
+  if (a.clamp.fixed() && !(a.clamp.force > 0.0))
     throw InputError("--clamp-force", "clamp force must be positive", "paper 3.3: 300");
   pull::Variant truth;
   for (const std::string& name : a.effects) {
@@ -157,99 +132,148 @@ void run(const Args& a) {
     truth.effects.push_back({name, {}});
   }
   for (const std::string& s : a.sets) pull::add_assignment(truth, s, "--set");
-  const Model plant = io::read_model(a.model);
-  const std::string plant_sha = io::sha256_file(a.model);
+  return truth;
+}
 
+/// One truth pull per speed, sampled at 1 kHz (the pull's default) or finer when the bench rate is
+/// higher: never upsampled.
+std::vector<pull::SimJob> truth_jobs(const Args& a, const pull::Variant& truth,
+                                     const std::vector<double>& speeds) {
   std::vector<pull::SimJob> jobs;
   for (double v : speeds) {
     pull::SimJob j;
     j.variant = truth;
     j.spec.speed = v;
-    if (a.fixed_force) {
-      j.spec.mode = pull::ClampMode::fixed_force;
-      j.spec.clamp_force = a.clamp_force;
-    }
-    // Simulated at 1 kHz (the pull's default) or finer when the bench rate is higher: never upsampled.
+    apply_clamp(a.clamp, j.spec);
     j.spec.sample_interval = std::min(0.001, 1.0 / a.rate);
     jobs.push_back(j);
   }
-  pull::SimOptions opt;
-  opt.quick = a.quick;
-  opt.threads = a.threads;
-  opt.bed_cache = a.bed_cache;
-  opt.cache_dir = a.cache.empty() ? pull::default_pull_cache() : std::filesystem::path(a.cache);
-  opt.progress = [](const std::string& line) { std::cerr << line << "\n"; };
-  // Validates the variant and every spec (InputError) before any pull runs.
-  const std::vector<pull::PullResult> results = pull::simulate(plant, a.model, jobs, opt);
+  return jobs;
+}
 
-  // ---- the truth, once, for every header ----
-  Model truth_plant = plant;
-  pull::BinConfig truth_cfg = a.quick ? pull::quick_bin() : pull::paper_bin();
-  pull::apply_variant(truth, truth_plant, truth_cfg, "--set");
-  const auto truth_effects = complete(pull::merged_effects(plant, truth));
+/// The truth as every file's header states it: plant, effects with every parameter, the values of the
+/// model parameters, and the sensor artefacts.
+std::string truth_header(const Args& a, const std::string& plant_sha, const pull::Variant& truth,
+                         const std::vector<pull::EffectSetting>& truth_effects, const Model& truth_plant,
+                         const pull::BinConfig& truth_cfg) {
   std::ostringstream th;
   th << "# synthetic = true\n";
   th << "# plant = " << a.model << "\n# plant_sha256 = " << plant_sha << "\n";
-  th << "# quick = " << (a.quick ? "true" : "false") << "\n";
+  th << "# quick = " << (a.sim.quick ? "true" : "false") << "\n";
   std::string names;
   for (const auto& e : truth_effects) names += (names.empty() ? "" : ",") + e.name;
   th << "# truth_effects = " << (names.empty() ? "none" : names) << "\n";
   for (const auto& e : truth_effects)
-    for (const auto& [k, v] : e.params) th << "# truth." << e.name << "." << k << " = " << exact(v) << "\n";
+    for (const auto& [k, v] : e.params)
+      th << "# truth." << e.name << "." << k << " = " << shortest_exact(v) << "\n";
   std::string set_names;
   for (const auto& [k, v] : truth.params) set_names += (set_names.empty() ? "" : ",") + k;
   for (const auto& e : truth.effects)
     for (const auto& [k, v] : e.params) set_names += (set_names.empty() ? "" : ",") + e.name + "." + k;
   th << "# truth_set = " << (set_names.empty() ? "none" : set_names) << "\n";
   for (const pull::ModelParam& p : pull::model_params())
-    th << "# truth." << p.name << " = " << exact(pull::model_param_value(truth_plant, truth_cfg, p.name))
-       << "  (" << p.unit << ")\n";
-  th << "# noise_sd_N = " << exact(a.noise) << "  (each of F_L1, F_L2, F_C; F_L = F_L1 + F_L2 has sqrt(2) x)\n";
-  th << "# offset_N = " << exact(a.offset) << "  (each of F_L1, F_L2, F_C; F_L has 2 x)\n";
-  th << "# shift_s = " << exact(a.shift) << "  (file time = simulated time + shift)\n";
+    th << "# truth." << p.name << " = "
+       << shortest_exact(pull::model_param_value(truth_plant, truth_cfg, p.name)) << "  (" << p.unit << ")\n";
+  th << "# noise_sd_N = " << shortest_exact(a.noise)
+     << "  (each of F_L1, F_L2, F_C; F_L = F_L1 + F_L2 has sqrt(2) x)\n";
+  th << "# offset_N = " << shortest_exact(a.offset) << "  (each of F_L1, F_L2, F_C; F_L has 2 x)\n";
+  th << "# shift_s = " << shortest_exact(a.shift) << "  (file time = simulated time + shift)\n";
   th << "# seed = " << a.seed << "\n";
   th << "# plantdem_version = " << kVersion << "\n";
+  return th.str();
+}
+
+/// One bench file: the pull `r` (file index `k`) resampled at the bench rate from file time 0, with
+/// the offset and the noise of its own stream. `rows` is set to the rows written.
+std::string bench_csv(const Args& a, const pull::PullResult& r, std::size_t k, const std::string& header,
+                      std::size_t& rows) {
+  std::vector<double> t;
+  Channel l1{t, {}}, l2{t, {}}, fc{t, {}}, eta{t, {}};
+  for (const pull::Sample& s : r.samples) {
+    t.push_back(s.t);
+    l1.v.push_back(s.f_l1);
+    l2.v.push_back(s.f_l2);
+    fc.v.push_back(s.f_c);
+    eta.v.push_back(s.eta);
+  }
+  if (t.empty())
+    throw StageError("synth-bench", "the pull at " + speed_label(r.spec.speed) + " m/s has no samples");
+  Stream rng{a.seed * 0x9E3779B97F4A7C15ull + 0xD1B54A32D192ED03ull * (k + 1)};
+  std::ostringstream o;
+  o << "# plantdem synth-bench: SYNTHETIC bench curves from a truth model, not measurements\n";
+  o << "# pull_speed_m_s = " << shortest_exact(r.spec.speed) << "\n";
+  o << "# clamp_mode = " << pull::clamp_mode_name(r.spec.mode) << "\n";
+  if (r.spec.mode == pull::ClampMode::fixed_force)
+    o << "# clamp_force_N = " << shortest_exact(r.spec.clamp_force) << "\n";
+  o << "# sample_rate_Hz = " << shortest_exact(a.rate) << "\n";
+  o << header;
+  o << "# truth_detached = " << (r.detached ? "true" : "false") << "\n";
+  o << "time_s,F_L1_N,F_L2_N,F_C_N,eta\n";
+  const double t_end = t.back() + a.shift;
+  rows = 0;
+  for (std::size_t i = 0;; ++i) {
+    const double ft = static_cast<double>(i) / a.rate;
+    if (ft > t_end + 1e-12) break;
+    const double tau = ft - a.shift;
+    const double f1 = l1.at(tau) + a.offset + a.noise * rng.normal();
+    const double f2 = l2.at(tau) + a.offset + a.noise * rng.normal();
+    const double c = fc.at(tau) + a.offset + a.noise * rng.normal();
+    o << g(ft) << ',' << g(f1) << ',' << g(f2) << ',' << g(c) << ',' << g(eta.at(tau)) << '\n';
+    ++rows;
+  }
+  return o.str();
+}
+
+nlohmann::json truth_json(const Args& a, const std::vector<pull::EffectSetting>& truth_effects,
+                          const Model& truth_plant, const pull::BinConfig& truth_cfg,
+                          const nlohmann::json& files) {
+  nlohmann::json j;
+  j["synthetic"] = true;
+  j["model"] = a.model;
+  j["quick"] = a.sim.quick;
+  nlohmann::json je = nlohmann::json::array();
+  for (const auto& e : truth_effects) je.push_back({{"name", e.name}, {"params", e.params}});
+  j["truth_effects"] = je;
+  nlohmann::json jp = nlohmann::json::object();
+  for (const pull::ModelParam& p : pull::model_params())
+    jp[p.name] = pull::model_param_value(truth_plant, truth_cfg, p.name);
+  j["truth_params"] = jp;
+  j["noise_N"] = a.noise;
+  j["offset_N"] = a.offset;
+  j["rate_Hz"] = a.rate;
+  j["shift_s"] = a.shift;
+  j["seed"] = a.seed;
+  j["files"] = files;
+  return j;
+}
+
+void run(const Args& a) {
+  // ---- everything checked before anything runs ----
+  const std::vector<double> speeds = parse_speeds(a.speeds);
+  const pull::Variant truth = checked_truth(a);
+  const Model plant = io::read_model(a.model);
+  const std::string plant_sha = io::sha256_file(a.model);
+  // Validates the variant and every spec (InputError) before any pull runs.
+  const std::vector<pull::PullResult> results =
+      pull::simulate(plant, a.model, truth_jobs(a, truth, speeds), sim_options(a.sim));
+
+  // ---- the truth, once, for every header ----
+  Model truth_plant = plant;
+  pull::BinConfig truth_cfg = bin_config(a.sim.quick);
+  pull::apply_variant(truth, truth_plant, truth_cfg, "--set");
+  const auto truth_effects = complete(pull::merged_effects(plant, truth));
+  const std::string header = truth_header(a, plant_sha, truth, truth_effects, truth_plant, truth_cfg);
 
   // ---- one file per speed, all composed before any is written ----
   std::vector<std::pair<std::filesystem::path, std::string>> files;
   nlohmann::json jfiles = nlohmann::json::array();
   for (std::size_t k = 0; k < results.size(); ++k) {
     const pull::PullResult& r = results[k];
-    std::vector<double> t;
-    Channel l1{t, {}}, l2{t, {}}, fc{t, {}}, eta{t, {}};
-    for (const pull::Sample& s : r.samples) {
-      t.push_back(s.t);
-      l1.v.push_back(s.f_l1);
-      l2.v.push_back(s.f_l2);
-      fc.v.push_back(s.f_c);
-      eta.v.push_back(s.eta);
-    }
-    if (t.empty()) throw StageError("synth-bench", "the pull at " + speed_label(r.spec.speed) + " m/s has no samples");
-    Stream rng{a.seed * 0x9E3779B97F4A7C15ull + 0xD1B54A32D192ED03ull * (k + 1)};
-    std::ostringstream o;
-    o << "# plantdem synth-bench: SYNTHETIC bench curves from a truth model, not measurements\n";
-    o << "# pull_speed_m_s = " << exact(r.spec.speed) << "\n";
-    o << "# clamp_mode = " << pull::clamp_mode_name(r.spec.mode) << "\n";
-    if (r.spec.mode == pull::ClampMode::fixed_force) o << "# clamp_force_N = " << exact(r.spec.clamp_force) << "\n";
-    o << "# sample_rate_Hz = " << exact(a.rate) << "\n";
-    o << th.str();
-    o << "# truth_detached = " << (r.detached ? "true" : "false") << "\n";
-    o << "time_s,F_L1_N,F_L2_N,F_C_N,eta\n";
-    const double t_end = t.back() + a.shift;
     std::size_t rows = 0;
-    for (std::size_t i = 0;; ++i) {
-      const double ft = static_cast<double>(i) / a.rate;
-      if (ft > t_end + 1e-12) break;
-      const double tau = ft - a.shift;
-      const double f1 = l1.at(tau) + a.offset + a.noise * rng.normal();
-      const double f2 = l2.at(tau) + a.offset + a.noise * rng.normal();
-      const double c = fc.at(tau) + a.offset + a.noise * rng.normal();
-      o << g(ft) << ',' << g(f1) << ',' << g(f2) << ',' << g(c) << ',' << g(eta.at(tau)) << '\n';
-      ++rows;
-    }
+    std::string text = bench_csv(a, r, k, header, rows);
     const std::filesystem::path f =
         std::filesystem::path(a.out) / ("bench_" + speed_label(r.spec.speed) + "_m_s.csv");
-    files.emplace_back(f, o.str());
+    files.emplace_back(f, std::move(text));
     jfiles.push_back({{"pull_speed_m_s", r.spec.speed},
                       {"file", f.string()},
                       {"rows", rows},
@@ -263,26 +287,9 @@ void run(const Args& a) {
     write_text_atomically(f, text);
     std::cout << "synth-bench: " << f.string() << "\n";
   }
-  if (!a.json_path.empty()) {
-    nlohmann::json j;
-    j["synthetic"] = true;
-    j["model"] = a.model;
-    j["quick"] = a.quick;
-    nlohmann::json je = nlohmann::json::array();
-    for (const auto& e : truth_effects) je.push_back({{"name", e.name}, {"params", e.params}});
-    j["truth_effects"] = je;
-    nlohmann::json jp = nlohmann::json::object();
-    for (const pull::ModelParam& p : pull::model_params())
-      jp[p.name] = pull::model_param_value(truth_plant, truth_cfg, p.name);
-    j["truth_params"] = jp;
-    j["noise_N"] = a.noise;
-    j["offset_N"] = a.offset;
-    j["rate_Hz"] = a.rate;
-    j["shift_s"] = a.shift;
-    j["seed"] = a.seed;
-    j["files"] = jfiles;
-    write_text_atomically(a.json_path, j.dump(2) + "\n");
-  }
+  if (!a.json_path.empty())
+    write_text_atomically(a.json_path,
+                          truth_json(a, truth_effects, truth_plant, truth_cfg, jfiles).dump(2) + "\n");
 }
 
 }  // namespace
@@ -297,9 +304,8 @@ void register_synth_bench(CLI::App& app) {
   cmd->add_option("--set", args->sets,
                   "Truth value (repeat): EFFECT.PARAM=VALUE for an effect given by --effect, or a model parameter "
                   "X1..X5 / PAIR.static_friction / soil_soil.restitution=VALUE (SI; X5 as the paper prints it)");
-  auto* force = cmd->add_option("--clamp-force", args->clamp_force,
-                                "Hold this clamp force, N (paper 3.3: 300); default: close until no slip (paper 3.2)");
-  cmd->add_flag("--quick", args->quick, "Quick configuration: smaller trough, larger soil spheres (docs/pull.md)");
+  add_clamp_force_option(*cmd, args->clamp);
+  add_quick_flag(*cmd, args->sim, kQuickHelp);
   cmd->add_option("--noise", args->noise, "Gaussian noise sd on each force sensor, N")->default_val(0.0);
   cmd->add_option("--offset", args->offset, "Zero offset of each force sensor, N")->default_val(0.0);
   cmd->add_option("--rate", args->rate, "Bench sample rate, Hz")->default_val(1000.0);
@@ -307,13 +313,10 @@ void register_synth_bench(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Seed of the noise")->default_val(1);
   cmd->add_option("-o,--output", args->out, "Folder of the bench CSVs (bench_<speed>_m_s.csv)")->required();
   cmd->add_option("--json", args->json_path, "Write the truth and the files as JSON to this file");
-  cmd->add_option("--cache", args->cache, "Folder of finished pulls (default: pulls/ in the bed cache)");
-  cmd->add_option("--bed-cache", args->bed_cache, "Folder of settled soil beds (default: $PLANTDEM_CACHE or ~/.cache/plantdem/beds)");
-  cmd->add_option("--threads", args->threads, "Threads in all (0: every core); one pull per thread");
-  cmd->callback([args, force]() {
-    args->fixed_force = force->count() > 0;
-    run(*args);
-  });
+  add_cache_option(*cmd, args->sim, "Folder of finished pulls (default: pulls/ in the bed cache)");
+  add_bed_cache_option(*cmd, args->sim, kBedCacheHelp);
+  add_threads_option(*cmd, args->sim, "Threads in all (0: every core); one pull per thread");
+  cmd->callback([args]() { run(*args); });
 }
 
 }  // namespace plantdem::tools

@@ -5,6 +5,9 @@ plantdem_add_test(NAME test_compare_cli LABELS e2e SOURCES test_compare_cli.cpp 
 add_dependencies(test_compare_cli plantdem)
 plantdem_add_test(NAME test_build_cli LABELS e2e SOURCES test_build_cli.cpp LIBS plantdem_io)
 add_dependencies(test_build_cli plantdem)
+# The pull's bad --speed lists refused before anything runs (no bed settled).
+plantdem_add_test(NAME test_pull_speeds_cli LABELS e2e SOURCES test_pull_speeds_cli.cpp LIBS plantdem_pull plantdem_io)
+add_dependencies(test_pull_speeds_cli plantdem)
 # Pull experiment: the quick configuration end to end; one settled bed shared by the tests.
 plantdem_add_test(NAME test_pull_quick LABELS e2e slow SOURCES test_pull_quick.cpp LIBS plantdem_pull plantdem_analysis
   TIMEOUT 1800)
