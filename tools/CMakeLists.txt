@@ -1,4 +1,5 @@
-# The plantdem command: one executable, one file per verb (the synthetic scans are synthetic/).
+# The plantdem command: one executable, one file per verb. The libraries the verbs call live in their
+# own folders (synthetic/ for the synthetic scans, analysis/ for the compare report).
 add_library(plantdem_tools
   cmd_mesh_to_model.cpp
   cmd_synth_scan.cpp
@@ -19,15 +20,16 @@ add_library(plantdem_tools
   cmd_history.cpp
 )
 target_link_libraries(plantdem_tools
-  PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis plantdem_synthetic CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis plantdem_synthetic
+         CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE plantdem_warnings)
-# Plant builder and model library (issue 4); the library verb is an MPI task farm when MPI is found.
+# Plant builder and model library; the library verb is an MPI task farm when MPI is found.
 target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend)
-# Effects library (issue 6).
+# The effects table.
 target_link_libraries(plantdem_tools PUBLIC plantdem_effects)
-# Diagnosis, add-effect and the error ledger (issue 6).
+# Diagnosis, add-effect and the error ledger.
 target_link_libraries(plantdem_tools PUBLIC plantdem_diagnosis)
-# Calibration plans, methods and the MPI farm (issue 7).
+# Calibration plans, methods and the MPI farm.
 target_link_libraries(plantdem_tools PUBLIC plantdem_calibration)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)

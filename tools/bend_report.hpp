@@ -1,8 +1,9 @@
 #pragma once
-// The JSON and CSV forms of a virtual three-point bending test (builder/bend_test.hpp), shared by
-// `plantdem bend` and `plantdem build --target-modulus`.
+// The JSON and CSV forms of a virtual three-point bending test (builder/bend_test.hpp), and the
+// --target-modulus option, shared by `plantdem bend` and `plantdem build --target-modulus`.
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "builder/bend_test.hpp"
 
@@ -16,5 +17,11 @@ nlohmann::json bend_report_json(const builder::BendSetup& setup, const builder::
 /// by `plantdem modulus`, which then finds the same modulus.
 void write_bend_curve_csv(const std::filesystem::path& file, const builder::BendSetup& setup,
                           const builder::BendResult& result);
+
+/// Refuses a --target-modulus that is not a positive modulus (InputError, `fix` as the example).
+void check_target_modulus(double target, const std::string& fix);
+
+/// The test's target: the modulus given by --target-modulus (checked with check_target_modulus).
+void set_target_modulus(builder::BendSetup& setup, double target);
 
 }  // namespace plantdem::tools

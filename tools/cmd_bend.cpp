@@ -11,6 +11,7 @@
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
+#include "support/format.hpp"
 #include "tools/bend_report.hpp"
 #include "tools/commands.hpp"
 
@@ -30,11 +31,7 @@ struct BendArgs {
   bool quiet = false;
 };
 
-std::string num(double v, const char* f = "%.6g") {
-  char b[48];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+std::string num(double v, const char* f = "%.6g") { return support::format_number(f, v); }
 
 }  // namespace
 
@@ -120,6 +117,15 @@ void write_bend_curve_csv(const fs::path& file, const builder::BendSetup& s, con
   write_text_atomically(file, t);
 }
 
+void check_target_modulus(double target, const std::string& fix) {
+  if (!(target > 0.0)) throw InputError("--target-modulus", "must be a positive modulus in Pa", fix);
+}
+
+void set_target_modulus(builder::BendSetup& setup, double target) {
+  setup.target_modulus = target;
+  setup.target_source = "--target-modulus";
+}
+
 namespace {
 
 void run_bend(const BendArgs& a) {
@@ -135,8 +141,7 @@ void run_bend(const BendArgs& a) {
   if (a.span_mm > a.length_mm)
     throw InputError("--span", "span " + num(a.span_mm) + " mm is longer than the segment (--length " +
                      num(a.length_mm) + " mm)", "give a span shorter than the segment, e.g. --span 40 --length 50");
-  if (a.has_target && !(a.target > 0.0))
-    throw InputError("--target-modulus", "must be a positive modulus in Pa", "e.g. --target-modulus 1.67e8");
+  if (a.has_target) check_target_modulus(a.target, "e.g. --target-modulus 1.67e8");
   const fs::path in(a.input);
   const std::string ext = in.extension().string();
   if (ext != ".h5" && ext != ".toml")
@@ -145,10 +150,7 @@ void run_bend(const BendArgs& a) {
   if (!fs::exists(in)) throw InputError(a.input, "no such file", "check the path");
   builder::BendSetup s = ext == ".h5" ? builder::bend_setup_from_model(io::read_model(in), a.input, a.petiole)
                                       : builder::bend_setup_from_recipe(builder::parse_recipe(in), a.petiole);
-  if (a.has_target) {
-    s.target_modulus = a.target;
-    s.target_source = "--target-modulus";
-  }
+  if (a.has_target) set_target_modulus(s, a.target);
   builder::BendOptions o;
   o.span = a.span_mm * 1e-3;
   o.segment_length = a.length_mm * 1e-3;

@@ -8,13 +8,13 @@
 // petiole gives that modulus within 5 %, and builds the plant with it; the chosen stiffness is in the
 // model's bond kinds and provenance and, with every test of the iteration, in the report
 // (`bend_calibration`).
-#include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "builder/bend_test.hpp"
 #include "builder/recipe.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 #include "tools/bend_report.hpp"
 #include "tools/commands.hpp"
 #include "tools/plant_job.hpp"
@@ -31,32 +31,25 @@ struct BuildArgs {
   double bend_span_mm = 40.0;
 };
 
-std::string fmt17(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
 /// Calibrates the petiole bond of `job.recipe` to the target modulus and records it in the job.
 void calibrate_petiole_bond(PlantJob& job, double target, double span_mm, const std::function<void(const std::string&)>& progress) {
-  if (!(target > 0.0))
-    throw InputError("--target-modulus", "must be a positive modulus in Pa",
-                     "e.g. --target-modulus 1.67e8 (paper Table 1) or 16.69e6 (the paper's text)");
+  check_target_modulus(target, "e.g. --target-modulus 1.67e8 (paper Table 1) or 16.69e6 (the paper's text)");
   builder::BendSetup s = builder::bend_setup_from_recipe(job.recipe);
-  s.target_modulus = target;
-  s.target_source = "--target-modulus";
+  set_target_modulus(s, target);
   builder::BendOptions o;
   o.span = span_mm * 1e-3;
   if (!(o.span > 0.0) || o.span > o.segment_length)
     throw InputError("--bend-span", "is " + std::to_string(span_mm) + " mm; the span must be positive and at most the " +
                      std::to_string(o.segment_length * 1e3) + " mm segment", "e.g. --bend-span 40");
-  if (progress) progress("calibrating the petiole bond stiffness to E = " + fmt17(target) + " Pa (virtual bending of " + s.petiole_name + ")");
+  if (progress)
+    progress("calibrating the petiole bond stiffness to E = " + support::exact(target) +
+             " Pa (virtual bending of " + s.petiole_name + ")");
   const builder::BondCalibration c = builder::calibrate_bond_stiffness(s, target, o);
   job.recipe.petiole_petiole.normal_stiffness = c.bond.normal_stiffness;
   job.recipe.petiole_petiole.shear_stiffness = c.bond.shear_stiffness;
-  job.extra_parameters["target_modulus_pa"] = fmt17(target);
-  job.extra_parameters["calibrated_petiole_normal_stiffness_n_m3"] = fmt17(c.bond.normal_stiffness);
-  job.extra_parameters["calibrated_petiole_shear_stiffness_n_m3"] = fmt17(c.bond.shear_stiffness);
+  job.extra_parameters["target_modulus_pa"] = support::exact(target);
+  job.extra_parameters["calibrated_petiole_normal_stiffness_n_m3"] = support::exact(c.bond.normal_stiffness);
+  job.extra_parameters["calibrated_petiole_shear_stiffness_n_m3"] = support::exact(c.bond.shear_stiffness);
   nlohmann::json steps = nlohmann::json::array();
   for (const auto& st : c.steps)
     steps.push_back({{"normal_stiffness_n_m3", st.normal_stiffness},
@@ -75,8 +68,8 @@ void calibrate_petiole_bond(PlantJob& job, double target, double span_mm, const 
       {"test", bend_report_json(final_setup, o, c.final_test, false)},
   };
   if (progress)
-    progress("petiole bond S_n = " + fmt17(c.bond.normal_stiffness) + " N/m^3 gives E = " + fmt17(c.final_test.modulus) +
-             " Pa after " + std::to_string(c.steps.size()) + " tests");
+    progress("petiole bond S_n = " + support::exact(c.bond.normal_stiffness) + " N/m^3 gives E = " +
+             support::exact(c.final_test.modulus) + " Pa after " + std::to_string(c.steps.size()) + " tests");
 }
 
 void run_build(const BuildArgs& a) {

@@ -10,9 +10,11 @@
 // - Under `mpirun -np N` the ranks share every batch (calibration/farm.hpp); rank 0 alone builds, prints
 //   and writes, and the results equal a serial run's.
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "analysis/csv_table.hpp"
@@ -28,8 +30,10 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "support/format.hpp"
 #include "tools/commands.hpp"
 #include "tools/plant_job.hpp"
+#include "tools/sim_options.hpp"
 
 namespace plantdem::tools {
 
@@ -133,10 +137,77 @@ fs::path built_plant(const calibration::Plan& plan, const calibration::Farm& far
   return model;
 }
 
-std::string g(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
+/// Four significant digits: the console summary.
+std::string g(double v) { return support::format_number("%.4g", v); }
+
+/// A DEM plan and its curve model, the plant read into `plant` (which the model points at: it must
+/// outlive it). The plan is read twice: first with the catalogue's names and ranges (no plant needed),
+/// so a bad plan stops before a recipe is built, then with the plant's own values; every job of its
+/// conditions is checked before the first simulation.
+std::unique_ptr<calibration::CurveModel> load_sim_plan(const fs::path& plan_file, calibration::ModelKind kind,
+                                                       const calibration::Farm& farm,
+                                                       const std::function<void(const std::string&)>& say,
+                                                       calibration::Plan& plan, std::optional<Model>& plant) {
+  std::vector<calibration::ParamInfo> names;
+  for (const auto& p : pull::model_params())
+    names.push_back({p.name, p.unit, p.min, p.max, 0.5 * (p.min + p.max)});
+  plan = calibration::load_plan(plan_file, names);
+  const fs::path file = kind == calibration::ModelKind::recipe ? built_plant(plan, farm, say) : plan.model;
+  plant = io::read_model(file);
+  plan =
+      calibration::load_plan(plan_file, calibration::pull_params(*plant, plan.quick));  // the plant's values
+  auto sim = std::make_unique<calibration::SimModel>(*plant, file.string(), io::sha256_file(file), plan.quick,
+                                                     plan.output / "simulations", plan.threads, say);
+  std::vector<calibration::CurveModel::Job> probe;
+  for (const auto& c : plan.conditions) {
+    calibration::CurveModel::Job j;
+    for (const auto& p : plan.params) j.params[p.name] = p.fixed;
+    j.condition = c;
+    probe.push_back(j);
+  }
+  for (const auto& j : sim->sim_jobs(probe)) {
+    Model m = *plant;
+    pull::BinConfig cfg = bin_config(plan.quick);
+    pull::apply_variant(j.variant, m, cfg, plan.source.string());
+    pull::PullSpec s = j.spec;
+    if (plan.quick) pull::apply_quick(s);
+    pull::validate_pull(m, cfg, s, file.string());
+  }
+  return sim;
+}
+
+/// The console summary: the optimum and each parameter's identifiability, or each factor's effect.
+void print_result(const calibration::Plan& plan, const calibration::Evaluator& ev,
+                  const calibration::MethodResult& result) {
+  std::cout << calibration::method_name(plan.method) << ": " << ev.all().size() << " evaluations, "
+            << ev.simulations() << " simulations (" << ev.reused_points()
+            << " evaluations from an earlier run) -> " << plan.output.string() << "\n";
+  if (result.optimum) {
+    const auto& o = *result.optimum;
+    std::cout << "optimum" << (result.optimum_step ? " at step " + g(*result.optimum_step) : std::string())
+              << ": index " << g(o.index) << " (R_C " << g(o.r_c) << ", R_L " << g(o.r_l) << ", NRMSE_C "
+              << g(o.nrmse_c) << ", NRMSE_L " << g(o.nrmse_l) << ")\n";
+    for (std::size_t i = 0; i < plan.params.size(); ++i) {
+      const auto& s = result.sensitivity[i];
+      std::cout << "  " << plan.params[i].name << " = ";
+      if (s.identifiable)
+        std::cout << g(o.x[i]) << " " << plan.params[i].unit;
+      else
+        std::cout << "not identified (flat: index changes " << g(s.delta_index)
+                  << " over a tenth of the range)";
+      std::cout << "\n";
+    }
+  } else {
+    for (const auto& s : result.sensitivity)
+      std::cout << "  " << s.name << ": "
+                << (plan.method == calibration::Method::plackett_burman ? "|effect| " : "index range ")
+                << g(s.delta_index)
+                << (s.identifiable
+                        ? (plan.method == calibration::Method::plackett_burman ? " significant" : "")
+                        : (plan.method == calibration::Method::plackett_burman ? " not significant"
+                                                                               : " (flat)"))
+                << "\n";
+  }
 }
 
 void run_plan(const Args& a) {
@@ -155,33 +226,7 @@ void run_plan(const Args& a) {
     plan = calibration::load_plan(plan_file, calibration::surrogate_params());
     model = std::make_unique<calibration::SurrogateModel>();
   } else {
-    // Names and ranges first, with the catalogue's ranges (no plant needed), so a bad plan stops here.
-    std::vector<calibration::ParamInfo> names;
-    for (const auto& p : pull::model_params()) names.push_back({p.name, p.unit, p.min, p.max, 0.5 * (p.min + p.max)});
-    plan = calibration::load_plan(plan_file, names);
-    const fs::path file = kind == calibration::ModelKind::recipe ? built_plant(plan, farm, say) : plan.model;
-    plant = io::read_model(file);
-    plan = calibration::load_plan(plan_file, calibration::pull_params(*plant, plan.quick));  // the plant's values
-    model = std::make_unique<calibration::SimModel>(*plant, file.string(), io::sha256_file(file), plan.quick,
-                                                    plan.output / "simulations", plan.threads,
-                                                    [&](const std::string& l) { say(l); });
-    // Every job of the plan's conditions is checked before the first simulation runs.
-    auto* sim = static_cast<calibration::SimModel*>(model.get());
-    std::vector<calibration::CurveModel::Job> probe;
-    for (const auto& c : plan.conditions) {
-      calibration::CurveModel::Job j;
-      for (const auto& p : plan.params) j.params[p.name] = p.fixed;
-      j.condition = c;
-      probe.push_back(j);
-    }
-    for (const auto& j : sim->sim_jobs(probe)) {
-      Model m = *plant;
-      pull::BinConfig cfg = plan.quick ? pull::quick_bin() : pull::paper_bin();
-      pull::apply_variant(j.variant, m, cfg, plan.source.string());
-      pull::PullSpec s = j.spec;
-      if (plan.quick) pull::apply_quick(s);
-      pull::validate_pull(m, cfg, s, file.string());
-    }
+    model = load_sim_plan(plan_file, kind, farm, say, plan, plant);
   }
   if (farm.rank() == 0) fs::create_directories(plan.output);
   farm.barrier();
@@ -202,29 +247,7 @@ void run_plan(const Args& a) {
     const std::string text = summary.dump(2) + "\n";
     write_text_atomically(plan.output / "results.json", text);
     if (!a.json_path.empty()) write_text_atomically(a.json_path, text);
-
-    std::cout << calibration::method_name(plan.method) << ": " << ev.all().size() << " evaluations, "
-              << ev.simulations() << " simulations (" << ev.reused_points()
-              << " evaluations from an earlier run) -> " << plan.output.string() << "\n";
-    if (result.optimum) {
-      const auto& o = *result.optimum;
-      std::cout << "optimum" << (result.optimum_step ? " at step " + g(*result.optimum_step) : std::string()) << ": index "
-                << g(o.index) << " (R_C " << g(o.r_c) << ", R_L " << g(o.r_l) << ", NRMSE_C " << g(o.nrmse_c)
-                << ", NRMSE_L " << g(o.nrmse_l) << ")\n";
-      for (std::size_t i = 0; i < plan.params.size(); ++i) {
-        const auto& s = result.sensitivity[i];
-        std::cout << "  " << plan.params[i].name << " = ";
-        if (s.identifiable) std::cout << g(o.x[i]) << " " << plan.params[i].unit;
-        else std::cout << "not identified (flat: index changes " << g(s.delta_index) << " over a tenth of the range)";
-        std::cout << "\n";
-      }
-    } else {
-      for (const auto& s : result.sensitivity)
-        std::cout << "  " << s.name << ": " << (plan.method == calibration::Method::plackett_burman ? "|effect| " : "index range ")
-                  << g(s.delta_index) << (s.identifiable ? (plan.method == calibration::Method::plackett_burman ? " significant" : "")
-                                                         : (plan.method == calibration::Method::plackett_burman ? " not significant" : " (flat)"))
-                  << "\n";
-    }
+    print_result(plan, ev, result);
   }
 }
 

@@ -14,13 +14,14 @@
 //   the catalog. Seeds come from the plan, never from the rank or the thread, and the catalog is
 //   assembled from the reports in model order with no timing, so it is byte-identical to a serial run.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
-#include <memory>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -38,6 +39,7 @@
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/sha256.hpp"
+#include "support/format.hpp"
 #include "tools/commands.hpp"
 #include "tools/plant_job.hpp"
 
@@ -103,11 +105,8 @@ class World {
   bool mpi_ = false;
 };
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
+/// Nine significant digits: the catalog's numbers and the progress lines.
+std::string num(double v) { return support::format_number("%.9g", v); }
 
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -126,18 +125,8 @@ std::optional<json> read_report(const fs::path& f) {
   }
 }
 
-void run_library(const LibraryArgs& a) {
-  World world;
-  const builder::LibraryPlan plan = builder::parse_library(a.library);
-  const fs::path dir(a.output);
-  if (world.rank() == 0) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError("-o", "cannot create folder '" + dir.string() + "'", "check the path and permissions");
-  }
-  world.barrier();
-
-  // Input hash of each model: everything its files depend on.
+/// Input hash of each model: everything its files depend on.
+std::vector<std::string> input_hashes(const builder::LibraryPlan& plan, const LibraryArgs& a) {
   const std::size_t n = plan.entries.size();
   std::vector<std::string> hashes(n);
   std::map<std::string, std::string> file_sha;
@@ -154,16 +143,21 @@ void run_library(const LibraryArgs& a) {
     for (const auto& s : r.sisters) text += s.name + " " + sha(s.source.scan) + sha(s.source.model) + "\n";
     hashes[k] = text_hash(text);
   }
-  const int threads = a.threads >= 0 ? a.threads : plan.threads;
-  const int nthreads = std::max(1, threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()));
+  return hashes;
+}
 
-  std::vector<std::size_t> mine;
-  for (std::size_t k = static_cast<std::size_t>(world.rank()); k < n; k += static_cast<std::size_t>(world.size()))
-    mine.push_back(k);
-  if (!a.quiet)
-    std::cerr << "library: " << n << " models in " << dir.string() << "; rank " << world.rank() << "/" << world.size()
-              << " takes " << mine.size() << " on " << nthreads << " threads\n";
+/// What one rank's share of the models came to.
+struct ShareResult {
+  int built = 0, skipped = 0;
+  std::vector<std::string> failures;  ///< "id: message"
+};
 
+/// Builds the models `mine` (indices into the plan) on `nthreads` threads, skipping those whose report
+/// holds the same input hash (unless --force).
+ShareResult build_share(const builder::LibraryPlan& plan, const LibraryArgs& a, const fs::path& dir,
+                        const std::vector<std::string>& hashes, const std::vector<std::size_t>& mine,
+                        int nthreads, int rank) {
+  const std::size_t n = plan.entries.size();
   std::atomic<std::size_t> next{0};
   std::atomic<int> built{0}, skipped{0};
   std::mutex io_mutex;
@@ -199,9 +193,9 @@ void run_library(const LibraryArgs& a) {
         ++built;
         if (!a.quiet) {
           std::lock_guard<std::mutex> lock(io_mutex);
-          std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " " << rep["particles"]["count"] << " particles, "
-                    << rep["bonds"]["count"] << " bonds, " << num(rep["seconds"].get<double>()) << " s (rank "
-                    << world.rank() << ")\n";
+          std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " " << rep["particles"]["count"]
+                    << " particles, " << rep["bonds"]["count"] << " bonds, "
+                    << num(rep["seconds"].get<double>()) << " s (rank " << rank << ")\n";
         }
       } catch (const std::exception& ex) {
         std::lock_guard<std::mutex> lock(io_mutex);
@@ -214,90 +208,153 @@ void run_library(const LibraryArgs& a) {
   for (int t = 0; t < std::min<int>(nthreads, static_cast<int>(std::max<std::size_t>(mine.size(), 1))); ++t)
     pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  return {built.load(), skipped.load(), std::move(failures)};
+}
 
-  const int total_failed = world.sum(static_cast<int>(failures.size()));
-  const int total_built = world.sum(built.load()), total_skipped = world.sum(skipped.load());
-  world.barrier();
-  if (world.rank() != 0) {
-    if (total_failed > 0) throw StageError("library", std::to_string(failures.size()) + " models failed on rank " + std::to_string(world.rank()));
-    return;
+/// The masses of a model's corms, of its petioles and pseudostems, and of its leaves, kg, summed in
+/// organ order; `organs` gets each organ's row.
+std::array<double, 3> organ_masses(const json& r, json& organs) {
+  double corm_mass = 0.0, petiole_mass = 0.0, leaf_mass = 0.0;
+  for (const auto& o : r["organs"]) {
+    organs.push_back({{"name", o["name"]},
+                      {"mass_kg", o["mass_kg"]},
+                      {"particle_mass_kg", o["particle_mass_kg"]},
+                      {"particles", o["particles"]}});
+    const std::string kind = o["kind"];
+    const double mass = o["mass_kg"];
+    if (kind == "mother_corm" || kind == "sister_corm")
+      corm_mass += mass;
+    else if (kind == "leaf")
+      leaf_mass += mass;
+    else
+      petiole_mass += mass;
   }
+  return {corm_mass, petiole_mass, leaf_mass};
+}
 
-  // The catalog, from the reports in model order: identical however the models were distributed.
-  std::vector<std::string> keys;
+/// The catalog: one JSON object and one CSV row per model with an up-to-date report, in model order.
+struct Catalog {
+  json models = json::array();
+  std::ostringstream csv;
+  std::vector<std::string> missing;  ///< ids without an up-to-date report
+  std::vector<std::string> keys;     ///< the plan's parameter names, in first-use order
+  std::vector<std::string> kinds;    ///< bond kinds, from the first report
+};
+
+void csv_header(Catalog& c) {
+  c.csv << "id,file";
+  for (const auto& key : c.keys) c.csv << ',' << csv_field(key);
+  c.csv << ",seed,particles,bonds";
+  for (const auto& kk : c.kinds) c.csv << ",bonds_" << kk;
+  c.csv
+      << ",total_mass_kg,corm_mass_kg,petiole_and_pseudostem_mass_kg,leaf_mass_kg,length_m,width_m,height_m,"
+         "model_fingerprint,input_hash\n";
+}
+
+void add_to_catalog(Catalog& c, const builder::LibraryEntry& e, const json& r, const std::string& hash) {
+  if (c.kinds.empty())
+    for (const auto& [kk, vv] : r["bonds"]["by_kind"].items()) c.kinds.push_back(kk);
+  json organs = json::array();
+  const auto [corm_mass, petiole_mass, leaf_mass] = organ_masses(r, organs);
+  c.models.push_back({{"id", e.id},
+                      {"file", e.id + ".h5"},
+                      {"parameters", e.parameters},
+                      {"seed", r["seed"]},
+                      {"particles", r["particles"]["count"]},
+                      {"bonds", r["bonds"]["count"]},
+                      {"bonds_by_kind", r["bonds"]["by_kind"]},
+                      {"total_mass_kg", r["total_mass_kg"]},
+                      {"corm_mass_kg", corm_mass},
+                      {"petiole_and_pseudostem_mass_kg", petiole_mass},
+                      {"leaf_mass_kg", leaf_mass},
+                      {"dims_m", r["dims_m"]},
+                      {"organs", organs},
+                      {"model_fingerprint", r["model_fingerprint"]},
+                      {"input_hash", hash}});
+  if (c.csv.tellp() == 0) csv_header(c);
+  auto& csv = c.csv;
+  csv << e.id << ',' << e.id << ".h5";
+  for (const auto& key : c.keys) {
+    auto it = e.parameters.find(key);
+    csv << ',' << csv_field(it == e.parameters.end() ? "" : it->second);
+  }
+  csv << ',' << r["seed"].get<std::uint64_t>() << ',' << r["particles"]["count"].get<int>() << ','
+      << r["bonds"]["count"].get<int>();
+  for (const auto& kk : c.kinds) csv << ',' << r["bonds"]["by_kind"].value(kk, 0);
+  csv << ',' << num(r["total_mass_kg"]) << ',' << num(corm_mass) << ',' << num(petiole_mass) << ','
+      << num(leaf_mass);
+  for (int d = 0; d < 3; ++d) csv << ',' << num(r["dims_m"][static_cast<std::size_t>(d)]);
+  csv << ',' << r["model_fingerprint"].get<std::string>() << ',' << hash << '\n';
+}
+
+/// The catalog, from the reports in model order: identical however the models were distributed.
+void build_catalog(Catalog& c, const builder::LibraryPlan& plan, const fs::path& dir,
+                   const std::vector<std::string>& hashes) {
   for (const auto& e : plan.entries)
     for (const auto& [k, v] : e.parameters)
-      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
-  std::vector<std::string> kinds;
-  json catalog = json::array();
-  std::ostringstream csv;
-  std::vector<std::string> missing;
-  for (std::size_t k = 0; k < n; ++k) {
+      if (std::find(c.keys.begin(), c.keys.end(), k) == c.keys.end()) c.keys.push_back(k);
+  for (std::size_t k = 0; k < plan.entries.size(); ++k) {
     const auto& e = plan.entries[k];
     const auto rep = read_report(dir / (e.id + ".json"));
     if (!rep || rep->value("input_hash", "") != hashes[k]) {
-      missing.push_back(e.id);
+      c.missing.push_back(e.id);
       continue;
     }
-    const json& r = *rep;
-    if (kinds.empty())
-      for (const auto& [kk, vv] : r["bonds"]["by_kind"].items()) kinds.push_back(kk);
-    json organs = json::array();
-    double corm_mass = 0.0, petiole_mass = 0.0, leaf_mass = 0.0;
-    for (const auto& o : r["organs"]) {
-      organs.push_back({{"name", o["name"]}, {"mass_kg", o["mass_kg"]}, {"particle_mass_kg", o["particle_mass_kg"]},
-                        {"particles", o["particles"]}});
-      const std::string kind = o["kind"];
-      const double mass = o["mass_kg"];
-      if (kind == "mother_corm" || kind == "sister_corm") corm_mass += mass;
-      else if (kind == "leaf") leaf_mass += mass;
-      else petiole_mass += mass;
-    }
-    catalog.push_back({{"id", e.id},
-                       {"file", e.id + ".h5"},
-                       {"parameters", e.parameters},
-                       {"seed", r["seed"]},
-                       {"particles", r["particles"]["count"]},
-                       {"bonds", r["bonds"]["count"]},
-                       {"bonds_by_kind", r["bonds"]["by_kind"]},
-                       {"total_mass_kg", r["total_mass_kg"]},
-                       {"corm_mass_kg", corm_mass},
-                       {"petiole_and_pseudostem_mass_kg", petiole_mass},
-                       {"leaf_mass_kg", leaf_mass},
-                       {"dims_m", r["dims_m"]},
-                       {"organs", organs},
-                       {"model_fingerprint", r["model_fingerprint"]},
-                       {"input_hash", hashes[k]}});
-    if (csv.tellp() == 0) {
-      csv << "id,file";
-      for (const auto& key : keys) csv << ',' << csv_field(key);
-      csv << ",seed,particles,bonds";
-      for (const auto& kk : kinds) csv << ",bonds_" << kk;
-      csv << ",total_mass_kg,corm_mass_kg,petiole_and_pseudostem_mass_kg,leaf_mass_kg,length_m,width_m,height_m,"
-             "model_fingerprint,input_hash\n";
-    }
-    csv << e.id << ',' << e.id << ".h5";
-    for (const auto& key : keys) {
-      auto it = e.parameters.find(key);
-      csv << ',' << csv_field(it == e.parameters.end() ? "" : it->second);
-    }
-    csv << ',' << r["seed"].get<std::uint64_t>() << ',' << r["particles"]["count"].get<int>() << ','
-        << r["bonds"]["count"].get<int>();
-    for (const auto& kk : kinds) csv << ',' << r["bonds"]["by_kind"].value(kk, 0);
-    csv << ',' << num(r["total_mass_kg"]) << ',' << num(corm_mass) << ',' << num(petiole_mass) << ',' << num(leaf_mass);
-    for (int d = 0; d < 3; ++d) csv << ',' << num(r["dims_m"][static_cast<std::size_t>(d)]);
-    csv << ',' << r["model_fingerprint"].get<std::string>() << ',' << hashes[k] << '\n';
+    add_to_catalog(c, e, *rep, hashes[k]);
   }
-  const json doc = {{"library", plan.name}, {"plantdem_version", kVersion}, {"models", catalog}};
+}
+
+void run_library(const LibraryArgs& a) {
+  World world;
+  const builder::LibraryPlan plan = builder::parse_library(a.library);
+  const fs::path dir(a.output);
+  if (world.rank() == 0) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec)
+      throw InputError("-o", "cannot create folder '" + dir.string() + "'", "check the path and permissions");
+  }
+  world.barrier();
+
+  const std::size_t n = plan.entries.size();
+  const std::vector<std::string> hashes = input_hashes(plan, a);
+  const int threads = a.threads >= 0 ? a.threads : plan.threads;
+  const int nthreads =
+      std::max(1, threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()));
+
+  std::vector<std::size_t> mine;
+  for (std::size_t k = static_cast<std::size_t>(world.rank()); k < n;
+       k += static_cast<std::size_t>(world.size()))
+    mine.push_back(k);
+  if (!a.quiet)
+    std::cerr << "library: " << n << " models in " << dir.string() << "; rank " << world.rank() << "/"
+              << world.size() << " takes " << mine.size() << " on " << nthreads << " threads\n";
+  const ShareResult share = build_share(plan, a, dir, hashes, mine, nthreads, world.rank());
+
+  const int total_failed = world.sum(static_cast<int>(share.failures.size()));
+  const int total_built = world.sum(share.built), total_skipped = world.sum(share.skipped);
+  world.barrier();
+  if (world.rank() != 0) {
+    if (total_failed > 0)
+      throw StageError("library", std::to_string(share.failures.size()) + " models failed on rank " +
+                                      std::to_string(world.rank()));
+    return;
+  }
+
+  Catalog catalog;
+  build_catalog(catalog, plan, dir, hashes);
+  const json doc = {{"library", plan.name}, {"plantdem_version", kVersion}, {"models", catalog.models}};
   write_text_atomically(dir / "catalog.json", doc.dump(2) + "\n");
-  write_text_atomically(dir / "catalog.csv", csv.str());
+  write_text_atomically(dir / "catalog.csv", catalog.csv.str());
   if (!a.quiet)
     std::cerr << "library: " << total_built << " built, " << total_skipped << " up to date, " << total_failed
-              << " failed; catalog of " << catalog.size() << " models -> " << (dir / "catalog.csv").string() << "\n";
-  if (total_failed > 0 || !missing.empty()) {
+              << " failed; catalog of " << catalog.models.size() << " models -> "
+              << (dir / "catalog.csv").string() << "\n";
+  if (total_failed > 0 || !catalog.missing.empty()) {
     std::string ids;
-    for (const auto& m : missing) ids += (ids.empty() ? "" : ", ") + m;
-    throw StageError("library", std::to_string(missing.size()) + " models have no up-to-date report (" + ids +
+    for (const auto& m : catalog.missing) ids += (ids.empty() ? "" : ", ") + m;
+    throw StageError("library", std::to_string(catalog.missing.size()) +
+                                    " models have no up-to-date report (" + ids +
                                     "); see the FAILED lines above, fix the library and run again to resume");
   }
 }

@@ -30,27 +30,9 @@ std::string utc_now() {
 
 json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-}  // namespace
-
-std::string text_hash(const std::string& text) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
-  char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-  return out;
-}
-
-json run_plant_job(const PlantJob& job, const std::function<void(const std::string&)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const fs::path& out = job.output;
-  if (out.extension() != ".h5")
-    throw InputError("-o", "model file '" + out.string() + "' must end in .h5", "e.g. -o plant.h5");
-  const builder::CormTemplates corms = builder::load_corms(job.recipe, progress);
-  if (progress) progress("assembling pseudostem, " + std::to_string(job.recipe.petioles.size()) + " petioles and leaves");
-  builder::PlantBuild b = builder::assemble_plant(job.recipe, corms);
-  const std::string fingerprint = builder::model_fingerprint(b.model);
-
-  Provenance& p = b.model.provenance;
+/// The model's provenance: its recipe (canonical text), source file and the checksums of its scans.
+void set_provenance(Provenance& p, const PlantJob& job, const builder::CormTemplates& corms,
+                    const std::string& fingerprint) {
   p.source_file = job.source_file;
   p.source_sha256 = fs::exists(job.source_file) ? io::sha256_file(job.source_file) : "";
   p.plantdem_version = kVersion;
@@ -60,7 +42,18 @@ json run_plant_job(const PlantJob& job, const std::function<void(const std::stri
   p.parameters["recipe"] = builder::canonical_text(job.recipe);
   p.parameters["model_fingerprint"] = fingerprint;
   for (const auto& [file, sha] : corms.source_sha256) p.parameters["sha256:" + file] = sha;
+}
 
+/// An export beside the model: MODEL + suffix without the .h5.
+fs::path beside(const fs::path& out, const std::string& suffix) {
+  const fs::path stem = out.parent_path() / out.stem();
+  return fs::path(stem.string() + suffix);
+}
+
+/// The build report (without its timing): counts, masses, dimensions, warnings and the files written.
+json build_report(const PlantJob& job, const builder::PlantBuild& b, const builder::CormTemplates& corms,
+                  const std::string& fingerprint) {
+  const fs::path& out = job.output;
   const auto& r = b.report;
   json organs = json::array();
   for (const auto& o : r.organs)
@@ -75,15 +68,13 @@ json run_plant_job(const PlantJob& job, const std::function<void(const std::stri
                       {"max_radius_m", o.max_radius}});
   std::vector<std::string> warnings = corms.warnings;
   warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
-  const fs::path stem = out.parent_path() / out.stem();
-  auto beside = [&](const std::string& suffix) { return fs::path(stem.string() + suffix); };
   json outputs = {{"model", out.string()}};
   if (job.exports) {
-    outputs["xdmf"] = beside(".xdmf").string();
-    outputs["particles_csv"] = beside(".particles.csv").string();
-    outputs["bonds_csv"] = beside(".bonds.csv").string();
-    outputs["corm_multisphere"] = beside(".corm.multisphere.txt").string();
-    outputs["liggghts_data"] = beside(".liggghts.data").string();
+    outputs["xdmf"] = beside(out, ".xdmf").string();
+    outputs["particles_csv"] = beside(out, ".particles.csv").string();
+    outputs["bonds_csv"] = beside(out, ".bonds.csv").string();
+    outputs["corm_multisphere"] = beside(out, ".corm.multisphere.txt").string();
+    outputs["liggghts_data"] = beside(out, ".liggghts.data").string();
   }
   json report = {
       {"plantdem_version", kVersion},
@@ -106,16 +97,46 @@ json run_plant_job(const PlantJob& job, const std::function<void(const std::stri
   if (!job.input_hash.empty()) report["input_hash"] = job.input_hash;
   for (const auto& [k, v] : job.extra_parameters) report["parameters"][k] = v;
   for (const auto& [k, v] : job.report_extra.items()) report[k] = v;
+  return report;
+}
+
+/// The model file and, when asked, its exports (XDMF, particle and bond CSVs, LIGGGHTS files).
+void write_model_files(const PlantJob& job, const Model& model) {
+  const fs::path& out = job.output;
+  io::write_model(out, model);
+  if (!job.exports) return;
+  io::write_model_xdmf(beside(out, ".xdmf"), out, model);
+  builder::write_particles_csv(beside(out, ".particles.csv"), model);
+  builder::write_bonds_csv(beside(out, ".bonds.csv"), model);
+  io::write_liggghts_multisphere(beside(out, ".corm.multisphere.txt"), model.templates.front());
+  builder::write_liggghts_data(beside(out, ".liggghts.data"), model);
+}
+
+}  // namespace
+
+std::string text_hash(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+json run_plant_job(const PlantJob& job, const std::function<void(const std::string&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path& out = job.output;
+  if (out.extension() != ".h5")
+    throw InputError("-o", "model file '" + out.string() + "' must end in .h5", "e.g. -o plant.h5");
+  const builder::CormTemplates corms = builder::load_corms(job.recipe, progress);
+  if (progress)
+    progress("assembling pseudostem, " + std::to_string(job.recipe.petioles.size()) + " petioles and leaves");
+  builder::PlantBuild b = builder::assemble_plant(job.recipe, corms);
+  const std::string fingerprint = builder::model_fingerprint(b.model);
+  set_provenance(b.model.provenance, job, corms, fingerprint);
+  json report = build_report(job, b, corms, fingerprint);
 
   if (progress) progress("writing " + out.string());
-  io::write_model(out, b.model);
-  if (job.exports) {
-    io::write_model_xdmf(beside(".xdmf"), out, b.model);
-    builder::write_particles_csv(beside(".particles.csv"), b.model);
-    builder::write_bonds_csv(beside(".bonds.csv"), b.model);
-    io::write_liggghts_multisphere(beside(".corm.multisphere.txt"), b.model.templates.front());
-    builder::write_liggghts_data(beside(".liggghts.data"), b.model);
-  }
+  write_model_files(job, b.model);
   report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // The report goes last: in a library, its presence with the right input hash marks the model done.
   if (!job.json.empty()) {
