@@ -10,6 +10,9 @@ add_library(plantdem_support
 target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
 
+# gnuplot as a child process (POSIX fork/exec; the standard library otherwise).
+target_sources(plantdem_support PRIVATE gnuplot.cpp)
+
 # The BOBYQA wrapper of the calibration methods and add-effect's fit (NLopt's C API).
 add_library(plantdem_support_nlopt bobyqa.cpp)
 target_link_libraries(plantdem_support_nlopt PUBLIC plantdem_support PRIVATE NLopt::nlopt plantdem_warnings)
