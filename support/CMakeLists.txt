@@ -6,6 +6,14 @@
 
 add_library(plantdem_support
   format.cpp
+  binary_io.cpp
 )
 target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
+
+# Strict TOML reading (typed getters, unknown keys, ranges) for the project's input files.
+add_library(plantdem_support_toml
+  toml_strict.cpp
+)
+target_link_libraries(plantdem_support_toml PUBLIC plantdem_support tomlplusplus::tomlplusplus
+  PRIVATE plantdem_warnings)
