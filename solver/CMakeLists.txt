@@ -6,6 +6,9 @@ add_library(plantdem_solver
   neighbor.cpp
   timestep.cpp
   world.cpp
+  world_bonds.cpp
+  world_forces.cpp
+  world_pairs.cpp
   world_state.cpp
 )
 target_include_directories(plantdem_solver PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
@@ -24,4 +27,4 @@ add_library(plantdem_scenario
 )
 target_link_libraries(plantdem_scenario
   PUBLIC plantdem_solver
-  PRIVATE plantdem_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)
+  PRIVATE plantdem_io plantdem_support_toml nlohmann_json::nlohmann_json plantdem_warnings)

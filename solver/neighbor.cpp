@@ -1,6 +1,8 @@
 // Cell grid and half pair list; see neighbor.hpp for the rationale.
 #include "solver/neighbor.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -81,8 +83,9 @@ void for_candidates(const CellGrid& g, const std::vector<Vec3>& x, int i, F&& f)
 }  // namespace
 
 void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
-                     double margin, PairList& out) {
+                     double margin, PairList& out, int threads) {
   const int n = static_cast<int>(x.size());
+  const int team = threads > 0 ? threads : omp_get_max_threads();
   double rmax = 0.0;
   for (double v : r) rmax = std::max(rmax, v);
   CellGrid g;
@@ -94,7 +97,7 @@ void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, c
     return (x[i] - x[j]).squaredNorm() < c * c;
   };
   // Pass 1 counts, pass 2 fills: both parallel over rows, so the list never depends on thread count.
-#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(team) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     int c = 0;
     for_candidates(g, x, i, [&](int j) { c += accept(i, j) ? 1 : 0; });
@@ -102,7 +105,7 @@ void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, c
   }
   for (int i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
   out.nbr.resize(out.start[n]);
-#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(team) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     int k = out.start[i];
     for_candidates(g, x, i, [&](int j) {

@@ -43,8 +43,9 @@ struct PairList {
 };
 
 /// Builds the half list of pairs with |x_i - x_j| < r_i + r_j + margin, skipping pairs of the same
-/// rigid body (body[i] == body[j] >= 0). Parallel (OpenMP) and deterministic.
+/// rigid body (body[i] == body[j] >= 0). Parallel (OpenMP) on `threads` threads (0: as many as OpenMP
+/// reports) and deterministic: the list is the same at any count.
 void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
-                     double margin, PairList& out);
+                     double margin, PairList& out, int threads = 0);
 
 }  // namespace plantdem::dem

@@ -5,26 +5,19 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <tuple>
 
-#include "solver/contact/pair_force.hpp"
-#include "solver/contact/rolling_cdt.hpp"
 #include "solver/rigid_body.hpp"
 #include "solver/timestep.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::dem {
 
-namespace {
+using support::format_number;
+using support::num;
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+namespace {
 
 std::string vec_str(const Vec3& v) {
   char buf[128];
@@ -41,15 +34,25 @@ size_t bytes(const std::vector<T>& v) {
 
 World::World(const WorldSettings& settings) : settings_(settings), gravity_(settings.gravity) {}
 
+void World::set_threads(int n) {
+  if (n < 0)
+    throw InputError("threads", "is " + std::to_string(n) + "; allowed range [0, inf)",
+                     "pass 0 for as many as OpenMP reports, or a positive count");
+  threads_ = n;
+}
+
+int World::threads() const { return threads_ > 0 ? threads_ : omp_get_max_threads(); }
+
 int World::add_sphere(const SphereDef& s) {
   const std::string where = "particles[" + std::to_string(p_.size()) + "]";
   if (s.material < 0 || s.material >= table_.material_count())
     throw InputError(where + ".material", "unknown material id " + std::to_string(s.material), "");
   if (!(s.radius > 0.0) || !std::isfinite(s.radius))
-    throw InputError(where + ".radius", "is " + fmt("%.6g", s.radius) + " m; allowed range (0, inf)", "");
+    throw InputError(where + ".radius", "is " + num(s.radius) + " m; allowed range (0, inf)", "");
   if (s.contact_radius && !(*s.contact_radius >= s.radius))
-    throw InputError(where + ".contact_radius", "is " + fmt("%.6g", *s.contact_radius) +
-                     " m; allowed range [radius, inf)", "the contact radius includes the sphere");
+    throw InputError(where + ".contact_radius",
+                     "is " + num(*s.contact_radius) + " m; allowed range [radius, inf)",
+                     "the contact radius includes the sphere");
   const double rho = table_.material(s.material).density;
   const double m = 4.0 / 3.0 * M_PI * s.radius * s.radius * s.radius * rho;
   p_.x.push_back(s.position);
@@ -129,19 +132,6 @@ void World::add_bond(int i, int j) {
   bond_j_.push_back(j);
 }
 
-/// One intact bond between i < j with the pair's parameters; its radius defaults to the smaller
-/// contact radius.
-void World::append_bond(int i, int j, const PairParams& pp) {
-  bond_i_.push_back(i);
-  bond_j_.push_back(j);
-  bond_sec_.push_back(bond_section(pp.bond.radius.value_or(std::min(p_.rc[i], p_.rc[j]))));
-  bond_par_.push_back(pp.bond);
-  bond_load_.push_back({});
-  bond_broken_.push_back(0);
-  partners_[i].push_back(j);
-  partners_[j].push_back(i);
-}
-
 void World::initialize() {
   const int n = p_.size();
   table_.finalize();
@@ -164,12 +154,14 @@ void World::initialize() {
                        "add a bond table to their interaction");
   }
   if (!(settings_.rayleigh_fraction > 0.0 && settings_.rayleigh_fraction <= 1.0))
-    throw InputError("simulation.rayleigh_fraction", "is " + fmt("%.6g", settings_.rayleigh_fraction) +
-                     "; allowed range (0, 1]", "");
+    throw InputError("simulation.rayleigh_fraction",
+                     "is " + num(settings_.rayleigh_fraction) + "; allowed range (0, 1]", "");
   if (!(settings_.bond_step_fraction > 0.0 && settings_.bond_step_fraction < 1.0))
-    throw InputError("simulation.bond_step_fraction", "is " + fmt("%.6g", settings_.bond_step_fraction) +
-                     "; allowed range (0, 1) of the critical bond step, where Verlet is stable",
-                     "use the default " + fmt("%.2g", kBondStepFraction) + " or a smaller fraction");
+    throw InputError(
+        "simulation.bond_step_fraction",
+        "is " + num(settings_.bond_step_fraction) +
+            "; allowed range (0, 1) of the critical bond step, where Verlet is stable",
+        "use the default " + format_number("%.2g", kBondStepFraction) + " or a smaller fraction");
   // Walls: every particle centre must be on the particle side of every plane and outside every box.
   for (int i = 0; i < n; ++i)
     for (const Geometry& g : geoms_) {
@@ -177,7 +169,7 @@ void World::initialize() {
       if (gap.distance < 0.0)
         throw InputError("particles[" + std::to_string(i) + "]",
                          "centre " + vec_str(p_.x[i]) + " is outside the domain: behind/inside geometry '" +
-                         g.def.name + "' by " + fmt("%.6g", -gap.distance) + " m",
+                             g.def.name + "' by " + num(-gap.distance) + " m",
                          "move the particle or the geometry");
     }
   // Bonds with their sections and parameters (before the time step: their stiffness bounds it).
@@ -201,8 +193,9 @@ void World::initialize() {
   update_bond_step();
   if (settings_.time_step > 0.0) {
     if (settings_.time_step > rayleigh_ && !settings_.force_time_step)
-      throw InputError("simulation.time_step", "is " + fmt("%.6g", settings_.time_step) +
-                       " s, above the Rayleigh step " + fmt("%.6g", rayleigh_) + " s of the smallest particle",
+      throw InputError("simulation.time_step",
+                       "is " + num(settings_.time_step) + " s, above the Rayleigh step " + num(rayleigh_) +
+                           " s of the smallest particle",
                        "use a smaller step (the paper used 4.6 % of it) or set force_time_step = true");
     dt_ = settings_.time_step;
     check_bond_step("simulation.time_step");
@@ -223,12 +216,12 @@ void World::rebuild_lists() {
   const int n = p_.size();
   ++rebuilds_;
   PairList fresh;
-  build_half_list(p_.x, p_.r, p_.body, margin_, fresh);
+  build_half_list(p_.x, p_.r, p_.body, margin_, fresh, threads());
   std::vector<ContactHistory> hist(fresh.size());
   std::vector<unsigned char> bonded(fresh.size(), 0);
   // Carry contact histories over: both rows are sorted by j, so a merge finds the survivors.
   if (!pairs_.start.empty()) {
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
     for (int i = 0; i < n; ++i) {
       int a = pairs_.start[i];
       const int ae = pairs_.start[i + 1];
@@ -239,7 +232,7 @@ void World::rebuild_lists() {
       }
     }
   }
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i)
     for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k)
       for (int j : partners_[i])
@@ -262,7 +255,7 @@ void World::rebuild_lists() {
   std::vector<int> wstart(n + 1, 0);
   const int ng = static_cast<int>(geoms_.size());
   auto near = [&](int i, int g) { return wall_gap(geoms_[g], p_.x[i]).distance - p_.r[i] < margin_; };
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     int c = 0;
     for (int g = 0; g < ng; ++g) c += near(i, g) ? 1 : 0;
@@ -271,7 +264,7 @@ void World::rebuild_lists() {
   for (int i = 0; i < n; ++i) wstart[i + 1] += wstart[i];
   std::vector<int> wgeom(wstart[n]);
   std::vector<ContactHistory> whist(wstart[n]);
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     int k = wstart[i];
     for (int g = 0; g < ng; ++g)
@@ -295,443 +288,20 @@ void World::rebuild_lists() {
   for (Geometry& g : geoms_) g.moved = Vec3::Zero();
 }
 
-int World::form_bonds() {
-  const int n = p_.size();
-  PairList cand;
-  build_half_list(p_.x, p_.rc, p_.body, 0.0, cand);
-  int formed = 0;
-  for (int i = 0; i < n; ++i)
-    for (int k = cand.start[i]; k < cand.start[i + 1]; ++k) {
-      const int j = cand.nbr[k];
-      const PairParams& pp = table_.pair(p_.material[i], p_.material[j]);
-      if (!pp.bondable) continue;
-      if (std::find(partners_[i].begin(), partners_[i].end(), j) != partners_[i].end()) continue;
-      append_bond(i, j, pp);
-      const int slot = pairs_.find(i, j);
-      if (slot >= 0) {
-        bonded_[slot] = 1;
-        hist_[slot] = ContactHistory{};
-      }
-      ++formed;
-    }
-  bonds_formed_ = true;
-  update_bond_step();
-  if (initialized_) check_bond_step("simulation.bond_formation_time");
-  return formed;
-}
-
-World::BondEndInfo World::bond_end(int i) const {
-  BondEndInfo e;
-  const int b = p_.body[i];
-  if (b >= 0) {
-    const Mat3 rot = b_.q[b].toRotationMatrix();
-    e.end.inv_mass = 1.0 / b_.m[b];
-    e.end.inv_inertia = rot * b_.inertia[b].cwiseInverse().asDiagonal() * rot.transpose();
-    e.end.center = b_.x[b];
-    e.node = p_.size() + b;
-  } else {
-    e.end.inv_mass = p_.inv_m[i];
-    e.end.inv_inertia = p_.inv_i[i] * Mat3::Identity();
-    e.end.center = p_.x[i];
-    e.node = i;
-  }
-  e.moves = e.end.inv_mass > 0.0;
-  return e;
-}
-
-void World::update_bond_step() {
-  // Per moving body (a free sphere or a clump), the sum of mu_e + sqrt(mu_a mu_b) over its intact bonds.
-  // The same bonds as links of the moving bodies, for the network estimate (solver/timestep.hpp).
-  const int nodes = p_.size() + b_.size();
-  std::vector<double> sum(static_cast<size_t>(nodes), 0.0), top(static_cast<size_t>(nodes), 0.0);
-  std::vector<int> top_bond(static_cast<size_t>(nodes), -1), top_particle(static_cast<size_t>(nodes), -1);
-  std::vector<int> compact(static_cast<size_t>(nodes), -1);
-  std::vector<BondEnd> ends;
-  std::vector<BondLink> links;
-  const auto node_of = [&](const BondEndInfo& e) {
-    if (!e.moves) return -1;
-    int& c = compact[static_cast<size_t>(e.node)];
-    if (c < 0) {
-      c = static_cast<int>(ends.size());
-      ends.push_back(e.end);
-    }
-    return c;
-  };
-  for (size_t b = 0; b < bond_i_.size(); ++b) {
-    if (bond_broken_[b]) continue;
-    const int i = bond_i_[b], j = bond_j_[b];
-    const BondEndInfo a = bond_end(i), c = bond_end(j);
-    if (a.node == c.node || (!a.moves && !c.moves)) continue;  // inside one rigid body, or nothing moves
-    const Vec3 d = p_.x[i] - p_.x[j];
-    const double len = d.norm();
-    if (!(len > 0.0)) continue;
-    const Vec3 nrm = d / len;
-    const Vec3 contact = p_.x[i] - (len * p_.r[i] / (p_.r[i] + p_.r[j])) * nrm;
-    const double mu_a = a.moves ? bond_end_omega_squared(bond_par_[b], bond_sec_[b], nrm, contact, a.end) : 0.0;
-    const double mu_c = c.moves ? bond_end_omega_squared(bond_par_[b], bond_sec_[b], nrm, contact, c.end) : 0.0;
-    links.push_back(bond_link(bond_par_[b], bond_sec_[b], nrm, contact, node_of(a), a.end.center, node_of(c),
-                              c.end.center));
-    const double shared = std::sqrt(mu_a * mu_c);
-    for (const auto& [e, own, mu] : {std::tuple{a, i, mu_a}, std::tuple{c, j, mu_c}}) {
-      if (!e.moves) continue;
-      const auto k = static_cast<size_t>(e.node);
-      const double w2 = mu + shared;
-      sum[k] += w2;
-      if (w2 > top[k]) {
-        top[k] = w2;
-        top_bond[k] = static_cast<int>(b);
-        top_particle[k] = own;
-      }
-    }
-  }
-  // The body with the largest bound names the stiffest bond; the step is the network's.
-  double bound = 0.0;
-  bond_step_ = 1e300;
-  bond_step_bond_ = bond_step_particle_ = -1;
-  for (int k = 0; k < nodes; ++k) {
-    if (sum[static_cast<size_t>(k)] > bound) {
-      bound = sum[static_cast<size_t>(k)];
-      bond_step_bond_ = top_bond[static_cast<size_t>(k)];
-      bond_step_particle_ = top_particle[static_cast<size_t>(k)];
-    }
-  }
-  if (bound > 0.0)
-    bond_step_ = verlet_critical_step(std::min(bound, (1.0 + kNetworkMargin) * network_omega_squared(links, ends)));
-}
-
-void World::check_bond_step(const std::string& where) const {
-  if (dt_ <= bond_step_ || settings_.force_time_step) return;
-  const int b = bond_step_bond_, i = bond_step_particle_;
-  const int other = bond_i_[static_cast<size_t>(b)] == i ? bond_j_[static_cast<size_t>(b)] : bond_i_[static_cast<size_t>(b)];
-  throw InputError(where, "time step " + fmt("%.6g", dt_) + " s is above the critical bond step " +
-                   fmt("%.6g", bond_step_) + " s of " + describe(i) + ", whose stiffest bond is bonds[" +
-                   std::to_string(b) + "] to " + describe(other) + " (bond radius " +
-                   fmt("%.3g", bond_sec_[static_cast<size_t>(b)].radius * 1e3) + " mm, S_n " +
-                   fmt("%.3g", bond_par_[static_cast<size_t>(b)].normal_stiffness) + " N/m^3): it would blow up",
-                   "use a step below " + fmt("%.3g", bond_step_) + " s (or leave time_step unset: " +
-                   fmt("%.0f", settings_.bond_step_fraction * 100.0) + " % of it is chosen), soften the bond, or set "
-                   "force_time_step = true");
-}
-
-void World::split_rows(int threads) {
-  const int n = p_.size();
-  split_threads_ = threads;
-  split_.assign(threads + 1, n);
-  split_[0] = 0;
-  // Chunk c starts at the first row whose pairs begin at or after c / threads of all pairs.
-  const long total = pairs_.size();
-  for (int c = 1; c < threads; ++c) {
-    const long target = total * c / threads;
-    split_[c] = static_cast<int>(std::lower_bound(pairs_.start.begin(), pairs_.start.end() - 1, target) -
-                                 pairs_.start.begin());
-    split_[c] = std::max(split_[c], split_[c - 1]);
-  }
-  mixed_.assign(n, 0);
-  std::vector<int> chunk(n, -1);
-  for (int c = 0; c < threads; ++c)
-    for (int i = split_[c]; i < split_[c + 1]; ++i)
-      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
-        int& first = chunk[pairs_.nbr[k]];
-        if (first < 0) first = c;
-        else if (first != c) mixed_[pairs_.nbr[k]] = 1;
-      }
-  acc_f_.assign(n, Vec3::Zero());
-  acc_t_.assign(n, Vec3::Zero());
-  owner_ = std::vector<int>(pairs_.size());
-  for (int i = 0; i < n; ++i)
-    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) owner_[k] = i;
-}
-
-// Pairs screened per block of the contact loop: small enough that the block's particles are still in
-// the first-level cache when the contact law runs on the pairs that touch.
-constexpr int kTouchBlock = 128;
-
-void World::compute_forces(double dt) {
-  const int n = p_.size();
-  const bool energy = settings_.track_energy;
-  const double frac = settings_.max_overlap_fraction;
-  const auto& x = p_.x;
-  const auto& v = p_.v;
-  const auto& w = p_.w;
-  const auto& r = p_.r;
-  const auto& mc = p_.m_contact;
-  const auto& mat = p_.material;
-  int bad = INT_MAX;
-
-  // 1. Sphere-sphere contacts, one evaluation per pair. The pairs of row i are summed here, in pair
-  //    order, for i's own side. j's side is scattered into acc_f_[j] by the one thread whose chunk holds
-  //    all of j's pairs, or (j mixed, at a chunk boundary) written to the pair's slot for the gather
-  //    (step 3). Both form j's side from zero in ascending pair order, so the bits do not depend on the
-  //    thread count.
-  const int threads = n > kParallelMin ? omp_get_max_threads() : 1;
-  if (split_threads_ != threads) split_rows(threads);
-#pragma omp parallel num_threads(threads) reduction(min : bad) if (threads > 1)
-  for (int c = omp_get_thread_num(); c < threads; c += omp_get_num_threads()) {
-    // a. Without a branch, the pairs of the chunk that may touch: in contact now, or holding a contact
-    //    (JKR holds one beyond touching). Whether a listed pair touches is close to a coin toss, so a
-    //    branch here would be mispredicted about every other pair. active_ still holds the last pass's
-    //    flag, which equals hist_[k].active for an unbonded pair; pairs apart keep their history.
-    const int k0 = pairs_.start[split_[c]], k1 = pairs_.start[split_[c + 1]];
-    unsigned char* const act = active_.data();
-    const unsigned char* const bonded = bonded_.data();
-    const int* const owner = owner_.data();
-    const int* const nbr = pairs_.nbr.data();
-    for (int i = split_[c]; i < split_[c + 1]; ++i) {
-      f_row_[i] = t_row_[i] = Vec3::Zero();
-      e_row_[i] = 0.0;
-    }
-    for (int kb = k0; kb < k1; kb += kTouchBlock) {
-      const int ke = std::min(k1, kb + kTouchBlock);
-      int touch[kTouchBlock];
-      int nt = 0;
-      for (int k = kb; k < ke; ++k) {
-        const int i = owner[k], j = nbr[k];
-        const double rsum = r[i] + r[j];
-        // Not "d2 < rsum^2": a NaN distance goes on to the contact law, whose force the blow-up check sees.
-        const unsigned char may = static_cast<unsigned char>(
-            (static_cast<unsigned>(!((x[i] - x[j]).squaredNorm() >= rsum * rsum)) | act[k]) &
-            (bonded[k] ^ 1u));
-        act[k] = static_cast<unsigned char>(act[k] & may);
-        touch[nt] = k;
-        nt += may;
-      }
-      // b. The contact law on those, in pair order: i's side summed into its row, j's side scattered or
-      //    stored in the slot.
-      for (int m = 0; m < nt; ++m) {
-        const int k = touch[m];
-        const int i = owner[k], j = nbr[k];
-        const double ri = r[i];
-        const Vec3 d = x[i] - x[j];
-        const double dist2 = d.squaredNorm();
-        const double rsum = ri + r[j];
-        ContactHistory& h = hist_[k];
-        const double dist = std::sqrt(dist2);
-        const Vec3 nrm = d * (1.0 / dist);
-        const double overlap = rsum - dist;
-        const PairParams& pp = table_.pair(mat[i], mat[j]);
-        ContactGeometry g;
-        g.overlap = overlap;
-        // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
-        const double msum = mc[i] + mc[j];
-        const double q = 1.0 / (rsum * msum);
-        g.r_eff = ri * r[j] * msum * q;
-        g.m_eff = mc[i] * mc[j] * rsum * q;
-        const double ai = ri - 0.5 * overlap, aj = r[j] - 0.5 * overlap;
-        const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
-        g.vn = vrel.dot(nrm);
-        const Vec3 vt = vrel - g.vn * nrm;
-        turn_into_plane(h.xi, nrm);
-        ContactForce cf;
-        if (!contact_force(pp, g, vt, dt, h, cf)) {
-          act[k] = 0;
-          continue;
-        }
-        if (overlap > frac * std::min(ri, r[j])) bad = std::min(bad, i);
-        const Vec3 tq = -nrm.cross(cf.tangential);
-        Vec3 ti = ai * tq, tj = aj * tq;
-        if (pp.mu_r > 0.0) rolling_cdt_pair(pp.mu_r, cf.normal.load, ri, r[j], w[i] - w[j], ti, tj);
-        const Vec3 fij = cf.normal.force * nrm + cf.tangential;
-        f_row_[i] += fij;
-        t_row_[i] += ti;
-        if (mixed_[j]) {
-          slot_[k] = PairSlot{fij, tj};
-        } else {
-          acc_f_[j] -= fij;
-          acc_t_[j] += tj;
-        }
-        act[k] = 1;
-        if (energy)
-          e_row_[i] +=
-              cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
-      }
-    }
-  }
-
-  // 2. Bonds, one evaluation per bond.
-  const int nb = static_cast<int>(bond_i_.size());
-  if (bf_.size() != static_cast<size_t>(nb)) {
-    bf_.assign(nb, Vec3::Zero());
-    bti_.assign(nb, Vec3::Zero());
-    btj_.assign(nb, Vec3::Zero());
-    e_bond_.assign(nb, 0.0);
-  }
-  std::vector<int> newly_broken;
-#pragma omp parallel for schedule(static) if (nb > kParallelMin)
-  for (int b = 0; b < nb; ++b) {
-    if (bond_broken_[b]) continue;
-    const int i = bond_i_[b], j = bond_j_[b];
-    const Vec3 d = x[i] - x[j];
-    const double len = d.norm();
-    const Vec3 nrm = d / len;
-    const double ai = len * r[i] / (r[i] + r[j]), aj = len - ai;
-    const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
-    BondLoad& l = bond_load_[b];
-    parallel_bond_increment(bond_par_[b], bond_sec_[b], nrm, vrel, w[i] - w[j], dt, l);
-    if (bond_breaks(bond_par_[b], bond_sec_[b], l)) {
-      bond_broken_[b] = 2;  // broken this step; bookkeeping below
-      bf_[b] = bti_[b] = btj_[b] = Vec3::Zero();
-      e_bond_[b] = 0.0;
-      continue;
-    }
-    const Vec3 force = l.fn * nrm + l.ft;
-    const Vec3 moment = l.mn * nrm + l.mt;
-    const Vec3 tq = -nrm.cross(force);
-    bf_[b] = force;
-    bti_[b] = ai * tq + moment;
-    btj_[b] = aj * tq - moment;
-    if (energy) e_bond_[b] = bond_energy(bond_par_[b], bond_sec_[b], l);
-  }
-  for (int b = 0; b < nb; ++b)
-    if (bond_broken_[b] == 2) {
-      bond_broken_[b] = 1;
-      const int i = bond_i_[b], j = bond_j_[b];
-      partners_[i].erase(std::find(partners_[i].begin(), partners_[i].end(), j));
-      partners_[j].erase(std::find(partners_[j].begin(), partners_[j].end(), i));
-      const int slot = pairs_.find(i, j);
-      if (slot >= 0) bonded_[slot] = 0;  // the contact law takes over from the next step
-    }
-  if (static_cast<int>(pbond_start_.size()) != n + 1 || static_cast<int>(pbond_.size()) != 2 * nb) {
-    pbond_start_.assign(n + 1, 0);
-    for (int b = 0; b < nb; ++b) {
-      ++pbond_start_[bond_i_[b] + 1];
-      ++pbond_start_[bond_j_[b] + 1];
-    }
-    for (int i = 0; i < n; ++i) pbond_start_[i + 1] += pbond_start_[i];
-    pbond_.resize(2 * nb);
-    std::vector<int> fill(pbond_start_.begin(), pbond_start_.end() - 1);
-    for (int b = 0; b < nb; ++b) {
-      pbond_[fill[bond_i_[b]]++] = b;
-      pbond_[fill[bond_j_[b]]++] = b;
-    }
-  }
-
-  // 3. Gather per particle: pair slots (as i, then as j), walls, bonds, gravity, damping, loads.
-  const double damp = settings_.global_damping;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    // j's side (the pairs in which i is j), from zero in pair order: scattered, or read from the slots.
-    Vec3 fj = acc_f_[i], tj = acc_t_[i];
-    acc_f_[i] = acc_t_[i] = Vec3::Zero();
-    if (mixed_[i])
-      for (int m = pairs_.tstart[i]; m < pairs_.tstart[i + 1]; ++m) {
-        const int k = pairs_.tpair[m];
-        if (active_[k]) {
-          fj -= slot_[k].f;
-          tj += slot_[k].tj;
-        }
-      }
-    // Plus the row (pairs as i), summed in pair order by the contact loop.
-    Vec3 f = f_row_[i] + fj, t = t_row_[i] + tj;
-    double e_w = 0.0;
-    for (int k = wstart_[i]; k < wstart_[i + 1]; ++k) {
-      const Geometry& geo = geoms_[wgeom_[k]];
-      ContactHistory& h = whist_[k];
-      const WallGap gap = wall_gap(geo, x[i]);
-      const double overlap = r[i] - gap.distance;
-      if (overlap <= 0.0 && !h.active) {
-        wactive_[k] = 0;
-        continue;
-      }
-      const Vec3& nrm = gap.normal;
-      const double arm = std::max(gap.distance, 0.0);
-      const Vec3 vrel = v[i] - geo.velocity - arm * w[i].cross(nrm);
-      ContactGeometry g;
-      g.overlap = overlap;
-      g.r_eff = r[i];
-      g.m_eff = mc[i];
-      g.vn = vrel.dot(nrm);
-      const Vec3 vt = vrel - g.vn * nrm;
-      turn_into_plane(h.xi, nrm);
-      const PairParams& pp = table_.pair(mat[i], geo.def.material);
-      ContactForce cf;
-      if (!contact_force(pp, g, vt, dt, h, cf)) {
-        wactive_[k] = 0;
-        continue;
-      }
-      if (overlap > frac * r[i]) bad = std::min(bad, i);
-      const Vec3 fc = cf.normal.force * nrm + cf.tangential;
-      const Vec3 roll = pp.mu_r > 0.0 ? rolling_cdt_torque(pp.mu_r, cf.normal.load, r[i], w[i]) : Vec3::Zero();
-      f += fc;
-      t += -arm * nrm.cross(cf.tangential) + roll;
-      wactive_[k] = 1;
-      wforce_[k] = fc;
-      wpoint_[k] = x[i] - arm * nrm;
-      wroll_[k] = roll;
-      if (energy) e_w += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
-    }
-    e_wall_[i] = e_w;
-    for (int m = pbond_start_[i]; m < pbond_start_[i + 1]; ++m) {
-      const int b = pbond_[m];
-      if (bond_broken_[b]) continue;
-      if (bond_i_[b] == i) {
-        f += bf_[b];
-        t += bti_[b];
-      } else {
-        f -= bf_[b];
-        t += btj_[b];
-      }
-    }
-    f += p_.f_ext[i];
-    if (p_.body[i] < 0) {
-      f += p_.m[i] * gravity_;
-      if (damp > 0.0 && p_.motion[i] == Motion::free) {
-        f -= damp * p_.m[i] * v[i];
-        t -= damp * (0.4 * p_.m[i] * r[i] * r[i]) * w[i];
-      }
-    }
-    if (!std::isfinite(f.squaredNorm()) || !std::isfinite(t.squaredNorm())) bad = std::min(bad, i);
-    p_.f[i] = f;
-    p_.t[i] = t;
-  }
-
-  // 4. Clumps: sum the members in member order.
-  const int nbody = b_.size();
-#pragma omp parallel for schedule(static) if (nbody > kParallelMin)
-  for (int b = 0; b < nbody; ++b) {
-    Vec3 f = b_.m[b] * gravity_, t = Vec3::Zero();
-    for (int k = b_.member_start[b]; k < b_.member_start[b + 1]; ++k) {
-      const int i = b_.members[k];
-      f += p_.f[i];
-      t += (p_.x[i] - b_.x[b]).cross(p_.f[i]) + p_.t[i];
-    }
-    if (damp > 0.0) {
-      f -= damp * b_.m[b] * b_.v[b];
-      t -= damp * b_.l[b];
-    }
-    b_.f[b] = f;
-    b_.t[b] = t;
-  }
-
-  // 5. Sensors of the geometries: sum in particle order (deterministic).
-  for (Geometry& g : geoms_) {
-    g.force = Vec3::Zero();
-    g.torque = Vec3::Zero();
-  }
-  for (int k = 0; k < static_cast<int>(wgeom_.size()); ++k)
-    if (wactive_[k]) {
-      Geometry& g = geoms_[wgeom_[k]];
-      g.force -= wforce_[k];
-      g.torque -= (wpoint_[k] - g.position).cross(wforce_[k]) + wroll_[k];
-    }
-  for (size_t g = 0; g < geom_load_.size(); ++g) geoms_[g].force += geom_load_[g];
-
-  if (bad != INT_MAX) {
-    bad_particle_ = bad;
-    check_blow_up();
-  }
-}
-
 std::string World::describe(int i) const {
-  return "particle " + std::to_string(i) + " (material '" + table_.material(p_.material[i]).name + "', r = " +
-         fmt("%.4g", p_.r[i]) + " m, at " + vec_str(p_.x[i]) + ", v = " + vec_str(p_.v[i]) + " m/s)";
+  return "particle " + std::to_string(i) + " (material '" + table_.material(p_.material[i]).name +
+         "', r = " + format_number("%.4g", p_.r[i]) + " m, at " + vec_str(p_.x[i]) +
+         ", v = " + vec_str(p_.v[i]) + " m/s)";
 }
 
 void World::check_blow_up() {
   const int i = bad_particle_;
-  const std::string when = "step " + std::to_string(steps_) + " (t = " + fmt("%.6g", time_) + " s)";
-  std::string step_info = "dt = " + fmt("%.4g", dt_) + " s = " + fmt("%.3g", dt_ / rayleigh_ * 100.0) +
+  const std::string when = "step " + std::to_string(steps_) + " (t = " + num(time_) + " s)";
+  std::string step_info = "dt = " + format_number("%.4g", dt_) +
+                          " s = " + format_number("%.3g", dt_ / rayleigh_ * 100.0) +
                           " % of the Rayleigh step";
-  if (bond_step_ < 1e299) step_info += " and " + fmt("%.3g", dt_ / bond_step_ * 100.0) + " % of the critical bond step";
+  if (bond_step_ < 1e299)
+    step_info += " and " + format_number("%.3g", dt_ / bond_step_ * 100.0) + " % of the critical bond step";
   if (!std::isfinite(p_.f[i].squaredNorm()) || !std::isfinite(p_.x[i].squaredNorm()) ||
       !std::isfinite(p_.v[i].squaredNorm()))
     throw BlowUpError("blow-up at " + when + ": force or state of " + describe(i) +
@@ -755,24 +325,26 @@ void World::check_blow_up() {
       with = "geometry '" + geoms_[wgeom_[k]].def.name + "'";
     }
   }
-  throw BlowUpError("blow-up at " + when + ": " + describe(i) + " overlaps " + with + " by " +
-                    fmt("%.3g", worst * 100.0) + " % of the radius (limit " +
-                    fmt("%.3g", settings_.max_overlap_fraction * 100.0) +
-                    " %); likely cause: particles created overlapping, a geometry driven into the particles "
-                    "too fast or too far, impact speeds too high for the stiffness, or " + step_info,
-                    i, steps_);
+  throw BlowUpError(
+      "blow-up at " + when + ": " + describe(i) + " overlaps " + with + " by " +
+          format_number("%.3g", worst * 100.0) + " % of the radius (limit " +
+          format_number("%.3g", settings_.max_overlap_fraction * 100.0) +
+          " %); likely cause: particles created overlapping, a geometry driven into the particles "
+          "too fast or too far, impact speeds too high for the stiffness, or " +
+          step_info,
+      i, steps_);
 }
 
 void World::kick(double h) {
   const int n = p_.size();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     if (p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
     p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
     p_.w[i] += (h * p_.inv_i[i]) * p_.t[i];
   }
   const int nb = b_.size();
-#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
   for (int b = 0; b < nb; ++b) {
     b_.v[b] += (h / b_.m[b]) * b_.f[b];
     b_.l[b] += h * b_.t[b];
@@ -781,7 +353,7 @@ void World::kick(double h) {
 
 void World::update_members(bool positions) {
   const int nb = b_.size();
-#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
   for (int b = 0; b < nb; ++b) {
     const Mat3 rot = b_.q[b].toRotationMatrix();
     const Vec3 om = rot * (rot.transpose() * b_.l[b]).cwiseQuotient(b_.inertia[b]);
@@ -798,11 +370,11 @@ void World::update_members(bool positions) {
 void World::drift() {
   const int n = p_.size();
   const double dt = dt_;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i)
     if (p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
   const int nb = b_.size();
-#pragma omp parallel for schedule(static) if (nb > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
   for (int b = 0; b < nb; ++b) {
     b_.x[b] += dt * b_.v[b];
     const Mat3 rot = b_.q[b].toRotationMatrix();
@@ -836,7 +408,7 @@ void World::step() {
   // Verlet criterion: rebuild when a sphere or a geometry has moved more than half the skin.
   const int n = p_.size();
   double max2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max2) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads()) reduction(max : max2) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) max2 = std::max(max2, (p_.x[i] - x_build_[i]).squaredNorm());
   double gmax = 0.0;
   for (const Geometry& g : geoms_) gmax = std::max(gmax, g.moved.norm());
@@ -855,7 +427,7 @@ void World::set_pair_friction(int a, int b, double mu_s) {
     throw InputError("set_pair_friction", "material ids " + std::to_string(a) + ", " + std::to_string(b) +
                      " out of range (" + std::to_string(nm) + " materials)", "pass ids add_material returned");
   if (!(mu_s >= 0.0) || !std::isfinite(mu_s))
-    throw InputError("set_pair_friction", "friction " + fmt("%.6g", mu_s) + "; it must be >= 0 and finite", "");
+    throw InputError("set_pair_friction", "friction " + num(mu_s) + "; it must be >= 0 and finite", "");
   InteractionParams p = table_.interaction(a, b);
   if (p.static_friction == mu_s) return;
   p.static_friction = mu_s;

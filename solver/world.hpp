@@ -13,18 +13,23 @@
 //   wall contacts and the bonds. Clumps sum their members in member order. Nothing is summed in an
 //   order that depends on threads: the state hash is the same at any thread count
 //   (tests/validation/test_determinism.cpp).
+// - The force pass (compute_forces) runs in that order, one private method per part: particle pairs
+//   (world_pairs.cpp), bonds (world_bonds.cpp), then per particle its pairs' sides, walls and meshes,
+//   bonds and body forces, then clumps and the geometries' sensors (world_forces.cpp).
+// - Threads are a setting of the world (set_threads), passed to each parallel loop; the engine never
+//   changes OpenMP's global state, so two worlds in one process may run at different counts.
 // - The contact loop first screens each block of 128 listed pairs without a branch (whether a listed
 //   pair touches is close to a coin toss), then runs the contact law on the pairs that may touch
 //   (bench/README.md has the measurements).
 // - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
-//   breaks, the pair's ordinary contact law takes over (DESIGN.md).
+//   breaks, the pair's ordinary contact law takes over (Hertz-Mindlin with bonding, paper eqs 5-8).
 // - Safety: the step is the smaller of a fraction of the Rayleigh step of the smallest sphere and
 //   kBondStepFraction of the critical bond step (the bond network's stiffest mode against the masses and
-//   inertias of the bodies it joins, clumps as wholes; solver/timestep.hpp). A user step above the Rayleigh step or the
-//   critical bond step is refused unless forced, naming the bond and the particle; so is a step that
-//   bonds formed at bond_formation_time would make unstable. A NaN or an overlap beyond a fraction
-//   (default half) of a radius stops the run with a BlowUpError naming the particle, the step and the
-//   likely cause.
+//   inertias of the bodies it joins, clumps as wholes; solver/timestep.hpp). A user step above the
+//   Rayleigh step or the critical bond step is refused unless forced, naming the bond and the particle;
+//   so is a step that bonds formed at bond_formation_time would make unstable. A NaN or an overlap
+//   beyond a fraction (default half) of a radius stops the run with a BlowUpError naming the particle,
+//   the step and the likely cause.
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -121,6 +126,14 @@ class World {
   /// for the pair's materials.
   void add_bond(int i, int j);
 
+  /// Threads of the parallel loops (as a worker count): 0, the default, takes as many as OpenMP
+  /// reports (omp_get_max_threads(), which OMP_NUM_THREADS sets); n > 0 takes n. May be set at any
+  /// time, also between steps; the results are the same bits at any count. The global OpenMP state
+  /// is never changed. Throws InputError for n < 0.
+  void set_threads(int n);
+  /// The thread count the parallel loops use now (the setting resolved).
+  int threads() const;
+
   /// Validates the set-up (InputError naming what is wrong), picks the time step, builds the lists
   /// and computes the initial forces. Call once before step().
   void initialize();
@@ -144,24 +157,37 @@ class World {
   const WorldSettings& settings() const { return settings_; }
 
   const Particles& particles() const { return p_; }
-  /// For prescribing motion between steps (velocity of a prescribed particle, external loads).
-  Particles& particles_mutable() { return p_; }
   const Bodies& bodies() const { return b_; }
   const std::vector<Geometry>& geometries() const { return geoms_; }
+
+  // Extension points: what a caller may change between steps to add physics the engine does not
+  // know (a velocity-dependent friction, a viscoelastic element, capillary bridges, a plate it
+  // drives). Each takes effect from the next step on. save_state keeps the particles' values and the
+  // geometries' positions and velocities (they are state), not a geometry's definition, a pair
+  // friction or a geometry load: a caller that resumes a checkpoint sets those again.
+
+  /// The particles' state, to drive particles and load them: velocities (a prescribed particle keeps
+  /// the velocity it is given; a free one is given a start), and `f_ext`, a force added to the
+  /// particle in every force pass and kept as set. A moved particle is seen by the next step's list
+  /// check. Change values only: adding or removing entries breaks the world. Costs nothing.
+  Particles& particles_mutable() { return p_; }
+  /// The geometries, to move them or change their kinematics between steps (position, velocity
+  /// profile, servo). Change values only, as for particles_mutable(). Costs nothing.
   std::vector<Geometry>& geometries_mutable() { return geoms_; }
-  /// Static friction of the material pair (a, b) from the next step on (velocity-dependent friction set
-  /// between steps; pull/hooks/velocity_friction.cpp). Not part of save_state: the caller sets it again.
+  /// Static friction of the material pair (a, b) from the next step on. Throws InputError for an
+  /// unknown material or a negative or non-finite friction. An unchanged value costs nothing; a new
+  /// one rebuilds the pair table's constants (materials squared, no per-particle work).
   void set_pair_friction(int a, int b, double mu_s);
   /// Force added to geometry g's sensed force (Geometry::force, which servos read) in every force pass
-  /// from the next step on, N: the reaction of a force a caller puts on particles through external_force
-  /// on the geometry's behalf (pull/hooks/petiole_viscoelasticity.cpp). Zero unless set; not part of
-  /// save_state (the caller sets it before every step).
+  /// from the next step on, N: the reaction of a force a caller puts on particles through `f_ext` on
+  /// the geometry's behalf, so that the geometry's sensor and servo see it. Zero unless set; stays as
+  /// set until set again. Throws InputError for an unknown geometry. One vector add per geometry and
+  /// pass once used.
   void set_geometry_load(int g, const Vec3& f);
 
   Energies energies() const;
   BondCounts bond_counts() const;
   int contact_count() const;  ///< sphere-sphere contacts of the last force pass
-  /// Force on particle i from the bond between i and j, N (zero when absent or broken).
   int bond_count_total() const { return static_cast<int>(bond_i_.size()); }
   /// Forms bonds now between every bondable pair whose contact radii overlap.
   int form_bonds();
@@ -184,11 +210,35 @@ class World {
 
  private:
   void rebuild_lists();
+  /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
+  void compute_forces(double dt);
+
+  // The force pass, in its order (world_pairs.cpp, world_bonds.cpp, world_forces.cpp). The phases
+  // that find an unphysical particle return the lowest such index (INT_MAX: none). The per-pair and
+  // per-particle steps are inline, defined in their one caller's file: they run in the hot loops.
   /// Splits the rows of pairs_ into `threads` chunks of about equal pair count, marks the particles
   /// whose j-side pairs span chunks (mixed_) and records each pair's row (owner_).
   void split_rows(int threads);
-  /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
-  void compute_forces(double dt);
+  /// 1. Sphere-sphere contacts: each row's own side into f_row_ / t_row_, j's side scattered into
+  ///    acc_f_ / acc_t_ or stored in the pair's slot.
+  int pair_forces(double dt);
+  /// The contact law on listed pair k (i = owner, j = neighbour) that may touch.
+  inline void pair_contact(int k, double dt, int& bad);
+  /// 2. Bonds: loads, breakage and its bookkeeping, the per-particle bond index.
+  void bond_forces(double dt);
+  /// 3. Per particle: its pairs' sides, walls and meshes, bonds, external load, gravity, damping.
+  int particle_totals(double dt);
+  /// Particle i's j-side sum (scattered, or gathered from the slots when mixed) plus its row.
+  inline void pair_sides(int i, Vec3& f, Vec3& t);
+  /// Particle i's contacts with the geometries near it, added to f and t; returns their elastic energy.
+  inline double wall_contacts(int i, double dt, Vec3& f, Vec3& t, int& bad);
+  /// The loads of particle i's intact bonds, added to f and t.
+  inline void bond_loads(int i, Vec3& f, Vec3& t) const;
+  /// 4. Clumps: their members' forces in member order, gravity, damping.
+  void clump_forces();
+  /// 5. The geometries' sensed forces and torques, in wall-candidate order, plus set_geometry_load().
+  void sensor_forces();
+
   void kick(double h);
   void drift();
   void update_members(bool positions);
@@ -209,15 +259,14 @@ class World {
   template <class Self, class Archive>
   static void state_fields(Self& self, Archive& ar);
 
+  // Set-up and settings.
   WorldSettings settings_;
+  int threads_ = 0;  // set_threads(); not part of the state
   InteractionTable table_;
   Particles p_;
-  Bodies b_;
-  std::vector<Geometry> geoms_;
-  std::vector<Vec3> geom_load_;  // set_geometry_load(); empty unless used
   Vec3 gravity_;
 
-  // Pair list and per-pair slots.
+  // Particle pairs: the half list and its per-pair slots.
   PairList pairs_;
   std::vector<ContactHistory> hist_;
   std::vector<unsigned char> active_;
@@ -241,7 +290,8 @@ class World {
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 
-  // Wall candidates in rows by particle.
+  // Walls and meshes: the geometries, and their candidates in rows by particle.
+  std::vector<Geometry> geoms_;
   std::vector<int> wstart_;
   std::vector<int> wgeom_;
   std::vector<ContactHistory> whist_;
@@ -261,13 +311,20 @@ class World {
   std::vector<std::vector<int>> partners_;
   bool bonds_formed_ = false;
 
+  // Clumps.
+  Bodies b_;
+
+  // Sensors: the loads callers add to the geometries' sensed forces (set_geometry_load(); empty
+  // unless used).
+  std::vector<Vec3> geom_load_;
+
+  // The step: its size, the clock, the blow-up check.
   double dt_ = 0.0, rayleigh_ = 0.0, skin_ = 0.0, margin_ = 0.0, time_ = 0.0;
   double bond_step_ = 1e300;
   int bond_step_bond_ = -1, bond_step_particle_ = -1;
   long steps_ = 0, rebuilds_ = 0;
   bool initialized_ = false;
   int bad_particle_ = -1;
-  std::string bad_reason_;
 };
 
 }  // namespace plantdem::dem

@@ -26,6 +26,7 @@
 #include <type_traits>
 
 #include "solver/world.hpp"
+#include "support/binary_io.hpp"
 
 namespace plantdem::dem {
 
@@ -38,87 +39,46 @@ const char* const kWhere = "checkpoint";
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is written as three doubles");
 static_assert(sizeof(Quat) == 4 * sizeof(double), "Quat is written as four doubles");
 
-struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void add(const void* data, size_t n) {
-    const unsigned char* p = static_cast<const unsigned char*>(data);
-    for (size_t k = 0; k < n; ++k) {
-      h ^= p[k];
-      h *= 1099511628211ull;
-    }
-  }
-};
+const char* const kTruncatedFix =
+    "the run that wrote it was interrupted or the file was cut; rerun without --resume";
 
 class StateWriter {
  public:
   explicit StateWriter(std::ostream& out) : out_(out) {}
-  void raw(const void* p, size_t n) {
-    if (n == 0) return;
-    out_.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
-    sum_.add(p, n);
-  }
+  void raw(const void* p, size_t n) { out_.bytes(p, n); }
   template <class T>
   void length(const std::vector<T>& v) {
-    const std::uint64_t n = v.size();
-    raw(&n, sizeof n);
+    out_.count(v);
   }
-  void checksum() {
-    const std::uint64_t h = sum_.h;
-    out_.write(reinterpret_cast<const char*>(&h), sizeof h);
-  }
+  void checksum() { out_.pod(out_.checksum()); }
   const char* field = "";
 
  private:
-  std::ostream& out_;
-  Fnv sum_;
+  support::BinaryWriter out_;
 };
 
 class StateReader {
  public:
-  explicit StateReader(std::istream& in) : in_(in) {
-    const auto here = in_.tellg();
-    if (here != std::istream::pos_type(-1) && in_.seekg(0, std::ios::end)) {
-      const auto end = in_.tellg();
-      in_.seekg(here);
-      if (end != std::istream::pos_type(-1)) remaining_ = static_cast<std::uint64_t>(end - here);
-    }
-    in_.clear();
-  }
-  void raw(void* p, size_t n) {
-    if (n == 0) return;
-    in_.read(static_cast<char*>(p), static_cast<std::streamsize>(n));
-    if (static_cast<size_t>(in_.gcount()) != n) truncated();
-    remaining_ -= std::min<std::uint64_t>(remaining_, n);
-    sum_.add(p, n);
-  }
+  explicit StateReader(std::istream& in)
+      : in_(
+            in, kWhere, [this] { return std::string("is truncated (it ends inside '") + field + "')"; },
+            kTruncatedFix) {}
+  void raw(void* p, size_t n) { in_.bytes(p, n); }
   template <class T>
   void length(std::vector<T>& v) {
-    std::uint64_t n = 0;
-    raw(&n, sizeof n);
-    // Every element takes at least one byte: a longer length is a corrupt or truncated file, and
-    // must not become a huge allocation.
-    if (n > remaining_) truncated();
-    v.resize(static_cast<size_t>(n));
+    in_.count(v);
   }
   void checksum() {
-    const std::uint64_t want = sum_.h;
-    std::uint64_t got = 0;
-    in_.read(reinterpret_cast<char*>(&got), sizeof got);
-    if (static_cast<size_t>(in_.gcount()) != sizeof got) truncated();
+    const std::uint64_t want = in_.checksum();
+    const auto got = in_.pod<std::uint64_t>();
     if (got != want)
       throw InputError(kWhere, "is corrupt: its checksum does not match its contents",
                        "restore an intact checkpoint or rerun without --resume");
   }
-  [[noreturn]] void truncated() const {
-    throw InputError(kWhere, std::string("is truncated (it ends inside '") + field + "')",
-                     "the run that wrote it was interrupted or the file was cut; rerun without --resume");
-  }
   const char* field = "";
 
  private:
-  std::istream& in_;
-  std::uint64_t remaining_ = ~std::uint64_t{0};
-  Fnv sum_;
+  support::BinaryReader in_;
 };
 
 // put(): one overload per type, used for saving (A = StateWriter, T const) and loading
@@ -419,7 +379,6 @@ void World::load_state(std::istream& in) {
   ar.checksum();
   next.split_threads_ = 0;  // the work split follows the loaded pair list
   next.bad_particle_ = -1;
-  next.bad_reason_.clear();
   *this = std::move(next);
 }
 

@@ -1,8 +1,12 @@
-// Determinism (STYLE.md practice 7): the same scenario gives the same state hash, at one thread and at
-// several: forces are gathered per particle in list order, never summed in thread order
-// (solver/world.hpp). 3000 cohesive, frictional, rolling spheres poured into a box.
+// Determinism: the same scenario gives the same state hash, at one thread and at several: forces are
+// gathered per particle in list order, never summed in thread order (solver/world.hpp). 3000 cohesive,
+// frictional, rolling spheres poured into a box.
+//
+// The hash is also held to a recorded literal, so a numeric change between versions is caught, not
+// only a change between thread counts. The literal may change only with a deliberate change of the
+// physics or of the order of a sum (a contact law, the integrator, the list's or the gather's order),
+// recorded as such in the commit that changes it; a pure restructuring must keep it.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include "tests/validation/dem_fixtures.hpp"
 
@@ -11,9 +15,12 @@ using namespace plantdem::dem::testing;
 
 namespace {
 
+// run()'s state hash after 800 steps (1567 contacts); the same in release and debug builds.
+constexpr std::uint64_t kRecordedHash = 0x27840b17b42217a5ull;
+
 std::uint64_t run(int threads) {
-  omp_set_num_threads(threads);
   World w;
+  w.set_threads(threads);
   const int m = w.add_material(test_material());
   InteractionParams ip;
   ip.law = ContactLaw::hertz_mindlin_jkr;
@@ -48,6 +55,7 @@ std::uint64_t run(int threads) {
 
 TEST(Determinism, SameHashAtAnyThreadCount) {
   const std::uint64_t h1 = run(1);
+  EXPECT_EQ(h1, kRecordedHash) << std::hex << "state hash 0x" << h1;
   EXPECT_EQ(h1, run(1));
   EXPECT_EQ(h1, run(2));
   EXPECT_EQ(h1, run(3));

@@ -1,0 +1,151 @@
+// The force pass, part 1: sphere-sphere contacts, one evaluation per listed pair, and the split of the
+// pair list's rows among the threads; see world.hpp for the rationale of the scatter and the gather.
+#include <omp.h>
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+
+#include "solver/contact/pair_force.hpp"
+#include "solver/contact/rolling_cdt.hpp"
+#include "solver/world.hpp"
+
+namespace plantdem::dem {
+
+void World::split_rows(int threads) {
+  const int n = p_.size();
+  split_threads_ = threads;
+  split_.assign(threads + 1, n);
+  split_[0] = 0;
+  // Chunk c starts at the first row whose pairs begin at or after c / threads of all pairs.
+  const long total = pairs_.size();
+  for (int c = 1; c < threads; ++c) {
+    const long target = total * c / threads;
+    split_[c] = static_cast<int>(std::lower_bound(pairs_.start.begin(), pairs_.start.end() - 1, target) -
+                                 pairs_.start.begin());
+    split_[c] = std::max(split_[c], split_[c - 1]);
+  }
+  mixed_.assign(n, 0);
+  std::vector<int> chunk(n, -1);
+  for (int c = 0; c < threads; ++c)
+    for (int i = split_[c]; i < split_[c + 1]; ++i)
+      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+        int& first = chunk[pairs_.nbr[k]];
+        if (first < 0)
+          first = c;
+        else if (first != c)
+          mixed_[pairs_.nbr[k]] = 1;
+      }
+  acc_f_.assign(n, Vec3::Zero());
+  acc_t_.assign(n, Vec3::Zero());
+  owner_ = std::vector<int>(pairs_.size());
+  for (int i = 0; i < n; ++i)
+    for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) owner_[k] = i;
+}
+
+// Pairs screened per block of the contact loop: small enough that the block's particles are still in
+// the first-level cache when the contact law runs on the pairs that touch.
+constexpr int kTouchBlock = 128;
+
+void World::pair_contact(int k, double dt, int& bad) {
+  const auto& x = p_.x;
+  const auto& v = p_.v;
+  const auto& w = p_.w;
+  const auto& r = p_.r;
+  const auto& mc = p_.m_contact;
+  const auto& mat = p_.material;
+  const int i = owner_[k], j = pairs_.nbr[k];
+  const double ri = r[i];
+  const Vec3 d = x[i] - x[j];
+  const double dist2 = d.squaredNorm();
+  const double rsum = ri + r[j];
+  ContactHistory& h = hist_[k];
+  const double dist = std::sqrt(dist2);
+  const Vec3 nrm = d * (1.0 / dist);
+  const double overlap = rsum - dist;
+  const PairParams& pp = table_.pair(mat[i], mat[j]);
+  ContactGeometry g;
+  g.overlap = overlap;
+  // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
+  const double msum = mc[i] + mc[j];
+  const double q = 1.0 / (rsum * msum);
+  g.r_eff = ri * r[j] * msum * q;
+  g.m_eff = mc[i] * mc[j] * rsum * q;
+  const double ai = ri - 0.5 * overlap, aj = r[j] - 0.5 * overlap;
+  const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
+  g.vn = vrel.dot(nrm);
+  const Vec3 vt = vrel - g.vn * nrm;
+  turn_into_plane(h.xi, nrm);
+  ContactForce cf;
+  if (!contact_force(pp, g, vt, dt, h, cf)) {
+    active_[k] = 0;
+    return;
+  }
+  if (overlap > settings_.max_overlap_fraction * std::min(ri, r[j])) bad = std::min(bad, i);
+  const Vec3 tq = -nrm.cross(cf.tangential);
+  Vec3 ti = ai * tq, tj = aj * tq;
+  if (pp.mu_r > 0.0) rolling_cdt_pair(pp.mu_r, cf.normal.load, ri, r[j], w[i] - w[j], ti, tj);
+  const Vec3 fij = cf.normal.force * nrm + cf.tangential;
+  f_row_[i] += fij;
+  t_row_[i] += ti;
+  if (mixed_[j]) {
+    slot_[k] = PairSlot{fij, tj};
+  } else {
+    acc_f_[j] -= fij;
+    acc_t_[j] += tj;
+  }
+  active_[k] = 1;
+  if (settings_.track_energy)
+    e_row_[i] += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+}
+
+int World::pair_forces(double dt) {
+  const int n = p_.size();
+  const auto& x = p_.x;
+  const auto& r = p_.r;
+  int bad = INT_MAX;
+  // The pairs of row i are summed here, in pair order, for i's own side. j's side is scattered into
+  // acc_f_[j] by the one thread whose chunk holds all of j's pairs, or (j mixed, at a chunk boundary)
+  // written to the pair's slot for the gather (particle_totals). Both form j's side from zero in
+  // ascending pair order, so the bits do not depend on the thread count.
+  const int team = n > kParallelMin ? threads() : 1;
+  if (split_threads_ != team) split_rows(team);
+#pragma omp parallel num_threads(team) reduction(min : bad) if (team > 1)
+  for (int c = omp_get_thread_num(); c < team; c += omp_get_num_threads()) {
+    // a. Without a branch, the pairs of the chunk that may touch: in contact now, or holding a contact
+    //    (JKR holds one beyond touching). Whether a listed pair touches is close to a coin toss, so a
+    //    branch here would be mispredicted about every other pair. active_ still holds the last pass's
+    //    flag, which equals hist_[k].active for an unbonded pair; pairs apart keep their history.
+    const int k0 = pairs_.start[split_[c]], k1 = pairs_.start[split_[c + 1]];
+    unsigned char* const act = active_.data();
+    const unsigned char* const bonded = bonded_.data();
+    const int* const owner = owner_.data();
+    const int* const nbr = pairs_.nbr.data();
+    for (int i = split_[c]; i < split_[c + 1]; ++i) {
+      f_row_[i] = t_row_[i] = Vec3::Zero();
+      e_row_[i] = 0.0;
+    }
+    for (int kb = k0; kb < k1; kb += kTouchBlock) {
+      const int ke = std::min(k1, kb + kTouchBlock);
+      int touch[kTouchBlock];
+      int nt = 0;
+      for (int k = kb; k < ke; ++k) {
+        const int i = owner[k], j = nbr[k];
+        const double rsum = r[i] + r[j];
+        // Not "d2 < rsum^2": a NaN distance goes on to the contact law, whose force the blow-up check sees.
+        const unsigned char may = static_cast<unsigned char>(
+            (static_cast<unsigned>(!((x[i] - x[j]).squaredNorm() >= rsum * rsum)) | act[k]) &
+            (bonded[k] ^ 1u));
+        act[k] = static_cast<unsigned char>(act[k] & may);
+        touch[nt] = k;
+        nt += may;
+      }
+      // b. The contact law on those, in pair order: i's side summed into its row, j's side scattered or
+      //    stored in the slot.
+      for (int m = 0; m < nt; ++m) pair_contact(touch[m], dt, bad);
+    }
+  }
+  return bad;
+}
+
+}  // namespace plantdem::dem
