@@ -2,8 +2,6 @@
 // steps (histories rebuild, as the peer deck does), then times `nbench` steps of World::step() alone.
 // Prints particle-steps/s, contacts, neighbour rebuilds and heap bytes per particle.
 //   plantdem_trough_bench SCENARIO.toml [nbench=10000] [nrelax=2000] [threads=0]
-#include <omp.h>
-
 #include <time.h>
 
 #include <chrono>
@@ -22,9 +20,9 @@ int main(int argc, char** argv) {
   const long nbench = argc > 2 ? std::atol(argv[2]) : 10000;
   const long nrelax = argc > 3 ? std::atol(argv[3]) : 2000;
   const int threads = argc > 4 ? std::atoi(argv[4]) : 0;
-  if (threads > 0) omp_set_num_threads(threads);
   try {
-    const auto spec = plantdem::scenario::parse_scenario_file(argv[1]);
+    auto spec = plantdem::scenario::parse_scenario_file(argv[1]);
+    spec.simulation.threads = threads;  // 0: as many as OpenMP reports
     plantdem::dem::World w = plantdem::scenario::build_world(spec);
     w.run_steps(nrelax);
     const long rebuilds0 = w.rebuild_count();
@@ -39,7 +37,7 @@ int main(int argc, char** argv) {
     const double loop = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = cpu_now() - c0;
     const double n = w.particles().size();
-    std::printf("threads = %d\n", omp_get_max_threads());
+    std::printf("threads = %d\n", w.threads());
     std::printf("particles = %.0f\n", n);
     std::printf("dt_s = %.6g\n", w.dt());
     std::printf("contacts = %d\n", w.contact_count());

@@ -21,7 +21,7 @@ struct SimulationSpec {
   double save_interval = 0.0;        ///< s, CSV row interval (> 0; default duration / 100)
   double snapshot_interval = 0.0;    ///< s, particle snapshots in run.h5 (>= 0, 0: none; default duration / 20)
   dem::WorldSettings world;          ///< gravity, skin, time step, damping, bond formation time
-  int threads = 0;                   ///< OpenMP threads (0: the environment's default)
+  int threads = 0;                   ///< World::set_threads (0: as many as OpenMP reports)
 };
 
 struct InteractionSpec {

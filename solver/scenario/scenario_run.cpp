@@ -1,23 +1,25 @@
 // Scenario -> World, the run loop with its sensors, the CSV and JSON outputs, and the LAMMPS data reader.
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <functional>
-#include <optional>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
-#include "solver/error.hpp"
 #include "solver/atomic_file.hpp"
+#include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/run_output.hpp"
 #include "solver/io/stl_reader.hpp"
 #include "solver/scenario/scenario.hpp"
+#include "support/binary_io.hpp"
+#include "support/format.hpp"
+#include "support/toml_strict.hpp"
 
 namespace plantdem::scenario {
 
@@ -25,11 +27,7 @@ namespace {
 
 using dem::World;
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using support::num;
 
 int material_id(const World& w, const std::string& name, const std::string& where) {
   const int id = w.interactions().material_id(name);
@@ -149,20 +147,32 @@ std::vector<DataAtom> read_lammps_granular_data(const std::filesystem::path& fil
   return out;
 }
 
-World build_world(const ScenarioSpec& spec) {
-  const std::string file = spec.source.string();
-  const SimulationSpec& sim = spec.simulation;
-  check(sim.duration > 0.0, file + ": simulation.duration", "is " + num(sim.duration) + " s; allowed range (0, inf)");
-  check(sim.save_interval > 0.0, file + ": simulation.save_interval",
-        "is " + num(sim.save_interval) + " s; allowed range (0, inf)");
-  check(sim.world.skin >= 0.0, file + ": simulation.skin", "is " + num(sim.world.skin) + " m; allowed range [0, inf)");
-  check(sim.world.global_damping >= 0.0, file + ": simulation.global_damping",
-        "is " + num(sim.world.global_damping) + " 1/s; allowed range [0, inf)");
-  check(sim.world.max_overlap_fraction > 0.0 && sim.world.max_overlap_fraction <= 1.0,
-        file + ": simulation.max_overlap_fraction", "is " + num(sim.world.max_overlap_fraction) + "; allowed range (0, 1]");
-  check(sim.world.time_step >= 0.0, file + ": simulation.time_step", "is " + num(sim.world.time_step) + " s; allowed range (0, inf)");
+namespace {
+
+/// The [simulation] values the World does not check itself.
+void check_simulation(const std::string& file, const SimulationSpec& sim) {
+  using support::Range;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const Range positive{0.0, inf, true, true}, non_negative{0.0, inf, false, true};
+  check(positive.contains(sim.duration), file + ": simulation.duration", positive.problem(sim.duration, "s"));
+  check(positive.contains(sim.save_interval), file + ": simulation.save_interval",
+        positive.problem(sim.save_interval, "s"));
+  check(non_negative.contains(sim.world.skin), file + ": simulation.skin",
+        non_negative.problem(sim.world.skin, "m"));
+  check(non_negative.contains(sim.world.global_damping), file + ": simulation.global_damping",
+        non_negative.problem(sim.world.global_damping, "1/s"));
+  const Range fraction{0.0, 1.0, true, false};
+  check(fraction.contains(sim.world.max_overlap_fraction), file + ": simulation.max_overlap_fraction",
+        fraction.problem(sim.world.max_overlap_fraction));
+  // Zero picks the step; the message quotes the range of a step the user gives.
+  check(sim.world.time_step >= 0.0, file + ": simulation.time_step",
+        positive.problem(sim.world.time_step, "s"));
   check(sim.threads >= 0, file + ": simulation.threads", "is negative; allowed range [0, inf) (0: default)");
-  World w(sim.world);
+}
+
+/// Materials, the default interaction and the pair interactions.
+void add_materials(World& w, const ScenarioSpec& spec) {
+  const std::string file = spec.source.string();
   for (size_t k = 0; k < spec.materials.size(); ++k) {
     const std::string where = file + ": materials[" + std::to_string(k) + "]";
     dem::validate_material(spec.materials[k], where);
@@ -180,7 +190,12 @@ World build_world(const ScenarioSpec& spec) {
     const int b = material_id(w, is.material_b, is.where + ".materials");
     w.interactions().set(a, b, is.params);
   }
-  // Clump templates: model files first, then inline ones (a later name replaces an earlier one).
+}
+
+/// Clump templates: model files first (their materials join the world), then inline ones; a later
+/// name replaces an earlier one.
+std::vector<ClumpTemplate> collect_templates(World& w, const ScenarioSpec& spec) {
+  const std::string file = spec.source.string();
   std::vector<ClumpTemplate> templates;
   for (const auto& mf : spec.model_files) {
     const Model model = io::read_model(mf);
@@ -202,14 +217,11 @@ World build_world(const ScenarioSpec& spec) {
     }
     templates.push_back(t);
   }
-  auto find_template = [&](const std::string& name, const std::string& where) -> const ClumpTemplate& {
-    for (auto it = templates.rbegin(); it != templates.rend(); ++it)
-      if (it->name == name) return *it;
-    throw InputError(where + ".template", "unknown clump template '" + name + "'",
-                     "define it under [[clump_templates]] or list its model file in model_files");
-  };
+  return templates;
+}
 
-  for (const SphereSpec& s : spec.spheres) {
+void add_spheres(World& w, const std::vector<SphereSpec>& spheres) {
+  for (const SphereSpec& s : spheres) {
     dem::SphereDef d;
     d.material = material_id(w, s.material, s.where + ".material");
     check(s.radius > 0.0, s.where + ".radius", "is " + num(s.radius) + " m; allowed range (0, inf)");
@@ -226,106 +238,122 @@ World build_world(const ScenarioSpec& spec) {
       throw InputError(s.where, e.problem(), e.fix());
     }
   }
-  for (const BlockFillSpec& b : spec.blocks) {
-    const int m = material_id(w, b.material, b.where + ".material");
-    check(b.radius > 0.0, b.where + ".radius", "is " + num(b.radius) + " m; allowed range (0, inf)");
-    check(b.spacing >= 2.0 * b.radius, b.where + ".spacing", "is " + num(b.spacing) + " m; allowed range [2 radius, inf)");
-    const Vec3 lo = b.min + Vec3::Constant(b.radius), hi = b.max - Vec3::Constant(b.radius);
-    check((hi - lo).minCoeff() >= 0.0, b.where, "box is smaller than one sphere");
-    const Eigen::Vector3i cnt = ((hi - lo) / b.spacing).array().floor().cast<int>() + 1;
-    for (int iz = 0; iz < cnt.z(); ++iz)
-      for (int iy = 0; iy < cnt.y(); ++iy)
-        for (int ix = 0; ix < cnt.x(); ++ix) {
-          dem::SphereDef d;
-          d.material = m;
-          d.radius = b.radius;
-          d.position = lo + b.spacing * Vec3(ix, iy, iz);
-          d.velocity = b.velocity;
-          if (b.contact_radius_scale) d.contact_radius = b.radius * *b.contact_radius_scale;
-          w.add_sphere(d);
-        }
-  }
-  for (const RandomFillSpec& rf : spec.random_fills) {
-    const int m = material_id(w, rf.material, rf.where + ".material");
-    check(rf.radius_min > 0.0 && rf.radius_max >= rf.radius_min, rf.where + ".radius_min",
-          "radii must satisfy 0 < radius_min <= radius_max");
-    check(rf.count >= 0, rf.where + ".count", "is negative");
-    Rng rng{rf.seed};
-    std::vector<Vec3> placed;
-    std::vector<double> radii;
-    const long max_tries = 1000L * std::max(rf.count, 1);
-    // Rejection sampling against a cell hash of the spheres already placed.
-    const double cell = 2.0 * rf.radius_max;
-    const Vec3 ext = rf.max - rf.min;
-    const Eigen::Vector3i dims = (ext / cell).array().floor().cast<int>() + 1;
-    std::vector<std::vector<int>> grid(static_cast<size_t>(dims.prod()));
-    auto cell_of = [&](const Vec3& x) {
-      Eigen::Vector3i c = ((x - rf.min) / cell).array().floor().cast<int>();
-      c = c.cwiseMax(0).cwiseMin(dims - Eigen::Vector3i::Ones());
-      return c;
-    };
-    long tries = 0;
-    while (static_cast<int>(placed.size()) < rf.count && tries < max_tries) {
-      ++tries;
-      const double r = rf.radius_min + (rf.radius_max - rf.radius_min) * rng.next();
-      Vec3 x;
-      for (int k = 0; k < 3; ++k) x[k] = rf.min[k] + r + (ext[k] - 2.0 * r) * rng.next();
-      const Eigen::Vector3i c = cell_of(x);
-      bool ok = true;
-      for (int dz = -1; dz <= 1 && ok; ++dz)
-        for (int dy = -1; dy <= 1 && ok; ++dy)
-          for (int dx = -1; dx <= 1 && ok; ++dx) {
-            const Eigen::Vector3i q = c + Eigen::Vector3i(dx, dy, dz);
-            if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
-            for (int o : grid[static_cast<size_t>((q.z() * dims.y() + q.y()) * dims.x() + q.x())])
-              if ((placed[o] - x).norm() < radii[o] + r) {
-                ok = false;
-                break;
-              }
-          }
-      if (!ok) continue;
-      grid[static_cast<size_t>((c.z() * dims.y() + c.y()) * dims.x() + c.x())].push_back(static_cast<int>(placed.size()));
-      placed.push_back(x);
-      radii.push_back(r);
-    }
-    check(static_cast<int>(placed.size()) == rf.count, rf.where + ".count",
-          "only " + std::to_string(placed.size()) + " of " + std::to_string(rf.count) + " spheres fit without overlap",
-          "enlarge the box or lower the count");
-    for (size_t k = 0; k < placed.size(); ++k) {
-      dem::SphereDef d;
-      d.material = m;
-      d.radius = radii[k];
-      d.position = placed[k];
-      if (rf.contact_radius_scale) d.contact_radius = radii[k] * *rf.contact_radius_scale;
-      w.add_sphere(d);
-    }
-  }
-  for (const ParticleFileSpec& pf : spec.particle_files) {
-    const int m = material_id(w, pf.material, pf.where + ".material");
-    std::vector<DataAtom> atoms = read_lammps_granular_data(pf.path);
-    if (pf.sort_spatially && !atoms.empty()) {
-      double dmax = 0.0;
-      Vec3 lo = atoms[0].x;
-      for (const auto& a : atoms) {
-        dmax = std::max(dmax, a.diameter);
-        lo = lo.cwiseMin(a.x);
+}
+
+void add_block_fill(World& w, const BlockFillSpec& b) {
+  const int m = material_id(w, b.material, b.where + ".material");
+  check(b.radius > 0.0, b.where + ".radius", "is " + num(b.radius) + " m; allowed range (0, inf)");
+  check(b.spacing >= 2.0 * b.radius, b.where + ".spacing",
+        "is " + num(b.spacing) + " m; allowed range [2 radius, inf)");
+  const Vec3 lo = b.min + Vec3::Constant(b.radius), hi = b.max - Vec3::Constant(b.radius);
+  check((hi - lo).minCoeff() >= 0.0, b.where, "box is smaller than one sphere");
+  const Eigen::Vector3i cnt = ((hi - lo) / b.spacing).array().floor().cast<int>() + 1;
+  for (int iz = 0; iz < cnt.z(); ++iz)
+    for (int iy = 0; iy < cnt.y(); ++iy)
+      for (int ix = 0; ix < cnt.x(); ++ix) {
+        dem::SphereDef d;
+        d.material = m;
+        d.radius = b.radius;
+        d.position = lo + b.spacing * Vec3(ix, iy, iz);
+        d.velocity = b.velocity;
+        if (b.contact_radius_scale) d.contact_radius = b.radius * *b.contact_radius_scale;
+        w.add_sphere(d);
       }
-      auto key = [&](const DataAtom& a) {
-        const Eigen::Vector3i c = ((a.x - lo) / dmax).array().floor().cast<int>();
-        return std::tuple<int, int, int>(c.z(), c.y(), c.x());
-      };
-      std::stable_sort(atoms.begin(), atoms.end(), [&](const DataAtom& a, const DataAtom& b) { return key(a) < key(b); });
-    }
-    for (const auto& a : atoms) {
-      dem::SphereDef d;
-      d.material = m;
-      d.radius = 0.5 * a.diameter;
-      d.position = a.x;
-      if (pf.contact_radius_scale) d.contact_radius = d.radius * *pf.contact_radius_scale;
-      w.add_sphere(d);
-    }
+}
+
+/// Random non-overlapping spheres by rejection sampling against a cell hash of those already placed.
+void add_random_fill(World& w, const RandomFillSpec& rf) {
+  const int m = material_id(w, rf.material, rf.where + ".material");
+  check(rf.radius_min > 0.0 && rf.radius_max >= rf.radius_min, rf.where + ".radius_min",
+        "radii must satisfy 0 < radius_min <= radius_max");
+  check(rf.count >= 0, rf.where + ".count", "is negative");
+  Rng rng{rf.seed};
+  std::vector<Vec3> placed;
+  std::vector<double> radii;
+  const long max_tries = 1000L * std::max(rf.count, 1);
+  const double cell = 2.0 * rf.radius_max;
+  const Vec3 ext = rf.max - rf.min;
+  const Eigen::Vector3i dims = (ext / cell).array().floor().cast<int>() + 1;
+  std::vector<std::vector<int>> grid(static_cast<size_t>(dims.prod()));
+  auto cell_of = [&](const Vec3& x) {
+    Eigen::Vector3i c = ((x - rf.min) / cell).array().floor().cast<int>();
+    c = c.cwiseMax(0).cwiseMin(dims - Eigen::Vector3i::Ones());
+    return c;
+  };
+  long tries = 0;
+  while (static_cast<int>(placed.size()) < rf.count && tries < max_tries) {
+    ++tries;
+    const double r = rf.radius_min + (rf.radius_max - rf.radius_min) * rng.next();
+    Vec3 x;
+    for (int k = 0; k < 3; ++k) x[k] = rf.min[k] + r + (ext[k] - 2.0 * r) * rng.next();
+    const Eigen::Vector3i c = cell_of(x);
+    bool ok = true;
+    for (int dz = -1; dz <= 1 && ok; ++dz)
+      for (int dy = -1; dy <= 1 && ok; ++dy)
+        for (int dx = -1; dx <= 1 && ok; ++dx) {
+          const Eigen::Vector3i q = c + Eigen::Vector3i(dx, dy, dz);
+          if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
+          for (int o : grid[static_cast<size_t>((q.z() * dims.y() + q.y()) * dims.x() + q.x())])
+            if ((placed[o] - x).norm() < radii[o] + r) {
+              ok = false;
+              break;
+            }
+        }
+    if (!ok) continue;
+    grid[static_cast<size_t>((c.z() * dims.y() + c.y()) * dims.x() + c.x())].push_back(
+        static_cast<int>(placed.size()));
+    placed.push_back(x);
+    radii.push_back(r);
   }
-  for (const ClumpSpec& c : spec.clumps) {
+  check(static_cast<int>(placed.size()) == rf.count, rf.where + ".count",
+        "only " + std::to_string(placed.size()) + " of " + std::to_string(rf.count) +
+            " spheres fit without overlap",
+        "enlarge the box or lower the count");
+  for (size_t k = 0; k < placed.size(); ++k) {
+    dem::SphereDef d;
+    d.material = m;
+    d.radius = radii[k];
+    d.position = placed[k];
+    if (rf.contact_radius_scale) d.contact_radius = radii[k] * *rf.contact_radius_scale;
+    w.add_sphere(d);
+  }
+}
+
+void add_particle_file(World& w, const ParticleFileSpec& pf) {
+  const int m = material_id(w, pf.material, pf.where + ".material");
+  std::vector<DataAtom> atoms = read_lammps_granular_data(pf.path);
+  if (pf.sort_spatially && !atoms.empty()) {
+    double dmax = 0.0;
+    Vec3 lo = atoms[0].x;
+    for (const auto& a : atoms) {
+      dmax = std::max(dmax, a.diameter);
+      lo = lo.cwiseMin(a.x);
+    }
+    auto key = [&](const DataAtom& a) {
+      const Eigen::Vector3i c = ((a.x - lo) / dmax).array().floor().cast<int>();
+      return std::tuple<int, int, int>(c.z(), c.y(), c.x());
+    };
+    std::stable_sort(atoms.begin(), atoms.end(),
+                     [&](const DataAtom& a, const DataAtom& b) { return key(a) < key(b); });
+  }
+  for (const auto& a : atoms) {
+    dem::SphereDef d;
+    d.material = m;
+    d.radius = 0.5 * a.diameter;
+    d.position = a.x;
+    if (pf.contact_radius_scale) d.contact_radius = d.radius * *pf.contact_radius_scale;
+    w.add_sphere(d);
+  }
+}
+
+void add_clumps(World& w, const std::vector<ClumpSpec>& clumps, const std::vector<ClumpTemplate>& templates) {
+  auto find_template = [&](const std::string& name, const std::string& where) -> const ClumpTemplate& {
+    for (auto it = templates.rbegin(); it != templates.rend(); ++it)
+      if (it->name == name) return *it;
+    throw InputError(where + ".template", "unknown clump template '" + name + "'",
+                     "define it under [[clump_templates]] or list its model file in model_files");
+  };
+  for (const ClumpSpec& c : clumps) {
     const ClumpTemplate& t = find_template(c.template_name, c.where);
     dem::ClumpDef d;
     d.shape = t;
@@ -339,7 +367,10 @@ World build_world(const ScenarioSpec& spec) {
     d.contact_radius_scale = c.contact_radius_scale;
     w.add_clump(d);
   }
-  for (const BondSpec& b : spec.bonds) w.add_bond(b.i, b.j);
+}
+
+/// Geometries (names unique), then the velocity monitors that name them.
+void add_geometries(World& w, const ScenarioSpec& spec) {
   for (const GeometrySpec& g : spec.geometries) {
     dem::GeometryDef d = g.def;
     d.material = material_id(w, g.material, g.where + ".material");
@@ -354,6 +385,25 @@ World build_world(const ScenarioSpec& spec) {
     check(found, vm.where + ".geometry", "unknown geometry '" + vm.geometry + "'");
     material_id(w, vm.group_material, vm.where + ".group_material");
   }
+}
+
+}  // namespace
+
+World build_world(const ScenarioSpec& spec) {
+  const std::string file = spec.source.string();
+  const SimulationSpec& sim = spec.simulation;
+  check_simulation(file, sim);
+  World w(sim.world);
+  w.set_threads(sim.threads);
+  add_materials(w, spec);
+  const std::vector<ClumpTemplate> templates = collect_templates(w, spec);
+  add_spheres(w, spec.spheres);
+  for (const BlockFillSpec& b : spec.blocks) add_block_fill(w, b);
+  for (const RandomFillSpec& rf : spec.random_fills) add_random_fill(w, rf);
+  for (const ParticleFileSpec& pf : spec.particle_files) add_particle_file(w, pf);
+  add_clumps(w, spec.clumps, templates);
+  for (const BondSpec& b : spec.bonds) w.add_bond(b.i, b.j);
+  add_geometries(w, spec);
   try {
     w.initialize();
   } catch (const InputError& e) {
@@ -374,38 +424,35 @@ struct RunnerState {
   long csv_rows = 0, h5_rows = 0, snapshots = 0;
 };
 
+/// The runner's part of checkpoint.bin, read back; a short file names the runner's state.
 class CheckpointIn {
+  static std::string truncated() { return "is truncated (it ends inside the runner's state)"; }
+
  public:
-  CheckpointIn(std::istream& in, std::string where) : in_(in), where_(std::move(where)) {}
-  void raw(void* p, size_t n) {
-    in_.read(static_cast<char*>(p), static_cast<std::streamsize>(n));
-    if (static_cast<size_t>(in_.gcount()) != n)
-      throw InputError(where_, "is truncated (it ends inside the runner's state)",
-                       "the run that wrote it was interrupted or the file was cut; rerun without --resume");
-  }
+  CheckpointIn(std::istream& in, const std::string& where)
+      : where_(where),
+        in_(in, where, truncated,
+            "the run that wrote it was interrupted or the file was cut; "
+            "rerun without --resume") {}
+  void raw(void* p, size_t n) { in_.bytes(p, n); }
   template <class T>
   T get() {
-    T v{};
-    raw(&v, sizeof v);
-    return v;
+    return in_.pod<T>();
   }
   std::string str() {
     const auto n = get<std::uint64_t>();
-    if (n > (1u << 20)) throw InputError(where_, "is corrupt (a name of " + std::to_string(n) + " bytes)", "rerun without --resume");
+    if (n > (1u << 20))
+      throw InputError(where_, "is corrupt (a name of " + std::to_string(n) + " bytes)",
+                       "rerun without --resume");
     std::string s(static_cast<size_t>(n), '\0');
     raw(s.data(), s.size());
     return s;
   }
 
  private:
-  std::istream& in_;
   std::string where_;
+  support::BinaryReader in_;
 };
-
-template <class T>
-void put_raw(std::ostream& out, const T& v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
 
 /// Keeps the header and the first `rows` data rows of an existing sensors.csv (rewritten atomically).
 void trim_csv(const std::filesystem::path& file, long rows) {
@@ -435,27 +482,17 @@ RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& r
   return run_scenario(spec, run_dir, RunOptions{}, world_out);
 }
 
-RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& run_dir, const RunOptions& options,
-                        World* world_out) {
-  if (spec.simulation.threads > 0) omp_set_num_threads(spec.simulation.threads);
-  const std::string file = spec.source.string();
-  check(spec.simulation.snapshot_interval >= 0.0, file + ": simulation.snapshot_interval",
-        "is " + num(spec.simulation.snapshot_interval) + " s; allowed range [0, inf) (0: no snapshots)");
-  check(options.checkpoint_interval >= 0.0, "--checkpoint-interval",
-        "is " + num(options.checkpoint_interval) + " s; allowed range [0, inf) (0: no checkpoints)");
-  check(run_dir.empty() ? !(options.resume || options.checkpoint_interval > 0.0) : true, "-o",
-        "checkpoints need a run folder", "pass -o RUN_DIR");
-  const std::filesystem::path ckpt_file = run_dir / "checkpoint.bin";
-  if (options.resume)
-    check(std::filesystem::exists(ckpt_file), ckpt_file.string(), "is missing: nothing to resume",
-          "run with --checkpoint-interval first, or without --resume");
-  World w = build_world(spec);
+namespace {
 
-  // Channels: name and how to read it from the world.
-  struct Channel {
-    std::string name;
-    std::function<double(const World&)> read;
-  };
+/// One sensor channel: its CSV column name and how to read it from the world.
+struct Channel {
+  std::string name;
+  std::function<double(const World&)> read;
+};
+
+/// The channels of a run: energies, bonds and contacts, each geometry's force and torque (and its
+/// position when it moves), then the velocity monitors.
+std::vector<Channel> make_channels(const World& w, const ScenarioSpec& spec) {
   std::vector<Channel> ch;
   ch.push_back({"kinetic_energy_J", [](const World& x) { return x.energies().kinetic(); }});
   ch.push_back({"elastic_energy_J", [](const World& x) { return x.energies().elastic(); }});
@@ -493,185 +530,254 @@ RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& r
                     return std::abs(vg) > 1e-12 ? vp / vg : 0.0;  // eta undefined while the group rests
                   }});
   }
+  return ch;
+}
 
-  RunSummary s;
-  s.sensors.resize(ch.size());
-  std::vector<std::string> names;
-  for (size_t c = 0; c < ch.size(); ++c) {
-    s.sensors[c].name = ch[c].name;
-    s.sensors[c].max = -1e300;
-    s.sensors[c].min = 1e300;
-    names.push_back(ch[c].name);
-  }
-  const double save_dt = spec.simulation.save_interval, snap_dt = spec.simulation.snapshot_interval;
-  const double ckpt_dt = options.checkpoint_interval;
-  RunnerState st;
-  st.next_save = save_dt;
-  st.next_snapshot = snap_dt;
-  st.next_checkpoint = ckpt_dt;
-  if (options.resume) {
-    std::ifstream in(ckpt_file, std::ios::binary);
-    CheckpointIn ci(in, ckpt_file.string());
-    char magic[sizeof kCheckpointMagic];
-    ci.raw(magic, sizeof magic);
-    check(std::memcmp(magic, kCheckpointMagic, sizeof magic) == 0, ckpt_file.string(),
-          "is not a plantdem run checkpoint (wrong magic bytes)", "give the checkpoint.bin written by plantdem run");
-    const auto version = ci.get<std::uint32_t>();
-    check(version == kRunCheckpointVersion, ckpt_file.string(),
-          "has checkpoint version " + std::to_string(version) + "; this plantdem reads version " +
-              std::to_string(kRunCheckpointVersion),
-          "resume with the plantdem that wrote it, or rerun without --resume");
-    const auto nch = ci.get<std::uint64_t>();
-    std::vector<std::string> saved;
-    for (std::uint64_t c = 0; c < nch && c <= names.size(); ++c) saved.push_back(ci.str());
-    check(saved == names, ckpt_file.string(), "was written for other sensor channels (another scenario)",
-          "resume with the scenario that wrote it, or rerun without --resume");
-    for (auto& c : s.sensors) {
-      c.last = ci.get<double>();
-      c.max = ci.get<double>();
-      c.min = ci.get<double>();
+/// A scenario's run: the world, its channels and outputs, and the runner's state a checkpoint keeps.
+class ScenarioRun {
+ public:
+  ScenarioRun(const ScenarioSpec& spec, const std::filesystem::path& run_dir, const RunOptions& options)
+      : spec_(spec),
+        run_dir_(run_dir),
+        options_(options),
+        ckpt_file_(run_dir / "checkpoint.bin"),
+        w_(build_world(spec)),
+        ch_(make_channels(w_, spec)) {
+    s_.sensors.resize(ch_.size());
+    for (size_t c = 0; c < ch_.size(); ++c) {
+      s_.sensors[c].name = ch_[c].name;
+      s_.sensors[c].max = -1e300;
+      s_.sensors[c].min = 1e300;
+      names_.push_back(ch_[c].name);
     }
-    st.next_save = ci.get<double>();
-    st.next_snapshot = ci.get<double>();
-    st.next_checkpoint = ci.get<double>();
-    st.csv_rows = ci.get<long>();
-    st.h5_rows = ci.get<long>();
-    st.snapshots = ci.get<long>();
-    try {
-      w.load_state(in);
-    } catch (const InputError& e) {
-      throw InputError(ckpt_file.string() + " (" + e.where() + ")", e.problem(), e.fix());
-    }
-    // The checkpoint interval may change on resume: the next one is due at most one interval away.
-    if (ckpt_dt > 0.0) st.next_checkpoint = std::min(st.next_checkpoint, w.time() + ckpt_dt);
-    s.resumed = true;
+    values_.resize(ch_.size());
+    st_.next_save = spec.simulation.save_interval;
+    st_.next_snapshot = spec.simulation.snapshot_interval;
+    st_.next_checkpoint = options.checkpoint_interval;
   }
 
-  std::ofstream csv;
-  std::optional<io::RunOutput> h5;
-  if (!run_dir.empty()) {
-    std::filesystem::create_directories(run_dir);
-    const std::filesystem::path csv_file = run_dir / "sensors.csv";
-    if (options.resume) {
-      h5.emplace(io::RunOutput::resume(run_dir, names, st.h5_rows, st.snapshots));
-      trim_csv(csv_file, st.csv_rows);
-      csv.open(csv_file, std::ios::app);
-    } else {
-      csv.open(csv_file);
-      if (csv) {
-        csv << "# scenario = " << spec.source.string() << "\n# time_step_s = " << w.dt()
-            << "\n# rayleigh_step_s = " << w.rayleigh_step() << "\ntime_s,step";
-        for (const auto& c : ch) csv << "," << c.name;
-        csv << "\n";
-      }
-      h5.emplace(io::RunOutput::create(run_dir, names, spec.source.string(), w.dt()));
-    }
-    if (!csv) throw InputError(csv_file.string(), "cannot be written", "check the -o folder");
-    csv.precision(10);
+  /// Restores the runner's state and the world from checkpoint.bin.
+  void resume();
+  /// sensors.csv and run.h5: created, or trimmed back to the checkpoint and continued.
+  void open_outputs();
+  /// Steps to the end of the simulation, sampling, writing and checkpointing on their intervals.
+  void run();
+  /// The summary; the world moves out through `world_out` if given.
+  RunSummary finish(World* world_out);
+
+ private:
+  void sample();
+  void write_row();
+  void snapshot() {
+    if (h5_) h5_->snapshot(w_);
   }
-  std::vector<double> values(ch.size());
-  auto sample = [&]() {
-    for (size_t c = 0; c < ch.size(); ++c) {
-      const double v = ch[c].read(w);
-      values[c] = v;
-      s.sensors[c].last = v;
-      if (std::isfinite(v)) {
-        s.sensors[c].max = std::max(s.sensors[c].max, v);
-        s.sensors[c].min = std::min(s.sensors[c].min, v);
-      }
+  void checkpoint();
+
+  const ScenarioSpec& spec_;
+  const std::filesystem::path run_dir_;
+  const RunOptions& options_;
+  const std::filesystem::path ckpt_file_;
+  World w_;
+  std::vector<Channel> ch_;
+  std::vector<std::string> names_;
+  std::vector<double> values_;
+  RunSummary s_;
+  RunnerState st_;
+  std::ofstream csv_;
+  std::optional<io::RunOutput> h5_;
+  long last_checkpoint_step_ = -1;
+};
+
+void ScenarioRun::resume() {
+  std::ifstream in(ckpt_file_, std::ios::binary);
+  CheckpointIn ci(in, ckpt_file_.string());
+  char magic[sizeof kCheckpointMagic];
+  ci.raw(magic, sizeof magic);
+  check(std::memcmp(magic, kCheckpointMagic, sizeof magic) == 0, ckpt_file_.string(),
+        "is not a plantdem run checkpoint (wrong magic bytes)",
+        "give the checkpoint.bin written by plantdem run");
+  const auto version = ci.get<std::uint32_t>();
+  check(version == kRunCheckpointVersion, ckpt_file_.string(),
+        "has checkpoint version " + std::to_string(version) + "; this plantdem reads version " +
+            std::to_string(kRunCheckpointVersion),
+        "resume with the plantdem that wrote it, or rerun without --resume");
+  const auto nch = ci.get<std::uint64_t>();
+  std::vector<std::string> saved;
+  for (std::uint64_t c = 0; c < nch && c <= names_.size(); ++c) saved.push_back(ci.str());
+  check(saved == names_, ckpt_file_.string(), "was written for other sensor channels (another scenario)",
+        "resume with the scenario that wrote it, or rerun without --resume");
+  for (auto& c : s_.sensors) {
+    c.last = ci.get<double>();
+    c.max = ci.get<double>();
+    c.min = ci.get<double>();
+  }
+  st_.next_save = ci.get<double>();
+  st_.next_snapshot = ci.get<double>();
+  st_.next_checkpoint = ci.get<double>();
+  st_.csv_rows = ci.get<long>();
+  st_.h5_rows = ci.get<long>();
+  st_.snapshots = ci.get<long>();
+  try {
+    w_.load_state(in);
+  } catch (const InputError& e) {
+    throw InputError(ckpt_file_.string() + " (" + e.where() + ")", e.problem(), e.fix());
+  }
+  // The checkpoint interval may change on resume: the next one is due at most one interval away.
+  const double ckpt_dt = options_.checkpoint_interval;
+  if (ckpt_dt > 0.0) st_.next_checkpoint = std::min(st_.next_checkpoint, w_.time() + ckpt_dt);
+  s_.resumed = true;
+}
+
+void ScenarioRun::open_outputs() {
+  if (run_dir_.empty()) return;
+  std::filesystem::create_directories(run_dir_);
+  const std::filesystem::path csv_file = run_dir_ / "sensors.csv";
+  if (options_.resume) {
+    h5_.emplace(io::RunOutput::resume(run_dir_, names_, st_.h5_rows, st_.snapshots));
+    trim_csv(csv_file, st_.csv_rows);
+    csv_.open(csv_file, std::ios::app);
+  } else {
+    csv_.open(csv_file);
+    if (csv_) {
+      csv_ << "# scenario = " << spec_.source.string() << "\n# time_step_s = " << w_.dt()
+           << "\n# rayleigh_step_s = " << w_.rayleigh_step() << "\ntime_s,step";
+      for (const auto& c : ch_) csv_ << "," << c.name;
+      csv_ << "\n";
     }
-  };
-  auto write_row = [&]() {
-    if (!csv.is_open()) return;
-    csv << w.time() << "," << w.step_count();
-    for (double v : values) csv << "," << v;
-    csv << "\n";
-    ++st.csv_rows;
-    h5->append_row(w.time(), w.step_count(), values);
-  };
-  auto snapshot = [&]() {
-    if (h5) h5->snapshot(w);
-  };
-  // The outputs are flushed first, so they always hold at least what the checkpoint says they do.
-  long last_checkpoint_step = -1;
-  auto checkpoint = [&]() {
-    csv.flush();
-    h5->flush();
-    st.h5_rows = h5->rows();
-    st.snapshots = h5->snapshots();
-    write_atomically(ckpt_file, [&](const std::filesystem::path& tmp) {
-      std::ofstream out(tmp, std::ios::binary);
-      out.write(kCheckpointMagic, sizeof kCheckpointMagic);
-      put_raw(out, kRunCheckpointVersion);
-      put_raw(out, static_cast<std::uint64_t>(names.size()));
-      for (const auto& n : names) {
-        put_raw(out, static_cast<std::uint64_t>(n.size()));
-        out.write(n.data(), static_cast<std::streamsize>(n.size()));
-      }
-      for (const auto& c : s.sensors) {
-        put_raw(out, c.last);
-        put_raw(out, c.max);
-        put_raw(out, c.min);
-      }
-      put_raw(out, st.next_save);
-      put_raw(out, st.next_snapshot);
-      put_raw(out, st.next_checkpoint);
-      put_raw(out, st.csv_rows);
-      put_raw(out, st.h5_rows);
-      put_raw(out, st.snapshots);
-      w.save_state(out);
-      out.close();
-      if (!out) throw StageError("checkpoint", tmp.string() + ": writing failed (disk full?)");
-    });
-    ++s.checkpoints;
-    last_checkpoint_step = w.step_count();
-  };
-  const double dt = w.dt();
+    h5_.emplace(io::RunOutput::create(run_dir_, names_, spec_.source.string(), w_.dt()));
+  }
+  if (!csv_) throw InputError(csv_file.string(), "cannot be written", "check the -o folder");
+  csv_.precision(10);
+}
+
+void ScenarioRun::sample() {
+  for (size_t c = 0; c < ch_.size(); ++c) {
+    const double v = ch_[c].read(w_);
+    values_[c] = v;
+    s_.sensors[c].last = v;
+    if (std::isfinite(v)) {
+      s_.sensors[c].max = std::max(s_.sensors[c].max, v);
+      s_.sensors[c].min = std::min(s_.sensors[c].min, v);
+    }
+  }
+}
+
+void ScenarioRun::write_row() {
+  if (!csv_.is_open()) return;
+  csv_ << w_.time() << "," << w_.step_count();
+  for (double v : values_) csv_ << "," << v;
+  csv_ << "\n";
+  ++st_.csv_rows;
+  h5_->append_row(w_.time(), w_.step_count(), values_);
+}
+
+// The outputs are flushed first, so they always hold at least what the checkpoint says they do.
+void ScenarioRun::checkpoint() {
+  csv_.flush();
+  h5_->flush();
+  st_.h5_rows = h5_->rows();
+  st_.snapshots = h5_->snapshots();
+  write_atomically(ckpt_file_, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    support::BinaryWriter bw(out);
+    bw.bytes(kCheckpointMagic, sizeof kCheckpointMagic);
+    bw.pod(kRunCheckpointVersion);
+    bw.pod(static_cast<std::uint64_t>(names_.size()));
+    for (const auto& n : names_) bw.str(n);
+    for (const auto& c : s_.sensors) {
+      bw.pod(c.last);
+      bw.pod(c.max);
+      bw.pod(c.min);
+    }
+    bw.pod(st_.next_save);
+    bw.pod(st_.next_snapshot);
+    bw.pod(st_.next_checkpoint);
+    bw.pod(st_.csv_rows);
+    bw.pod(st_.h5_rows);
+    bw.pod(st_.snapshots);
+    w_.save_state(out);
+    out.close();
+    if (!out) throw StageError("checkpoint", tmp.string() + ": writing failed (disk full?)");
+  });
+  ++s_.checkpoints;
+  last_checkpoint_step_ = w_.step_count();
+}
+
+void ScenarioRun::run() {
+  const double save_dt = spec_.simulation.save_interval, snap_dt = spec_.simulation.snapshot_interval;
+  const double ckpt_dt = options_.checkpoint_interval;
+  const double dt = w_.dt();
   const double eps = 1e-9 * dt;
-  if (!options.resume) {
+  if (!options_.resume) {
     sample();
     write_row();
     if (snap_dt > 0.0) snapshot();
   }
-  if (snap_dt <= 0.0) st.next_snapshot = 1e300;
-  if (ckpt_dt <= 0.0) st.next_checkpoint = 1e300;
+  if (snap_dt <= 0.0) st_.next_snapshot = 1e300;
+  if (ckpt_dt <= 0.0) st_.next_checkpoint = 1e300;
   const auto t0 = std::chrono::steady_clock::now();
-  while (w.time() < spec.simulation.duration - eps) {
-    w.step();
+  while (w_.time() < spec_.simulation.duration - eps) {
+    w_.step();
     sample();
-    if (w.time() >= st.next_save - eps) {
+    if (w_.time() >= st_.next_save - eps) {
       write_row();
-      while (st.next_save <= w.time() + eps) st.next_save += save_dt;
+      while (st_.next_save <= w_.time() + eps) st_.next_save += save_dt;
     }
-    if (w.time() >= st.next_snapshot - eps) {
+    if (w_.time() >= st_.next_snapshot - eps) {
       snapshot();
-      while (st.next_snapshot <= w.time() + eps) st.next_snapshot += snap_dt;
+      while (st_.next_snapshot <= w_.time() + eps) st_.next_snapshot += snap_dt;
     }
-    if (w.time() >= st.next_checkpoint - eps) {
-      while (st.next_checkpoint <= w.time() + eps) st.next_checkpoint += ckpt_dt;
-      if (h5) checkpoint();
+    if (w_.time() >= st_.next_checkpoint - eps) {
+      while (st_.next_checkpoint <= w_.time() + eps) st_.next_checkpoint += ckpt_dt;
+      if (h5_) checkpoint();
     }
   }
-  s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (h5 && ckpt_dt > 0.0 && last_checkpoint_step != w.step_count()) checkpoint();  // the final state, to extend the run
-  if (h5) {
-    s.snapshots = h5->snapshots();
-    csv.close();
-    h5->finish();
+  s_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The final state, to extend the run.
+  if (h5_ && ckpt_dt > 0.0 && last_checkpoint_step_ != w_.step_count()) checkpoint();
+}
+
+RunSummary ScenarioRun::finish(World* world_out) {
+  if (h5_) {
+    s_.snapshots = h5_->snapshots();
+    csv_.close();
+    h5_->finish();
   }
-  for (auto& c : s.sensors)
+  for (auto& c : s_.sensors)
     if (c.max < c.min) c.max = c.min = c.last;
-  s.final_time = w.time();
-  s.steps = w.step_count();
-  s.particles = w.particles().size();
-  s.bodies = w.bodies().size();
-  s.time_step = w.dt();
-  s.rayleigh_step = w.rayleigh_step();
-  s.energies = w.energies();
-  s.bonds = w.bond_counts();
-  s.state_hash = w.state_hash();
-  if (world_out) *world_out = std::move(w);
-  return s;
+  s_.final_time = w_.time();
+  s_.steps = w_.step_count();
+  s_.particles = w_.particles().size();
+  s_.bodies = w_.bodies().size();
+  s_.time_step = w_.dt();
+  s_.rayleigh_step = w_.rayleigh_step();
+  s_.energies = w_.energies();
+  s_.bonds = w_.bond_counts();
+  s_.state_hash = w_.state_hash();
+  if (world_out) *world_out = std::move(w_);
+  return s_;
+}
+
+}  // namespace
+
+RunSummary run_scenario(const ScenarioSpec& spec, const std::filesystem::path& run_dir,
+                        const RunOptions& options, World* world_out) {
+  const std::string file = spec.source.string();
+  check(spec.simulation.snapshot_interval >= 0.0, file + ": simulation.snapshot_interval",
+        "is " + num(spec.simulation.snapshot_interval) + " s; allowed range [0, inf) (0: no snapshots)");
+  check(options.checkpoint_interval >= 0.0, "--checkpoint-interval",
+        "is " + num(options.checkpoint_interval) + " s; allowed range [0, inf) (0: no checkpoints)");
+  check(run_dir.empty() ? !(options.resume || options.checkpoint_interval > 0.0) : true, "-o",
+        "checkpoints need a run folder", "pass -o RUN_DIR");
+  const std::filesystem::path ckpt_file = run_dir / "checkpoint.bin";
+  if (options.resume)
+    check(std::filesystem::exists(ckpt_file), ckpt_file.string(), "is missing: nothing to resume",
+          "run with --checkpoint-interval first, or without --resume");
+  ScenarioRun run(spec, run_dir, options);
+  if (options.resume) run.resume();
+  run.open_outputs();
+  run.run();
+  return run.finish(world_out);
 }
 
 std::string summary_json(const RunSummary& s) {
