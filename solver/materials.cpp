@@ -6,16 +6,11 @@
 
 #include "solver/contact/jkr.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::dem {
 
-namespace {
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-}  // namespace
+using support::num;
 
 double damping_beta(double restitution) {
   if (restitution >= 1.0) return 0.0;

@@ -5,7 +5,7 @@
 // friction of corm-on-soil differ from soil-on-soil), so the table is square and symmetric. The per-pair
 // derived constants the force loop needs (E*, G*, the damping ratio beta, friction limits) are computed
 // once here, so the inner loop never evaluates a logarithm. Validation of every field happens in
-// `validate_*` with an InputError naming the field and the allowed range (STYLE.md practice 3).
+// `validate_*`, once where the input is read, with an InputError naming the field and the allowed range.
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,7 +64,7 @@ double damping_beta(double restitution);
 
 /// E* of two materials, Pa. Walls use their own Material (e.g. steel).
 double effective_modulus(const Material& a, const Material& b);
-/// G* of two materials, Pa (DESIGN.md form).
+/// G* of two materials, Pa: 1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2.
 double effective_shear_modulus(const Material& a, const Material& b);
 
 /// Throws InputError("<where>.<field>", ...) for a modulus <= 0, Poisson's ratio outside (-1, 0.5] or a

@@ -58,10 +58,9 @@ bool closed_and_oriented(const std::vector<EdgeUse>& uses) {
 
 double angle_between(const Vec3& u, const Vec3& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); }
 
-}  // namespace
-
-TriangleMesh TriangleMesh::build(std::vector<Vec3> vertices, std::vector<std::array<int, 3>> triangles,
-                                 const std::string& where, const std::function<std::string(int)>& where_triangle) {
+/// Finite coordinates and vertex indices in range.
+void check_input(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles,
+                 const std::string& where, const std::function<std::string(int)>& where_triangle) {
   if (triangles.empty()) throw InputError(where, "the mesh has no triangles", "give at least one triangle");
   const int nv = static_cast<int>(vertices.size());
   for (int v = 0; v < nv; ++v)
@@ -73,95 +72,124 @@ TriangleMesh TriangleMesh::build(std::vector<Vec3> vertices, std::vector<std::ar
         throw InputError(where_triangle(t), "vertex index " + std::to_string(k) + " out of range (there are " +
                          std::to_string(nv) + " vertices, indices 0.." + std::to_string(nv - 1) + ")",
                          "indices are 0-based");
+}
 
+}  // namespace
+
+TriangleMesh TriangleMesh::build(std::vector<Vec3> vertices, std::vector<std::array<int, 3>> triangles,
+                                 const std::string& where,
+                                 const std::function<std::string(int)>& where_triangle) {
+  check_input(vertices, triangles, where, where_triangle);
   TriangleMesh m;
+  std::vector<std::array<int, 3>> tris = m.merge_vertices(vertices, triangles, where_triangle);
+  m.orient_outwards(tris);
+  const int nt = static_cast<int>(tris.size());
+  std::vector<Vec3> normal(nt);
+  for (int t = 0; t < nt; ++t)
+    normal[t] = triangle_normal(m.vertices_[tris[t][0]], m.vertices_[tris[t][1]], m.vertices_[tris[t][2]]);
+  const std::vector<std::array<Vec3, 3>> edge_normal =
+      m.closed_ ? m.pseudo_normals(tris, normal) : std::vector<std::array<Vec3, 3>>{};
+  m.build_tree(tris, normal, edge_normal, where);
+  return m;
+}
+
+std::vector<std::array<int, 3>> TriangleMesh::merge_vertices(
+    const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles,
+    const std::function<std::string(int)>& where_triangle) {
   // Merge vertices with equal coordinates, in first-use order.
+  const int nv = static_cast<int>(vertices.size());
   std::map<std::array<double, 3>, int> index;
   std::vector<int> remap(nv);
   for (int v = 0; v < nv; ++v) {
     const std::array<double, 3> key{vertices[v].x(), vertices[v].y(), vertices[v].z()};
-    auto [it, fresh] = index.emplace(key, static_cast<int>(m.vertices_.size()));
-    if (fresh) m.vertices_.push_back(vertices[v]);
+    auto [it, fresh] = index.emplace(key, static_cast<int>(vertices_.size()));
+    if (fresh) vertices_.push_back(vertices[v]);
     remap[v] = it->second;
   }
   std::vector<std::array<int, 3>> tris(triangles.size());
   for (size_t t = 0; t < triangles.size(); ++t) {
     for (int k = 0; k < 3; ++k) tris[t][k] = remap[triangles[t][k]];
-    const Vec3 &a = m.vertices_[tris[t][0]], &b = m.vertices_[tris[t][1]], &c = m.vertices_[tris[t][2]];
+    const Vec3 &a = vertices_[tris[t][0]], &b = vertices_[tris[t][1]], &c = vertices_[tris[t][2]];
     if (tris[t][0] == tris[t][1] || tris[t][1] == tris[t][2] || tris[t][2] == tris[t][0] ||
         triangle_degenerate(a, b, c))
       throw InputError(where_triangle(static_cast<int>(t)),
                        "degenerate triangle (no area): corners " + vec_str(a) + ", " + vec_str(b) + ", " + vec_str(c),
                        "remove it or re-export the mesh");
   }
+  return tris;
+}
 
+void TriangleMesh::orient_outwards(std::vector<std::array<int, 3>>& tris) {
   // Closed meshes get a sign; wind them outwards (positive enclosed volume).
-  m.closed_ = closed_and_oriented(edge_uses(tris));
-  if (m.closed_) {
-    double volume6 = 0.0;
-    Vec3 lo = m.vertices_[0], hi = m.vertices_[0];
-    for (const Vec3& v : m.vertices_) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    const Vec3 mid = 0.5 * (lo + hi);  // about the middle: less cancellation far from the origin
-    for (const auto& t : tris)
-      volume6 += (m.vertices_[t[0]] - mid).dot((m.vertices_[t[1]] - mid).cross(m.vertices_[t[2]] - mid));
-    const double ext = (hi - lo).norm();
-    if (!(std::abs(volume6) > 1e-12 * ext * ext * ext)) {
-      m.closed_ = false;  // encloses nothing (e.g. two coincident sheets): a two-sided shell
-    } else if (volume6 < 0.0) {
-      for (auto& t : tris) std::swap(t[1], t[2]);
-    }
+  closed_ = closed_and_oriented(edge_uses(tris));
+  if (!closed_) return;
+  double volume6 = 0.0;
+  Vec3 lo = vertices_[0], hi = vertices_[0];
+  for (const Vec3& v : vertices_) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
   }
-  const int nt = static_cast<int>(tris.size());
-  std::vector<Vec3> normal(nt);
-  for (int t = 0; t < nt; ++t) normal[t] = triangle_normal(m.vertices_[tris[t][0]], m.vertices_[tris[t][1]], m.vertices_[tris[t][2]]);
-  std::vector<std::array<Vec3, 3>> edge_normal;
-  if (m.closed_) {
-    edge_normal.assign(nt, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
-    const std::vector<EdgeUse> uses = edge_uses(tris);
-    for (size_t k = 0; k < uses.size(); k += 2) {
-      const Vec3 n = normal[uses[k].tri] + normal[uses[k + 1].tri];
-      edge_normal[uses[k].tri][uses[k].edge] = n;
-      edge_normal[uses[k + 1].tri][uses[k + 1].edge] = n;
-    }
-    m.vertex_normal_.assign(m.vertices_.size(), Vec3::Zero());
-    for (int t = 0; t < nt; ++t)
-      for (int k = 0; k < 3; ++k) {
-        const Vec3& p = m.vertices_[tris[t][k]];
-        const double angle = angle_between(m.vertices_[tris[t][(k + 1) % 3]] - p, m.vertices_[tris[t][(k + 2) % 3]] - p);
-        m.vertex_normal_[tris[t][k]] += angle * normal[t];
-      }
+  const Vec3 mid = 0.5 * (lo + hi);  // about the middle: less cancellation far from the origin
+  for (const auto& t : tris)
+    volume6 += (vertices_[t[0]] - mid).dot((vertices_[t[1]] - mid).cross(vertices_[t[2]] - mid));
+  const double ext = (hi - lo).norm();
+  if (!(std::abs(volume6) > 1e-12 * ext * ext * ext)) {
+    closed_ = false;  // encloses nothing (e.g. two coincident sheets): a two-sided shell
+  } else if (volume6 < 0.0) {
+    for (auto& t : tris) std::swap(t[1], t[2]);
   }
+}
 
-  // Tree over a permutation of the triangles, then everything stored in tree order.
-  m.tris_ = tris;
-  m.corners_.resize(nt);
+std::vector<std::array<Vec3, 3>> TriangleMesh::pseudo_normals(const std::vector<std::array<int, 3>>& tris,
+                                                              const std::vector<Vec3>& normal) {
+  const int nt = static_cast<int>(tris.size());
+  std::vector<std::array<Vec3, 3>> edge_normal(nt, {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
+  const std::vector<EdgeUse> uses = edge_uses(tris);
+  for (size_t k = 0; k < uses.size(); k += 2) {
+    const Vec3 n = normal[uses[k].tri] + normal[uses[k + 1].tri];
+    edge_normal[uses[k].tri][uses[k].edge] = n;
+    edge_normal[uses[k + 1].tri][uses[k + 1].edge] = n;
+  }
+  vertex_normal_.assign(vertices_.size(), Vec3::Zero());
   for (int t = 0; t < nt; ++t)
-    m.corners_[t] = {m.vertices_[tris[t][0]], m.vertices_[tris[t][1]], m.vertices_[tris[t][2]]};
-  m.input_.resize(nt);
-  for (int t = 0; t < nt; ++t) m.input_[t] = t;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = vertices_[tris[t][k]];
+      const double angle =
+          angle_between(vertices_[tris[t][(k + 1) % 3]] - p, vertices_[tris[t][(k + 2) % 3]] - p);
+      vertex_normal_[tris[t][k]] += angle * normal[t];
+    }
+  return edge_normal;
+}
+
+void TriangleMesh::build_tree(const std::vector<std::array<int, 3>>& tris, const std::vector<Vec3>& normal,
+                              const std::vector<std::array<Vec3, 3>>& edge_normal, const std::string& where) {
+  // Tree over a permutation of the triangles, then everything stored in tree order.
+  const int nt = static_cast<int>(tris.size());
+  tris_ = tris;
+  corners_.resize(nt);
+  for (int t = 0; t < nt; ++t)
+    corners_[t] = {vertices_[tris[t][0]], vertices_[tris[t][1]], vertices_[tris[t][2]]};
+  input_.resize(nt);
+  for (int t = 0; t < nt; ++t) input_[t] = t;
   std::vector<Vec3> centroid(nt);
-  for (int t = 0; t < nt; ++t) centroid[t] = (m.corners_[t][0] + m.corners_[t][1] + m.corners_[t][2]) / 3.0;
-  m.nodes_.reserve(2 * static_cast<size_t>(nt / kLeafSize + 1));
-  m.build_node(0, nt, centroid, 1);
-  if (m.depth_ + 2 > kMaxStack)  // median splits give depth ~ log2(nt / 4): unreachable in practice
+  for (int t = 0; t < nt; ++t) centroid[t] = (corners_[t][0] + corners_[t][1] + corners_[t][2]) / 3.0;
+  nodes_.reserve(2 * static_cast<size_t>(nt / kLeafSize + 1));
+  build_node(0, nt, centroid, 1);
+  if (depth_ + 2 > kMaxStack)  // median splits give depth ~ log2(nt / 4): unreachable in practice
     throw InputError(where, "the mesh is too large for the query stack", "split it into several geometries");
-  const std::vector<int> perm = m.input_;
+  const std::vector<int> perm = input_;
   std::vector<std::array<int, 3>> tris_sorted(nt);
   std::vector<std::array<Vec3, 3>> corners_sorted(nt);
-  m.face_normal_.resize(nt);
-  if (m.closed_) m.edge_normal_.resize(nt);
+  face_normal_.resize(nt);
+  if (closed_) edge_normal_.resize(nt);
   for (int k = 0; k < nt; ++k) {
     tris_sorted[k] = tris[perm[k]];
-    corners_sorted[k] = m.corners_[perm[k]];
-    m.face_normal_[k] = normal[perm[k]];
-    if (m.closed_) m.edge_normal_[k] = edge_normal[perm[k]];
+    corners_sorted[k] = corners_[perm[k]];
+    face_normal_[k] = normal[perm[k]];
+    if (closed_) edge_normal_[k] = edge_normal[perm[k]];
   }
-  m.tris_ = std::move(tris_sorted);
-  m.corners_ = std::move(corners_sorted);
-  return m;
+  tris_ = std::move(tris_sorted);
+  corners_ = std::move(corners_sorted);
 }
 
 int TriangleMesh::build_node(int first, int count, std::vector<Vec3>& centroid, int depth) {

@@ -74,6 +74,20 @@ class TriangleMesh {
   Gap gap_brute_force(const Vec3& y) const;
 
  private:
+  // The steps of build(), in order.
+  /// Fills vertices_ with the distinct coordinates (first-use order); returns the triangles on them.
+  /// Throws InputError for a degenerate triangle.
+  std::vector<std::array<int, 3>> merge_vertices(const std::vector<Vec3>& vertices,
+                                                 const std::vector<std::array<int, 3>>& triangles,
+                                                 const std::function<std::string(int)>& where_triangle);
+  /// Sets closed_ and, for a closed mesh, winds the triangles outwards.
+  void orient_outwards(std::vector<std::array<int, 3>>& tris);
+  /// Closed meshes: the vertices' angle-weighted pseudo-normals (vertex_normal_); returns the edges'.
+  std::vector<std::array<Vec3, 3>> pseudo_normals(const std::vector<std::array<int, 3>>& tris,
+                                                  const std::vector<Vec3>& normal);
+  /// The tree, and the triangles, corners and normals stored in tree order.
+  void build_tree(const std::vector<std::array<int, 3>>& tris, const std::vector<Vec3>& normal,
+                  const std::vector<std::array<Vec3, 3>>& edge_normal, const std::string& where);
   Gap finish(const Vec3& y, const Vec3& q, int t, TriangleRegion region) const;
   int build_node(int first, int count, std::vector<Vec3>& centroid, int depth);
 

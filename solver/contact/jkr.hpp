@@ -3,7 +3,8 @@
 // soil-soil law.
 //   F(a)  = -4 sqrt(pi gamma E*) a^1.5 + 4 E* a^3 / (3 R*)
 //   dn(a) = a^2 / R* - sqrt(4 pi gamma a / E*)
-// Convention (DESIGN.md): gamma is the surface energy per surface, work of adhesion w = 2 gamma. The
+// Convention: gamma is the surface energy per surface, work of adhesion w = 2 gamma (EDEM's manual
+// quotes the pull-off as -(3/2) pi gamma R*, reading gamma as w; one reading is kept throughout). The
 // minimum of F over a is at a^1.5 = (3/2) sqrt(pi gamma / E*) R*, where F = -3 pi gamma R* =
 // -(3/2) pi w R*: the force-controlled pull-off. Under displacement control the contact follows the
 // curve past that minimum and holds until dn(a) itself is minimal, the JKR separation distance

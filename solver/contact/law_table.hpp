@@ -1,5 +1,5 @@
 #pragma once
-// The one table of contact laws (STYLE.md practices 1-2). A law is named here once; the scenario
+// The one table of contact laws. A law is named here once (a kernel per law, its own file); the scenario
 // parser maps names through this table and the force loop dispatches on the enum in exactly one place
 // (solver/contact/pair_force.hpp). Adding a law: its kernel file, one row below, one case in
 // pair_force.hpp, one validation case.

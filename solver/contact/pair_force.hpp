@@ -1,5 +1,5 @@
 #pragma once
-// The single dispatch site of the contact laws (STYLE.md practice 1): given a pair's constants, its
+// The single dispatch site of the contact laws, so a new law is one case here: given a pair's constants, its
 // geometry and its history, returns whether the pair is in contact and the normal and tangential force
 // on body i. Sphere-sphere and sphere-wall contacts both come through here.
 #include "solver/contact/hertz_mindlin.hpp"

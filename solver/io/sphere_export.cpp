@@ -1,19 +1,15 @@
 #include "solver/io/sphere_export.hpp"
 
-#include <cstdio>
 #include <sstream>
 
 #include "solver/atomic_file.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::io {
 
 namespace {
 // %.9e keeps sub-micrometre precision for metre-scale coordinates, well below any scan's resolution.
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9e", v);
-  return b;
-}
+std::string fmt(double v) { return support::format_number("%.9e", v); }
 }  // namespace
 
 void write_liggghts_multisphere(const std::filesystem::path& file, const ClumpTemplate& t) {

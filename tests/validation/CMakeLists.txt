@@ -10,7 +10,7 @@ plantdem_add_test(NAME test_validation_clump LABELS validation SOURCES test_clum
 plantdem_add_test(NAME test_validation_energy LABELS validation SOURCES test_energy.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_determinism LABELS validation SOURCES test_determinism.cpp LIBS plantdem_solver)
 plantdem_add_test(NAME test_validation_scenarios LABELS validation SOURCES test_scenarios.cpp LIBS plantdem_scenario)
-# Virtual three-point bending (issue 4): 5-17 s per case on a loaded machine, about 40 s together.
+# Virtual three-point bending: 5-17 s per case on a loaded machine, about 40 s together.
 plantdem_add_test(NAME test_validation_bend LABELS validation SOURCES test_bend.cpp LIBS plantdem_bend)
 # Checkpoint/restart and the run's HDF5/XDMF output; runs `plantdem run` too. The XDMF case parses the
 # sidecar with expat when it is installed (Debian: libexpat1-dev), else it is skipped.
@@ -24,5 +24,5 @@ if(EXPAT_FOUND)
 endif()
 plantdem_add_test(NAME test_validation_mesh_geometry LABELS validation SOURCES test_mesh_geometry.cpp LIBS plantdem_scenario)
 plantdem_add_test(NAME test_validation_effects LABELS validation SOURCES test_effects.cpp LIBS plantdem_effects)
-# The effects' pull hooks (pull/hooks/) on small worlds against closed forms (issue 6).
+# The effects' pull hooks (pull/hooks/) on small worlds against closed forms.
 plantdem_add_test(NAME test_validation_effect_hooks LABELS validation SOURCES test_effect_hooks.cpp LIBS plantdem_pull)

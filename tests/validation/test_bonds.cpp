@@ -2,9 +2,9 @@
 //  - Axial: a chain of N bonds of length l pulled by F stretches N F / (Sn A), within 5 %.
 //  - Cantilever: a clamped chain with a tip load F deflects F L^3 / (3 E I) (Euler-Bernoulli) with
 //    the bond's E I = Sn l (J/2); the discrete chain differs by 1/(4 N^2) plus shear N F/(St A), far
-//    below the 5 % tolerance (issue 3).
+//    below the 5 % tolerance.
 //  - Breakage: a bond stretched (sheared) at constant speed breaks when its normal (shear) stress
-//    reaches the critical stress, within 1 % (issue 3).
+//    reaches the critical stress, within 1 %.
 //  - After the bond breaks, the ordinary contact law takes over: an overlapped pair then feels the
 //    Hertz force of its overlap (2 %).
 // Quasi-static cases settle under viscous background damping (WorldSettings::global_damping).

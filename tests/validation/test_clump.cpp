@@ -1,7 +1,7 @@
 // Rigid multi-sphere clumps.
 //  - Torque-free rotation of an asymmetric clump (three distinct principal moments, spinning about a
 //    generic axis): the spatial angular momentum and the kinetic energy stay constant, drift below
-//    1e-6 relative over 1e5 steps (issue 3; DLM splitting, solver/rigid_body.hpp).
+//    1e-6 relative over 1e5 steps (DLM splitting, solver/rigid_body.hpp).
 //  - A three-sphere clump on a plane tilted by theta (gravity tilted) stays put for tan(theta) < mu
 //    and slides for tan(theta) > mu with a = g (sin(theta) - mu cos(theta)) (Coulomb; 3 %).
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // An undamped, frictionless elastic system (e = 1, mu = 0): 27 spheres in a closed box of planes, with
 // velocities that make them collide with each other and the walls. Kinetic plus elastic energy is a
 // conserved quantity of the continuous system; velocity Verlet keeps it to O(dt^2) without drift.
-// Tolerance: 1e-4 relative over 1e5 steps (issue 3), at 2 % of the Rayleigh step.
+// Tolerance: 1e-4 relative over 1e5 steps, at 2 % of the Rayleigh step.
 #include <gtest/gtest.h>
 
 #include "tests/validation/dem_fixtures.hpp"

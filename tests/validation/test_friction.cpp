@@ -1,8 +1,8 @@
 // Tangential and rolling friction of a sphere on a plane.
 //  - Slip-to-roll: a sphere launched sliding (v0, no spin) ends rolling at v = 5/7 v0 (angular momentum
-//    about the contact point is conserved: m v0 r = m v r + 2/5 m r^2 v / r). Tolerance 2 % (issue 3).
+//    about the contact point is conserved: m v0 r = m v r + 2/5 m r^2 v / r). Tolerance 2 %.
 //  - Rolling friction (CDT): a sphere rolling without slip decelerates at a = 5/7 mu_r g
-//    (m a = F_t, I a / r = -F_t r - mu_r m g r, I = 2/5 m r^2). Tolerance 3 % (issue 3).
+//    (m a = F_t, I a / r = -F_t r - mu_r m g r, I = 2/5 m r^2). Tolerance 3 %.
 #include <gtest/gtest.h>
 
 #include "tests/validation/dem_fixtures.hpp"

@@ -2,7 +2,7 @@
 //  - Peak force and contact duration of an undamped impact against Hertz (1882), Johnson, "Contact
 //    Mechanics" (1985) eqs 11.23-11.24: dmax = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5),
 //    Fmax = 4/3 E* sqrt(R*) dmax^1.5, t_c = 2.94328 dmax / v (2 * int_0^1 dx / sqrt(1 - x^2.5)).
-//    Tolerance 2 % (issue 3).
+//    Tolerance 2 %.
 //  - Coefficient of restitution e = -v_out / v_in for e = 0.1 ... 0.9, sphere-wall and sphere-sphere,
 //    within 2 %. The EDEM damping with beta = ln e / sqrt(ln^2 e + pi^2) reproduces e exactly in the
 //    limit of small steps; the damping acts on the half-step velocity, a first-order lag that costs

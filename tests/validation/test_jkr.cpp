@@ -1,6 +1,6 @@
 // JKR cohesion under displacement control (two spheres pulled apart quasi-statically, both prescribed,
 // no damping so the force is the law's): the largest tensile force is the pull-off
-// 3 pi gamma R* = (3/2) pi w R* (w = 2 gamma, solver/contact/jkr.hpp), within 3 % (issue 3); the
+// 3 pi gamma R* = (3/2) pi w R* (w = 2 gamma, solver/contact/jkr.hpp), within 3 %; the
 // contact holds past it until the JKR separation overlap dn_s, where the force is -5/3 pi gamma R*
 // (3 %; the last stretch is walked slowly because F(dn) has infinite slope there).
 #include <gtest/gtest.h>
