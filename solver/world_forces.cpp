@@ -25,7 +25,8 @@ void World::compute_forces(double dt) {
   }
 }
 
-void World::pair_sides(int i, Vec3& f, Vec3& t) {
+// The per-particle steps are forced inline: the gather runs them once per particle.
+[[gnu::always_inline]] inline void World::pair_sides(int i, Vec3& f, Vec3& t) {
   // j's side (the pairs in which i is j), from zero in pair order: scattered, or read from the slots.
   Vec3 fj = acc_f_[i], tj = acc_t_[i];
   acc_f_[i] = acc_t_[i] = Vec3::Zero();
@@ -42,7 +43,7 @@ void World::pair_sides(int i, Vec3& f, Vec3& t) {
   t = t_row_[i] + tj;
 }
 
-double World::wall_contacts(int i, double dt, Vec3& f, Vec3& t, int& bad) {
+[[gnu::always_inline]] inline double World::wall_contacts(int i, double dt, Vec3& f, Vec3& t, int& bad) {
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& w = p_.w;
@@ -88,7 +89,7 @@ double World::wall_contacts(int i, double dt, Vec3& f, Vec3& t, int& bad) {
   return e_w;
 }
 
-void World::bond_loads(int i, Vec3& f, Vec3& t) const {
+[[gnu::always_inline]] inline void World::bond_loads(int i, Vec3& f, Vec3& t) const {
   for (int m = pbond_start_[i]; m < pbond_start_[i + 1]; ++m) {
     const int b = pbond_[m];
     if (bond_broken_[b]) continue;

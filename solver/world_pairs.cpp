@@ -47,7 +47,8 @@ void World::split_rows(int threads) {
 // the first-level cache when the contact law runs on the pairs that touch.
 constexpr int kTouchBlock = 128;
 
-void World::pair_contact(int k, double dt, int& bad) {
+// Forced inline: an out-of-line call per touching pair costs about a tenth of the contact loop.
+[[gnu::always_inline]] inline void World::pair_contact(int k, double dt, int& bad) {
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& w = p_.w;
