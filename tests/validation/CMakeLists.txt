@@ -26,3 +26,5 @@ plantdem_add_test(NAME test_validation_mesh_geometry LABELS validation SOURCES t
 plantdem_add_test(NAME test_validation_effects LABELS validation SOURCES test_effects.cpp LIBS plantdem_effects)
 # The effects' pull hooks (pull/hooks/) on small worlds against closed forms (issue 6).
 plantdem_add_test(NAME test_validation_effect_hooks LABELS validation SOURCES test_effect_hooks.cpp LIBS plantdem_pull)
+# A fixed hash of one short pull and its bed (and the same hash after a resume): about 10 s.
+plantdem_add_test(NAME test_validation_pull_hash LABELS validation SOURCES test_pull_hash.cpp LIBS plantdem_pull)

@@ -1,0 +1,156 @@
+// A fixed fingerprint of one short pull: a small compact plant settled in a small quick-scaled bin and
+// pulled through approach, clamping until no slip, the pull and the hang. The settled bed and the
+// sampled sensor series are hashed bit for bit (FNV-1a over the raw doubles) and compared with literals
+// recorded when this test was written, so an unintended numeric change of the engine, the bed or the
+// protocol is caught between versions, not only between thread counts or between a straight and a
+// resumed run.
+//
+// The literals change legitimately only with a deliberate change of the numbers: the physics (a contact
+// or bond law, the integrator, the time step rule), the protocol (phase rules, sampling), the bed
+// generation, or the order of floating-point operations in any of them. Then re-record them, and say
+// in the commit message which change moved them and why the new numbers are the intended ones.
+//
+// The same pull interrupted after a checkpoint and resumed must give the same hash (the protocol's
+// state is saved whole). About 15 s of one core in a release build.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "pull/compact_plant.hpp"
+#include "pull/protocol.hpp"
+#include "pull/soil_bed.hpp"
+#include "solver/error.hpp"
+
+namespace {
+
+using namespace plantdem;
+using namespace plantdem::pull;
+namespace fs = std::filesystem;
+
+// 64-bit FNV-1a over the bytes of the values it is fed.
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  template <class T>
+  void add(const T& v) {
+    unsigned char b[sizeof v];
+    std::memcpy(b, &v, sizeof v);
+    for (unsigned char c : b) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+  }
+};
+
+// A plant half the compact plant's size: a 30 x 30 x 36 mm corm of 3 spheres under 5 mm of soil and a
+// tube of 4-sphere rings up to 70 mm, so the plates (50-100 mm above the soil) grip its top rings.
+Model small_plant() {
+  CompactPlantSpec s;
+  s.corm_length = 0.030;
+  s.corm_width = 0.030;
+  s.corm_height = 0.036;
+  s.corm_spheres = 3;
+  s.cover = 0.005;
+  s.petiole_top = 0.070;
+  s.petiole_radius = 0.004;
+  return compact_plant(s);
+}
+
+// The quick bin's soil in a 120 x 120 mm trough filled 80 mm deep: a few hundred spheres, two soil
+// diameters under and around the corm.
+BinConfig small_bin() {
+  BinConfig c = quick_bin();
+  c.trough = {0.120, 0.120, 0.150};
+  c.soil.fill_depth = 0.080;
+  return c;
+}
+
+PullSpec short_pull() {
+  PullSpec s;
+  apply_quick(s);
+  s.speed = 0.5;
+  s.hang_time = 0.02;
+  s.max_time = 0.2;
+  s.threads = 1;
+  return s;
+}
+
+std::string bed_hash(const SettledBed& b) {
+  Fnv f;
+  f.add(b.plant_offset.x());
+  f.add(b.plant_offset.y());
+  f.add(b.plant_offset.z());
+  f.add(b.surface);
+  for (std::size_t i = 0; i < b.x.size(); ++i) {
+    f.add(b.x[i].x());
+    f.add(b.x[i].y());
+    f.add(b.x[i].z());
+    f.add(b.r[i]);
+  }
+  return f.hex();
+}
+
+std::string pull_hash(const PullResult& r) {
+  Fnv f;
+  for (const Sample& s : r.samples) {
+    for (double v : {s.t, s.f_l1, s.f_l2, s.f_c, s.eta, s.v_plate, s.v_plant, s.rise, s.gap, s.corm_bottom})
+      f.add(v);
+    f.add(s.soil_bonds);
+    f.add(s.anchoring_bonds);
+  }
+  for (double v : {r.t_touch, r.t_pull_start, r.t_slip_stop, r.f_c_slip_stop, r.f_l_peak, r.t_peak,
+                   r.t_detach, r.carried_soil_mass, r.mass_end, r.energy_kinetic_end, r.energy_elastic_end})
+    f.add(v);
+  f.add(r.steps);
+  return f.hex();
+}
+
+SettledBed settled_bed(const Model& plant, const BinConfig& cfg) {
+  const fs::path cache = fs::path(testing::TempDir()) / "pull_hash_beds";
+  fs::remove_all(cache);  // settled here, so the hash covers the settling too
+  return prepare_bed(plant, cfg, cache, "small_plant");
+}
+
+TEST(PullHash, ShortPullGivesTheRecordedBedAndSensorHashes) {
+  const Model plant = small_plant();
+  const BinConfig cfg = small_bin();
+  const SettledBed bed = settled_bed(plant, cfg);
+  const PullResult r = run_pull(plant, bed, cfg, short_pull(), "small_plant");
+  // The phases the hash is meant to cover all ran: the plates touched, rose, stopped closing, and the
+  // plant came out and hung.
+  EXPECT_GT(r.t_touch, 0.0);
+  EXPECT_GT(r.t_pull_start, 0.0);
+  EXPECT_GT(r.t_slip_stop, r.t_pull_start);
+  EXPECT_TRUE(r.detached);
+  EXPECT_EQ(bed_hash(bed), "9f27d7829ac1497f");
+  EXPECT_EQ(pull_hash(r), "772072cea1e15078");
+}
+
+TEST(PullHash, ResumedShortPullGivesTheSameHash) {
+  const Model plant = small_plant();
+  const BinConfig cfg = small_bin();
+  const SettledBed bed = settled_bed(plant, cfg);
+  PullSpec s = short_pull();
+  const PullResult straight = run_pull(plant, bed, cfg, s, "small_plant");
+  const fs::path dir = fs::path(testing::TempDir()) / "pull_hash_resumed";
+  fs::remove_all(dir);
+  s.run_dir = dir.string();
+  s.snapshot_interval = 0.0;
+  s.checkpoint_interval = 0.01;
+  s.interrupt_at = 0.5 * straight.samples.back().t;
+  EXPECT_THROW(run_pull(plant, bed, cfg, s, "small_plant"), StageError);
+  s.interrupt_at = 0.0;
+  s.resume = true;
+  const PullResult resumed = run_pull(plant, bed, cfg, s, "small_plant");
+  EXPECT_EQ(pull_hash(resumed), pull_hash(straight));
+}
+
+}  // namespace
