@@ -7,7 +7,10 @@ add_library(plantdem_pull
   planting.cpp
   soil_bed.cpp
   bond_ledger.cpp
+  clamp_site.cpp
   protocol.cpp
+  pull_run.cpp
+  pull_checkpoint.cpp
   pull_output.cpp
   simulate.cpp
   effect_hooks.cpp

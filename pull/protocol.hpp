@@ -35,6 +35,9 @@
 //   peak / detach times, F_C, the next sample, snapshot and checkpoint times, the output's row and
 //   snapshot counts) after a whole step; resume rebuilds the same world from the plant and the bed,
 //   loads them, re-applies the plate kinematics of the saved phase, and continues bit-identically.
+// - Where the code is: the run phase by phase in pull/pull_run.hpp (class Pull: approach, clamp,
+//   stop_closing, the pull, the hang, sampling; checkpoints in pull/pull_checkpoint.cpp), the petiole
+//   section the plates grip and the clamp force they can reach in pull/clamp_site.hpp.
 #include <string>
 #include <vector>
 
