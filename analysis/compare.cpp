@@ -124,32 +124,6 @@ NamedUnit parse_unit_name(const std::string& name, const std::string& where) {
 
 // ---------------------------------------------------------------------------------------------------
 
-bool PullCondition::operator==(const PullCondition& o) const {
-  if (!close(pull_speed, o.pull_speed) || clamp_mode != o.clamp_mode) return false;
-  return clamp_mode != ClampMode::fixed_force || close(clamp_force, o.clamp_force);
-}
-
-bool PullCondition::operator<(const PullCondition& o) const {
-  if (!close(pull_speed, o.pull_speed)) return pull_speed < o.pull_speed;
-  if (clamp_mode != o.clamp_mode) return clamp_mode < o.clamp_mode;
-  if (clamp_mode == ClampMode::fixed_force && !close(clamp_force, o.clamp_force)) return clamp_force < o.clamp_force;
-  return false;
-}
-
-std::string PullCondition::label(bool with_clamp) const {
-  std::string s = fmt("%g", pull_speed) + " m/s";
-  if (with_clamp)
-    s += clamp_mode == ClampMode::fixed_force ? ", " + fmt("%g", clamp_force) + " N clamp" : ", clamp until no slip";
-  return s;
-}
-
-Series Recording::series(const std::string& quantity) const {
-  const auto it = channels.find(quantity);
-  if (it == channels.end())
-    throw InputError(at_line(source, header_line), "no " + quantity + " channel", "add the column");
-  return Series{t, it->second};
-}
-
 Recording load_recording(const fs::path& csv, const std::string& role) {
   std::error_code ec;
   if (!fs::is_regular_file(csv, ec))

@@ -11,6 +11,7 @@
 
 #include "analysis/metrics.hpp"
 #include "analysis/phases.hpp"
+#include "support/recorded_series.hpp"
 
 namespace plantdem::analysis {
 
@@ -37,37 +38,11 @@ NamedUnit parse_unit_name(const std::string& name, const std::string& where);
 // ---------------------------------------------------------------------------------------------------
 // Recordings: one CSV of sensors, measured or simulated
 
-enum class ClampMode {
-  fixed_force,    ///< the plates hold a set clamp force (paper 3.3: 300 N)
-  until_no_slip,  ///< the plates close until eta falls to 1, then stop (paper 3.2)
-};
-
-/// The conditions that decide which simulated run a measured curve is compared with.
-struct PullCondition {
-  double pull_speed = 0.0;   ///< m/s
-  ClampMode clamp_mode = ClampMode::until_no_slip;
-  double clamp_force = 0.0;  ///< N; set value in fixed_force mode, unused otherwise
-  bool operator==(const PullCondition& o) const;  ///< speeds and forces equal to 0.1 %
-  bool operator<(const PullCondition& o) const;   ///< by speed, then mode, then force
-  /// "0.5 m/s", with the clamp setting when `with_clamp` ("0.5 m/s, 300 N clamp").
-  std::string label(bool with_clamp) const;
-};
-
-struct Recording {
-  std::string source;                 ///< file path, for messages
-  int header_line = 0;                ///< line of the column names
-  int condition_line = 0;             ///< line of the pull-speed condition
-  std::map<std::string, std::string> header;  ///< every `# key = value` as written
-  PullCondition condition;
-  std::vector<double> t;              ///< s, strictly increasing
-  /// Channels in SI by quantity ("F_L", "F_C", "eta", ...). F_L is present in every recording (summed
-  /// from F_L1 + F_L2 when only the two load cells are given).
-  std::map<std::string, std::vector<double>> channels;
-  std::map<std::string, std::string> units;  ///< unit as written, by quantity (time under "time")
-
-  bool has(const std::string& quantity) const { return channels.count(quantity) > 0; }
-  Series series(const std::string& quantity) const;  ///< throws if absent
-};
+// The recorded-series types live below the pull and the analysis (support/recorded_series.hpp), so the
+// pull can hand over a Recording without depending on the comparison; their names stay here.
+using ClampMode = support::ClampMode;
+using PullCondition = support::PullCondition;
+using Recording = support::Recording;
 
 /// Reads one sensors/bench CSV. `role` ("measured", "simulated") goes into messages. Throws InputError
 /// naming file:line and the fix for: unknown unit suffix, a quantity in two units, a force column in a

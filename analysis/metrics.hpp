@@ -4,12 +4,12 @@
 // alignment on a common time base with an estimated time shift and zero offset.
 #include <vector>
 
+#include "support/recorded_series.hpp"
+
 namespace plantdem::analysis {
 
-/// A sampled curve: times (s, strictly increasing) and values (N or other channel unit).
-struct Series {
-  std::vector<double> t, y;
-};
+/// A sampled curve (support/recorded_series.hpp): times (s, strictly increasing) and values.
+using Series = support::Series;
 
 /// Pearson's correlation coefficient (paper eqs 18-19); 0 when either series is constant.
 double pearson(const std::vector<double>& a, const std::vector<double>& b);

@@ -9,3 +9,6 @@ add_library(plantdem_support
 )
 target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
+
+# The recorded-series types: a pull's sensor series, a bench CSV once read.
+target_sources(plantdem_support PRIVATE recorded_series.cpp)
