@@ -12,6 +12,11 @@ add_library(plantdem_pull
   pull_run.cpp
   pull_checkpoint.cpp
   pull_output.cpp
+  model_params.cpp
+  variant.cpp
+  sim_job.cpp
+  cache_key.cpp
+  result_cache.cpp
   simulate.cpp
   effect_hooks.cpp
   hooks/root_anchorage.cpp
@@ -24,8 +29,8 @@ add_library(plantdem_pull
 target_link_libraries(plantdem_pull
   PUBLIC plantdem_solver plantdem_io
   PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)
-# Model variants and batches of pulls (pull/simulate.hpp): recordings for analysis, the effects table.
-target_link_libraries(plantdem_pull PUBLIC plantdem_analysis plantdem_effects)
+# Model variants and batches of pulls (pull/simulate.hpp): variants switch effects of the effects table on.
+target_link_libraries(plantdem_pull PUBLIC plantdem_effects)
 
 # Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5): exporter, deck and both runs.
 add_library(plantdem_crosscheck liggghts_crosscheck.cpp)

@@ -12,3 +12,7 @@ target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
 
 # The recorded-series types: a pull's sensor series, a bench CSV once read.
 target_sources(plantdem_support PRIVATE recorded_series.cpp)
+
+# The job pool of the batch commands (one job per worker thread).
+target_sources(plantdem_support PRIVATE job_pool.cpp)
+target_link_libraries(plantdem_support PUBLIC Threads::Threads)

@@ -14,6 +14,7 @@
 #include "pull/compact_plant.hpp"
 #include "pull/simulate.hpp"
 #include "solver/error.hpp"
+#include "support/job_pool.hpp"
 
 namespace {
 
@@ -371,10 +372,10 @@ TEST(ToRecording, ChannelsInSiWithTheConditionOfTheSpec) {
   PullResult r = fake_result(0.3);
   r.spec.mode = ClampMode::fixed_force;
   r.spec.clamp_force = 300.0;
-  const analysis::Recording rec = to_recording(r, "sim 0.3");
+  const support::Recording rec = to_recording(r, "sim 0.3");
   EXPECT_EQ(rec.source, "sim 0.3");
   EXPECT_EQ(rec.condition.pull_speed, 0.3);
-  EXPECT_EQ(rec.condition.clamp_mode, analysis::ClampMode::fixed_force);
+  EXPECT_EQ(rec.condition.clamp_mode, support::ClampMode::fixed_force);
   EXPECT_EQ(rec.condition.clamp_force, 300.0);
   ASSERT_EQ(rec.t.size(), r.samples.size());
   for (std::size_t i = 0; i < rec.t.size(); ++i) {
@@ -383,6 +384,30 @@ TEST(ToRecording, ChannelsInSiWithTheConditionOfTheSpec) {
     EXPECT_EQ(rec.channels.at("F_C")[i], r.samples[i].f_c);
   }
   EXPECT_EQ(rec.units.at("F_L"), "N");
+}
+
+// The batch's pool (support/job_pool.hpp): every job runs once into its own slot, whatever the number of
+// workers, and a failing job neither stops the others nor hides which job failed first.
+TEST(JobPool, EveryJobRunsOnceAndTheLowestFailureIsRethrown) {
+  for (int workers : {1, 3, 16}) {
+    std::vector<int> runs(10, 0);
+    support::run_jobs(runs.size(), workers, [&](std::size_t k) { runs[k] += static_cast<int>(k) + 1; });
+    for (std::size_t k = 0; k < runs.size(); ++k) EXPECT_EQ(runs[k], static_cast<int>(k) + 1) << workers;
+  }
+  std::vector<int> ran(6, 0);
+  try {
+    support::run_jobs(ran.size(), 2, [&](std::size_t k) {
+      ran[k] = 1;
+      if (k == 2 || k == 4) throw std::runtime_error("job " + std::to_string(k));
+    });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "job 2");
+  }
+  for (int r : ran) EXPECT_EQ(r, 1);
+  support::run_jobs(0, 4, [](std::size_t) { FAIL() << "no job to run"; });
+  EXPECT_EQ(support::resolve_threads(3), 3);
+  EXPECT_GE(support::resolve_threads(0), 1);
 }
 
 }  // namespace
