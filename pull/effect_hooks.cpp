@@ -2,7 +2,6 @@
 #include "pull/effect_hooks.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <istream>
 #include <ostream>
 #include <set>
@@ -11,6 +10,7 @@
 #include "pull/hooks/hook_io.hpp"
 #include "pull/hooks/hook_table.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::pull {
 
@@ -18,8 +18,10 @@ std::vector<EffectSetting> pull_effects(const Model& plant, const std::vector<Ef
   std::vector<EffectSetting> out = plant.effects;
   for (const EffectSetting& e : extra) {
     auto it = std::find_if(out.begin(), out.end(), [&](const EffectSetting& x) { return x.name == e.name; });
-    if (it != out.end()) *it = e;
-    else out.push_back(e);
+    if (it != out.end())
+      *it = e;
+    else
+      out.push_back(e);
   }
   return out;
 }
@@ -38,12 +40,14 @@ EffectValues resolve_effect(const EffectSetting& s, const std::string& where) {
   return v;
 }
 
-void validate_effects(const std::vector<EffectSetting>& effects, double sample_interval, const std::string& where) {
+void validate_effects(const std::vector<EffectSetting>& effects, double sample_interval,
+                      const std::string& where) {
   std::set<std::string> seen;
   for (const EffectSetting& s : effects) {
     const EffectValues v = resolve_effect(s, where);
     if (!seen.insert(s.name).second)
-      throw InputError(where, "effect '" + s.name + "' is switched on twice", "name each effect once, with all its parameters");
+      throw InputError(where, "effect '" + s.name + "' is switched on twice",
+                       "name each effect once, with all its parameters");
     const HookEntry* h = find_hook(s.name);
     if (h == nullptr)
       throw InputError(where, "effect '" + s.name + "' has no pull hook (pull/hooks/hook_table.hpp)",
@@ -56,14 +60,11 @@ EffectHooks::EffectHooks(const std::vector<EffectSetting>& effects, const HookSi
   for (const EffectSetting& s : effects) {
     const EffectValues v = resolve_effect(s, "effects");
     const HookEntry* h = find_hook(s.name);
-    if (h == nullptr) throw InputError("effects", "effect '" + s.name + "' has no pull hook", "leave it out of the pull");
+    if (h == nullptr)
+      throw InputError("effects", "effect '" + s.name + "' has no pull hook", "leave it out of the pull");
     hooks_.push_back(h->make(v, site, w));
     key_ += (key_.empty() ? "" : ";") + s.name;
-    for (const auto& [name, value] : v) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.17g", value);
-      key_ += "," + name + "=" + buf;
-    }
+    for (const auto& [name, value] : v) key_ += "," + name + "=" + support::exact(value);
   }
   if (hooks_.empty()) return;
   const dem::Particles& p = w.particles();
@@ -83,7 +84,8 @@ void EffectHooks::before_step(dem::World& w) {
   for (auto& h : hooks_) h->before_step(w, loads_);
   dem::Particles& p = w.particles_mutable();
   for (size_t i = 0; i < loads_.particle.size(); ++i) p.f_ext[i] = base_force_[i] + loads_.particle[i];
-  for (size_t g = 0; g < loads_.geometry.size(); ++g) w.set_geometry_load(static_cast<int>(g), loads_.geometry[g]);
+  for (size_t g = 0; g < loads_.geometry.size(); ++g)
+    w.set_geometry_load(static_cast<int>(g), loads_.geometry[g]);
 }
 
 void EffectHooks::on_sample(ForceReading& r) {

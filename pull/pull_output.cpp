@@ -1,7 +1,6 @@
 // The run folder of a pull; see pull_output.hpp.
 #include "pull/pull_output.hpp"
 
-#include <cstdio>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -9,20 +8,19 @@
 #include "plantdem/version.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::pull {
 
 namespace fs = std::filesystem;
 
 namespace {
-std::string g(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+// Nine significant digits: the measured-data files' precision.
+std::string g(double v) { return support::format_number("%.9g", v); }
 }  // namespace
 
-std::string sensors_csv(const PullResult& r, const SettledBed& bed, const BinConfig& cfg, const RunInfo& info) {
+std::string sensors_csv(const PullResult& r, const SettledBed& bed, const BinConfig& cfg,
+                        const RunInfo& info) {
   std::ostringstream o;
   o << "# plantdem pull: simulated clamp-and-pull bench (paper 2.3), " << cfg.name << " configuration\n";
   o << "# pull_speed_m_s = " << g(r.spec.speed) << "\n";
@@ -49,7 +47,8 @@ std::string sensors_csv(const PullResult& r, const SettledBed& bed, const BinCon
   o << "# plantdem_version = " << kVersion << "\n";
   for (const std::string& s : cfg.scaling) o << "# scaling: " << s << "\n";
   for (const std::string& s : r.notes) o << "# note: " << s << "\n";
-  o << "# forces and speeds are means over each sample interval; F_L1, F_L2: z force on the left and right plate\n";
+  o << "# forces and speeds are means over each sample interval; F_L1, F_L2: z force on the left and right "
+       "plate\n";
   o << "time_s,F_L1_N,F_L2_N,F_L_N,F_C_N,eta,V_plate_m_s,V_plant_m_s,plate_rise_m,plate_gap_m,corm_bottom_m,"
        "soil_bonds_1,anchoring_bonds_1\n";
   for (const Sample& s : r.samples)
@@ -59,8 +58,8 @@ std::string sensors_csv(const PullResult& r, const SettledBed& bed, const BinCon
   return o.str();
 }
 
-std::string summary_json(const PullResult& r, const SettledBed& bed, const BinConfig& cfg, const RunInfo& info,
-                         bool plot_written) {
+std::string summary_json(const PullResult& r, const SettledBed& bed, const BinConfig& cfg,
+                         const RunInfo& info, bool plot_written) {
   nlohmann::json j;
   j["plant"] = info.plant;
   j["plant_id"] = info.plant_id;
@@ -85,8 +84,11 @@ std::string summary_json(const PullResult& r, const SettledBed& bed, const BinCo
   for (const BondTally& b : r.bonds) bonds[b.kind] = {{"formed", b.formed}, {"broken", b.broken}};
   j["bonds"] = bonds;
   j["bond_ledger_consistent"] = r.ledger_consistent;
-  j["particles"] = {{"soil", r.soil_particles}, {"plant", r.plant_particles}, {"start", r.particles_start},
-                    {"end", r.particles_end}, {"outside_trough", r.particles_outside}};
+  j["particles"] = {{"soil", r.soil_particles},
+                    {"plant", r.plant_particles},
+                    {"start", r.particles_start},
+                    {"end", r.particles_end},
+                    {"outside_trough", r.particles_outside}};
   j["mass_kg"] = {{"start", r.mass_start}, {"end", r.mass_end}};
   j["energy_end_J"] = {{"kinetic", r.energy_kinetic_end}, {"elastic", r.energy_elastic_end}};
   j["steps"] = r.steps;
@@ -115,7 +117,8 @@ bool write_run(const fs::path& dir, const PullResult& r, const SettledBed& bed, 
                const RunInfo& info) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir.string(), "cannot create the run folder: " + ec.message(), "choose another -o");
+  if (ec)
+    throw InputError(dir.string(), "cannot create the run folder: " + ec.message(), "choose another -o");
   write_text_atomically(dir / "sensors.csv", sensors_csv(r, bed, cfg, info));
   // Plot: F_L and F_C against time, phase times as vertical lines.
   bool plotted = false;
@@ -125,15 +128,21 @@ bool write_run(const fs::path& dir, const PullResult& r, const SettledBed& bed, 
     const fs::path tmp = dir / ".pull.png.tmp";
     gp << "set terminal pngcairo size 1000,600\nset output '" << tmp.string() << "'\n";
     gp << "set datafile separator ','\nset key top right noenhanced\nset grid\nset termoption noenhanced\n";
-    gp << "set title 'pull " << g(r.spec.speed) << " m/s, " << clamp_mode_name(r.spec.mode) << " (" << cfg.name
-       << " configuration)'\n";
+    gp << "set title 'pull " << g(r.spec.speed) << " m/s, " << clamp_mode_name(r.spec.mode) << " ("
+       << cfg.name << " configuration)'\n";
     gp << "set xlabel 'time (s)'\nset ylabel 'force (N)'\n";
-    if (r.t_pull_start >= 0) gp << "set arrow from " << g(r.t_pull_start) << ", graph 0 to " << g(r.t_pull_start) << ", graph 1 nohead dt 2\n";
-    if (r.t_slip_stop >= 0) gp << "set arrow from " << g(r.t_slip_stop) << ", graph 0 to " << g(r.t_slip_stop) << ", graph 1 nohead dt 3\n";
-    if (r.detached) gp << "set arrow from " << g(r.t_detach) << ", graph 0 to " << g(r.t_detach) << ", graph 1 nohead dt 4\n";
+    if (r.t_pull_start >= 0)
+      gp << "set arrow from " << g(r.t_pull_start) << ", graph 0 to " << g(r.t_pull_start)
+         << ", graph 1 nohead dt 2\n";
+    if (r.t_slip_stop >= 0)
+      gp << "set arrow from " << g(r.t_slip_stop) << ", graph 0 to " << g(r.t_slip_stop)
+         << ", graph 1 nohead dt 3\n";
+    if (r.detached)
+      gp << "set arrow from " << g(r.t_detach) << ", graph 0 to " << g(r.t_detach)
+         << ", graph 1 nohead dt 4\n";
     gp << "plot '" << (dir / "sensors.csv").string() << "' using 1:4 with lines lw 2 title 'F_L (pull)', "
-       << "'' using 1:5 with lines lw 2 title 'F_C (clamp)', "
-       << g(r.hanging_weight) << " with lines dt 2 title 'plant + carried soil weight'\n";
+       << "'' using 1:5 with lines lw 2 title 'F_C (clamp)', " << g(r.hanging_weight)
+       << " with lines dt 2 title 'plant + carried soil weight'\n";
     const fs::path script = dir / ".pull.gp";
     write_text_atomically(script, gp.str());
     const std::string cmd = "gnuplot '" + script.string() + "' > /dev/null 2>&1";
