@@ -1,10 +1,10 @@
-// The pull-out force cross-check (pull/liggghts_crosscheck.hpp) as a program: a rigid corm pulled out of a
-// settled bed in plantdem's engine and in LIGGGHTS-PUBLIC 3.8 from the same positions and parameters;
-// prints both peaks, their difference, Pearson's r, wall times and, with --csv, both curves.
+// The pull-out force cross-check (crosscheck/liggghts_crosscheck.hpp) as a program: a rigid corm pulled
+// out of a settled bed in plantdem's engine and in LIGGGHTS-PUBLIC 3.8 from the same positions and
+// parameters; prints both peaks, their difference, Pearson's r, wall times and, with --csv, both curves.
 //   plantdem_pull_vs_liggghts [--bed small|quick|paper] [--peers DIR] [--cut M] [--speed V]
 //       [--relax T] [--ramp T] [--window T] [--cache DIR] [--work DIR] [--csv FILE] [--liggghts EXE]
-// --bed small|quick: crosscheck_size() (pull/liggghts_crosscheck.hpp), settled by plantdem around the
-//   held corm (cached in --cache). --bed paper: the peer decks' settled 37,875-sphere bed
+// --bed small|quick: crosscheck_size() (crosscheck/liggghts_crosscheck.hpp), settled by plantdem around
+//   the held corm (cached in --cache). --bed paper: the peer decks' settled 37,875-sphere bed
 //   (PEERS/common/settled.data), the corm inserted at the trough centre, its top 10 mm under the measured
 //   surface, every overlapping soil sphere removed; time step 4.6 % of the Rayleigh step (paper).
 //   --cut M keeps only an M x M column of it around the centre (side walls at the cut).
@@ -14,7 +14,7 @@
 #include <sstream>
 #include <string>
 
-#include "pull/liggghts_crosscheck.hpp"
+#include "crosscheck/liggghts_crosscheck.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/scenario/scenario.hpp"

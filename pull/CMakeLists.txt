@@ -1,4 +1,4 @@
-# The end-to-end pull experiment (issue 5): soil bin generation and settling, the settled-bed cache,
+# The end-to-end pull experiment: soil bin generation and settling, the settled-bed cache,
 # the clamp-and-pull protocol on the DEM engine, and its outputs (sensors.csv, JSON summary, plot).
 # Reads plant models through plantdem_io; never depends on builder/ (no CGAL/OpenVDB here).
 add_library(plantdem_pull
@@ -31,9 +31,3 @@ target_link_libraries(plantdem_pull
   PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)
 # Model variants and batches of pulls (pull/simulate.hpp): variants switch effects of the effects table on.
 target_link_libraries(plantdem_pull PUBLIC plantdem_effects)
-
-# Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5): exporter, deck and both runs.
-add_library(plantdem_crosscheck liggghts_crosscheck.cpp)
-target_link_libraries(plantdem_crosscheck
-  PUBLIC plantdem_pull
-  PRIVATE plantdem_analysis OpenMP::OpenMP_CXX plantdem_warnings)

@@ -1,8 +1,8 @@
 #pragma once
 // Which bonds are intact, by kind: the run's ledger of the engine's parallel bonds.
 //
-// Rationale. The pull needs per-bond state by kind: the detachment criterion is "no soil bond left"
-// (issue 5), and the summary reports bonds broken by kind (corm-soil, petiole-soil, the plant's own
+// Rationale. The pull needs per-bond state by kind: the detachment criterion is "no soil bond left",
+// and the summary reports bonds broken by kind (corm-soil, petiole-soil, the plant's own
 // kinds). The engine keeps every bond (forces, torques, the bonded-pair contact rule) and exposes each
 // bond's particles and broken flag in its own order (World::bond_i/bond_j/bond_broken), which is the
 // order of World::add_bond. The ledger adds the kind: it checks at attach() that its bonds are the

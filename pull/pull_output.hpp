@@ -1,6 +1,6 @@
 #pragma once
-// The run folder of one pull: sensors.csv in the measured-data format (DESIGN.md "Measured data";
-// read by analysis/compare), summary.json, and a plot of F_C and F_L against time (PNG via gnuplot).
+// The run folder of one pull: sensors.csv in the measured-data format (docs/pull.md; read by
+// analysis/compare), summary.json, and a plot of F_C and F_L against time (PNG via gnuplot).
 //
 // Rationale: the CSV is the contract with `plantdem compare`: `time_s` first, every column with its unit
 // in the name (eta has none, soil_bonds_1 is a count), and `# key = value` conditions before the header
@@ -22,7 +22,7 @@ struct RunInfo {
 
 /// The sensors CSV text.
 std::string sensors_csv(const PullResult& r, const SettledBed& bed, const BinConfig& cfg, const RunInfo& info);
-/// The JSON summary text (issue 5 keys: F_C_N, F_L_peak_N, t_peak_s, t_detach_s, hanging_weight_N, ...).
+/// The JSON summary text (keys: F_C_N, F_L_peak_N, t_peak_s, t_detach_s, hanging_weight_N, ...).
 std::string summary_json(const PullResult& r, const SettledBed& bed, const BinConfig& cfg, const RunInfo& info,
                          bool plot_written);
 /// Writes sensors.csv, the plot (pull.png) and summary.json into `dir` (created); returns true when

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's soil and contact numbers that a pull needs beyond the plant model (paper Tables 1-2,
-// the calibrated set of 3.1.2 as DESIGN.md reads it), in one place with their sources.
+// the calibrated set of 3.1.2 with X5 read as below), in one place with their sources.
 //
 // Rationale: a schema-2 plant model carries its own materials and Table 2 interactions (the builder
 // writes corm, petiole, soil and steel); a model that lacks soil or steel, or a pair of them, gets the
@@ -45,7 +45,7 @@ Material paper_steel_material();
 /// steel (the "pseudostem-corm" row is used for corm-petiole).
 std::vector<Interaction> paper_interactions();
 
-/// Paper eq 17 with R_i restored (DESIGN.md): R_B = R ((rho_w + w rho_m) / rho_w)^(1/3), m.
+/// Paper eq 17 with the radius R_i restored (docs/model-format.md): R_B = R ((rho_w + w rho_m) / rho_w)^(1/3), m.
 double moisture_contact_radius(double radius, double moisture, double material_density);
 
 }  // namespace plantdem::pull

@@ -1,4 +1,4 @@
-// Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5, "Cross-check with a peer engine"):
+// Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (docs/pull.md, "Cross-check with LIGGGHTS"):
 // the quick bin settled by plantdem around the held paper-size corm (no petioles), exported, and the
 // corm pulled out at 0.3 m/s in both engines from the same positions and parameters. The export checks
 // need no LIGGGHTS; the curve comparison skips when `liggghts` is not on PATH. About 20 s of one core
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "pull/liggghts_crosscheck.hpp"
+#include "crosscheck/liggghts_crosscheck.hpp"
 #include "solver/error.hpp"
 
 namespace {

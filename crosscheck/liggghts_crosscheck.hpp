@@ -1,5 +1,5 @@
 #pragma once
-// Cross-check of the pull-out force against a peer engine, LIGGGHTS-PUBLIC 3.8 (issue 5): a settled soil
+// Cross-check of the pull-out force against a peer engine, LIGGGHTS-PUBLIC 3.8: a settled soil
 // bed with a rigid corm (no petioles) pulled up at constant speed, run in plantdem's engine and in
 // LIGGGHTS from the same particle positions and the same parameters; the two force curves are compared
 // by their peaks and Pearson's r.
@@ -21,11 +21,12 @@
 // - Contact model: Hertz-Mindlin with EDEM's damping (LIGGGHTS `hertz tangential history`), the same
 //   E, nu, e, mu_s per material pair, constant directional torque rolling friction (LIGGGHTS `cdt`),
 //   planar steel walls. No cohesion: LIGGGHTS 3.8's `cohesion sjkr` is a force proportional to the
-//   contact area (cohesion energy density in J/m^3), not the JKR law plantdem uses for soil (DESIGN.md),
-//   so a like-for-like comparison leaves it out; no corm-soil bonds either (LIGGGHTS-PUBLIC has none).
-// - Rolling friction conventions differ: plantdem's torque on sphere i is mu_r Fn R_i (DESIGN.md, EDEM),
-//   LIGGGHTS' cdt is mu_r Fn R* with R* = R_i R_j / (R_i + R_j) on both spheres (rolling_model_cdt.h),
-//   and mu_r Fn R_i against a wall. The deck therefore gets mu_r (R_s + R_j) / R_j for a pair of a soil
+//   contact area (cohesion energy density in J/m^3), not the JKR law plantdem uses for soil
+//   (solver/contact/jkr.hpp), so a like-for-like comparison leaves it out; no corm-soil bonds either
+//   (LIGGGHTS-PUBLIC has none).
+// - Rolling friction conventions differ: plantdem's torque on sphere i is mu_r Fn R_i (EDEM's convention,
+//   solver/contact/rolling_cdt.hpp), LIGGGHTS' cdt is mu_r Fn R* with R* = R_i R_j / (R_i + R_j) on both
+//   spheres (rolling_model_cdt.h), and mu_r Fn R_i against a wall. The deck therefore gets mu_r (R_s + R_j) / R_j for a pair of a soil
 //   sphere of mean radius R_s with a partner of radius R_j (soil-soil: 2 mu_r to within the 5 % width of
 //   the radius distribution; soil-corm: every distinct corm sphere radius is its own LIGGGHTS atom type,
 //   so R_j is exact), which gives the torque on the soil sphere plantdem applies. What stays different

@@ -1,6 +1,6 @@
 // Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8; see liggghts_crosscheck.hpp for the rationale.
 #include "solver/find_program.hpp"
-#include "pull/liggghts_crosscheck.hpp"
+#include "crosscheck/liggghts_crosscheck.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -331,7 +331,7 @@ std::string liggghts_crosscheck_deck(const CrosscheckBed& bed, const CrosscheckP
   std::string corm_types;
   for (int a = 3; a <= nt; ++a) corm_types += " " + std::to_string(a);
   std::ostringstream d;
-  d << "# Pull-out cross-check (plantdem pull/liggghts_crosscheck.cpp): a rigid corm (types 3+) held in a "
+  d << "# Pull-out cross-check (plantdem crosscheck/liggghts_crosscheck.cpp): a rigid corm (types 3+) held in a "
        "settled\n"
        "# soil bed (type 1) while it relaxes, then pulled up at constant speed; the window-mean z force of "
        "the\n"
