@@ -1,4 +1,4 @@
-# The end-to-end pull experiment (issue 5): soil bin generation and settling, the settled-bed cache,
+# The end-to-end pull experiment: soil bin generation and settling, the settled-bed cache,
 # the clamp-and-pull protocol on the DEM engine, and its outputs (sensors.csv, JSON summary, plot).
 # Reads plant models through plantdem_io; never depends on builder/ (no CGAL/OpenVDB here).
 add_library(plantdem_pull
@@ -7,8 +7,16 @@ add_library(plantdem_pull
   planting.cpp
   soil_bed.cpp
   bond_ledger.cpp
+  clamp_site.cpp
   protocol.cpp
+  pull_run.cpp
+  pull_checkpoint.cpp
   pull_output.cpp
+  model_params.cpp
+  variant.cpp
+  sim_job.cpp
+  cache_key.cpp
+  result_cache.cpp
   simulate.cpp
   effect_hooks.cpp
   hooks/root_anchorage.cpp
@@ -21,11 +29,5 @@ add_library(plantdem_pull
 target_link_libraries(plantdem_pull
   PUBLIC plantdem_solver plantdem_io
   PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX plantdem_warnings)
-# Model variants and batches of pulls (pull/simulate.hpp): recordings for analysis, the effects table.
-target_link_libraries(plantdem_pull PUBLIC plantdem_analysis plantdem_effects)
-
-# Pull-out force cross-check against LIGGGHTS-PUBLIC 3.8 (issue 5): exporter, deck and both runs.
-add_library(plantdem_crosscheck liggghts_crosscheck.cpp)
-target_link_libraries(plantdem_crosscheck
-  PUBLIC plantdem_pull
-  PRIVATE plantdem_analysis OpenMP::OpenMP_CXX plantdem_warnings)
+# Model variants and batches of pulls (pull/simulate.hpp): variants switch effects of the effects table on.
+target_link_libraries(plantdem_pull PUBLIC plantdem_effects)

@@ -11,6 +11,13 @@ add_library(plantdem_support
 target_include_directories(plantdem_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plantdem_support PRIVATE plantdem_warnings)
 
+# The recorded-series types: a pull's sensor series, a bench CSV once read.
+target_sources(plantdem_support PRIVATE recorded_series.cpp)
+
+# The job pool of the batch commands (one job per worker thread).
+target_sources(plantdem_support PRIVATE job_pool.cpp)
+target_link_libraries(plantdem_support PUBLIC Threads::Threads)
+
 # gnuplot as a child process (POSIX fork/exec; the standard library otherwise).
 target_sources(plantdem_support PRIVATE gnuplot.cpp)
 
