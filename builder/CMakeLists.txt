@@ -16,7 +16,7 @@ target_link_libraries(plantdem_builder
   PUBLIC plantdem_geom_clean plantdem_geom_fill plantdem_solver
   PRIVATE plantdem_warnings)
 
-# Plant assembly (issue 4): recipe (TOML), petiole bundles, bond formation, the whole plant, exports.
+# Plant assembly: recipe (TOML), petiole bundles, bond formation, the whole plant, exports.
 # toml++ stays inside recipe.cpp.
 add_library(plantdem_plant
   recipe.cpp
@@ -31,7 +31,7 @@ target_link_libraries(plantdem_plant
   PUBLIC plantdem_builder plantdem_io plantdem_solver
   PRIVATE tomlplusplus::tomlplusplus plantdem_warnings)
 
-# The virtual three-point bending test of a petiole segment and the bond calibration against it (issue 4):
+# The virtual three-point bending test of a petiole segment and the bond calibration against it:
 # runs the solver and the modulus fit, so it sits in its own library beside the plant assembly.
 add_library(plantdem_bend bend_test.cpp)
 target_link_libraries(plantdem_bend

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <sstream>
 
@@ -15,18 +14,16 @@
 #include "solver/materials.hpp"
 #include "solver/timestep.hpp"
 #include "solver/world.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::builder {
 
 namespace {
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+using support::num;
 
-const Interaction* find_pair(const std::vector<Interaction>& list, const std::string& a, const std::string& b) {
+/// The interaction of materials `a` and `b` in either order, or nullptr when the list has none.
+const Interaction* find_interaction(const std::vector<Interaction>& list, const std::string& a, const std::string& b) {
   for (const auto& x : list)
     if ((x.material_a == a && x.material_b == b) || (x.material_a == b && x.material_b == a)) return &x;
   return nullptr;
@@ -68,8 +65,8 @@ BendSetup bend_setup_from_recipe(const PlantRecipe& r, const std::string& petiol
   s.petiole = r.material("petiole");
   s.steel = r.material("steel");
   s.contact_radius_factor = contact_radius(1.0, r.moisture.petiole, s.petiole.density, r.moisture.water_density);
-  const Interaction* pp = find_pair(r.interactions, "petiole", "petiole");
-  const Interaction* ps = find_pair(r.interactions, "petiole", "steel");
+  const Interaction* pp = find_interaction(r.interactions, "petiole", "petiole");
+  const Interaction* ps = find_interaction(r.interactions, "petiole", "steel");
   if (!pp || !ps)
     throw InputError(s.source, "no petiole_petiole or petiole_steel interaction", "add them to [interactions]");
   s.petiole_petiole = *pp;
@@ -140,8 +137,8 @@ BendSetup bend_setup_from_model(const Model& m, const std::string& source, const
   if (!pm || !st) throw InputError(source, "the model has no 'petiole' or 'steel' material", "rebuild the model");
   s.petiole = *pm;
   s.steel = *st;
-  const Interaction* pp = find_pair(P.interactions, "petiole", "petiole");
-  const Interaction* ps = find_pair(P.interactions, "petiole", "steel");
+  const Interaction* pp = find_interaction(P.interactions, "petiole", "petiole");
+  const Interaction* ps = find_interaction(P.interactions, "petiole", "steel");
   if (!pp || !ps) throw InputError(source, "no petiole-petiole or petiole-steel interaction in the model", "rebuild the model");
   s.petiole_petiole = *pp;
   s.petiole_steel = *ps;
@@ -231,7 +228,9 @@ double bundle_bending_stiffness(const PetioleSegment& seg, const BondKind& k, in
   return planes / inv_sum;
 }
 
-BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
+namespace {
+
+void check_bend_options(const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
   if (!(o.rig_speed > 0.0) || !std::isfinite(o.rig_speed))
     throw InputError("--speed", "is " + num(o.rig_speed * 6e4) + " mm/min; the loading speed must be positive",
                      "e.g. --speed 60 (the paper's 60 mm/min)");
@@ -247,17 +246,19 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
   if (!(o.loading_periods >= 5.0))
     throw InputError("loading_periods", "is " + num(o.loading_periods) + "; below 5 first periods inertia shows",
                      "give 5 or more");
-  BendResult res;
-  res.span = o.span;
-  res.segment_length = seg.length;
-  res.rig_speed = o.rig_speed;
-  res.max_deflection = o.max_deflection > 0.0 ? o.max_deflection : o.span / 500.0;
-  res.second_moment = analysis::hollow_circle_second_moment(s.diameter, s.wall);
-  res.particles = static_cast<int>(seg.particles.size());
-  res.bonds = static_cast<int>(seg.bonds.size());
-  const double r = s.particle_radius, L = o.span, x0 = -0.5 * seg.length;
+}
 
-  // Time scales: first bending period of the span from the bonds' EI and the real mass per length.
+/// The petiole material as the world sees it: at the segment's corrected particle density.
+Material specimen_material(const BendSetup& s, const PetioleSegment& seg) {
+  Material pet = s.petiole;
+  pet.density = seg.particle_density;
+  return pet;
+}
+
+/// Time scales: first bending period of the span from the bonds' EI and the real mass per length, and
+/// the mass-proportional damping of `damping_ratio` in that mode.
+void set_time_scales(BendResult& res, const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
+  const double L = o.span, x0 = -0.5 * seg.length;
   const int ring_lo = static_cast<int>(std::floor((-0.5 * L - x0) / seg.pitch));
   const int ring_hi = static_cast<int>(std::ceil((0.5 * L - x0) / seg.pitch));
   res.bond_bending_stiffness = bundle_bending_stiffness(seg, s.bond, ring_lo, ring_hi);
@@ -267,9 +268,12 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
   const double omega1 = std::pow(M_PI / L, 2) * std::sqrt(res.bond_bending_stiffness / mu);
   res.first_period = 2.0 * M_PI / omega1;
   res.damping = 2.0 * o.damping_ratio * omega1;
+}
 
-  // Stable step: the Rayleigh step of the contacts, and the stiffest bonded particle.
-  const int n = res.particles;
+/// Stable step: the Rayleigh step of the contacts, and the stiffest bonded particle.
+double stable_time_step(const BendSetup& s, const PetioleSegment& seg) {
+  const int n = static_cast<int>(seg.particles.size());
+  const double r = s.particle_radius;
   std::vector<double> kt(static_cast<std::size_t>(n), 0.0), kr(static_cast<std::size_t>(n), 0.0);
   const double sn = s.bond.normal_stiffness, st = s.bond.shear_stiffness;
   for (const auto& b : seg.bonds) {
@@ -289,35 +293,46 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
   const double dt_bond = 0.4 / std::sqrt(w2);
   const double dt_rayleigh = dem::kDefaultRayleighFraction *
                              dem::rayleigh_time_step(r, seg.particle_density, s.petiole.youngs_modulus, s.petiole.poisson_ratio);
-  res.time_step = std::min(dt_bond, dt_rayleigh);
+  return std::min(dt_bond, dt_rayleigh);
+}
 
-  // Quasi-static nose speed: the expected nose travel (deflection + Hertz indentation under the nose and
-  // the supports) over `loading_periods` first periods. A rig slower than that is simulated at this
-  // speed (same curve, the model being rate-independent); a faster one as it is.
-  Material pet = s.petiole;
-  pet.density = seg.particle_density;
+/// Quasi-static nose speed: the expected nose travel (deflection + Hertz indentation under the nose and
+/// the supports) over `loading_periods` first periods. A rig slower than that is simulated at this
+/// speed (same curve, the model being rate-independent); a faster one as it is. Sets
+/// res.simulated_speed and returns the planned loading time, s.
+double plan_loading(BendResult& res, const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
+  const double r = s.particle_radius, L = o.span;
+  const Material pet = specimen_material(s, seg);
   const double e_star = dem::effective_modulus(pet, s.steel);
   const double f_max = 48.0 * res.bond_bending_stiffness / (L * L * L) * res.max_deflection;
   const double travel = res.max_deflection + hertz_indentation(f_max, e_star, r) + hertz_indentation(0.5 * f_max, e_star, r);
   const double v_qs = travel / (o.loading_periods * res.first_period);
   res.simulated_speed = std::max(o.rig_speed, v_qs);
-  const double planned = travel / res.simulated_speed;
+  return travel / res.simulated_speed;
+}
 
-  dem::WorldSettings ws;
-  ws.gravity = dem::Vec3::Zero();
-  ws.time_step = res.time_step;
-  ws.global_damping = res.damping;
-  dem::World w(ws);
-  const int mp = w.add_material(pet);
-  const int ms = w.add_material(s.steel);
+/// World indices of the rig: materials, then the two supports and the nose.
+struct BendRig {
+  int petiole = -1, steel = -1, support_steel = -1;
+  int support_left = -1, support_right = -1, nose = -1;
+};
+
+/// Materials and interactions (the supports have their own steel, so their friction can differ from
+/// the nose's), then the segment's spheres and bonds.
+BendRig add_specimen(dem::World& w, const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
+  BendRig rig;
+  rig.petiole = w.add_material(specimen_material(s, seg));
+  rig.steel = w.add_material(s.steel);
   Material support_steel = s.steel;
   support_steel.name = "steel_support";
-  const int msup = w.add_material(support_steel);
+  rig.support_steel = w.add_material(support_steel);
+  const int mp = rig.petiole, ms = rig.steel, msup = rig.support_steel;
   dem::InteractionParams ipp;
   ipp.restitution = s.petiole_petiole.restitution;
   ipp.static_friction = s.petiole_petiole.static_friction;
   ipp.rolling_friction = s.petiole_petiole.rolling_friction;
-  ipp.bond = dem::BondParams{sn, st, s.bond.normal_strength, s.bond.shear_strength, {}};
+  ipp.bond = dem::BondParams{
+      s.bond.normal_stiffness, s.bond.shear_stiffness, s.bond.normal_strength, s.bond.shear_strength, {}};
   dem::InteractionParams ips;
   ips.restitution = s.petiole_steel.restitution;
   ips.static_friction = s.petiole_steel.static_friction;
@@ -342,10 +357,14 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
     w.add_sphere(d);
   }
   for (const auto& b : seg.bonds) w.add_bond(b.i, b.j);
+  return rig;
+}
 
-  // Supports and nose: boxes 1 mm wide along the segment, each touching the sphere that reaches furthest
-  // towards it (top of a support, bottom of the nose).
-  const double half_w = 0.5e-3, half_y = s.diameter, half_z = std::max(2.5e-3, r);
+/// Supports and nose: boxes 1 mm wide along the segment, each touching the sphere that reaches furthest
+/// towards it (top of a support, bottom of the nose). The nose moves down at `speed`.
+void add_supports_and_nose(dem::World& w, BendRig& rig, const BendSetup& s, const PetioleSegment& seg,
+                           double L, double speed) {
+  const double half_w = 0.5e-3, half_y = s.diameter, half_z = std::max(2.5e-3, s.particle_radius);
   auto reach = [&](double xs, int sign) {
     double z = sign < 0 ? 1e300 : -1e300;
     for (const auto& q : seg.particles) {
@@ -360,59 +379,91 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
     dem::GeometryDef g;
     g.name = name;
     g.kind = dem::GeometryKind::box;
-    g.material = sign < 0 ? msup : ms;
+    g.material = sign < 0 ? rig.support_steel : rig.steel;
     g.point = dem::Vec3(xs, 0.0, z_face + sign * half_z);
     g.half_extents = dem::Vec3(half_w, half_y, half_z);
     return g;
   };
-  const int sup_l = w.add_geometry(box("support_left", -0.5 * L, reach(-0.5 * L, -1), -1));
-  const int sup_r = w.add_geometry(box("support_right", 0.5 * L, reach(0.5 * L, -1), -1));
+  rig.support_left = w.add_geometry(box("support_left", -0.5 * L, reach(-0.5 * L, -1), -1));
+  rig.support_right = w.add_geometry(box("support_right", 0.5 * L, reach(0.5 * L, -1), -1));
   dem::GeometryDef nose_def = box("nose", 0.0, reach(0.0, +1), +1);
-  nose_def.velocity_profile = {{0.0, dem::Vec3(0.0, 0.0, -res.simulated_speed)}};
-  const int nose = w.add_geometry(nose_def);
-  w.initialize();
+  nose_def.velocity_profile = {{0.0, dem::Vec3(0.0, 0.0, -speed)}};
+  rig.nose = w.add_geometry(nose_def);
+}
 
-  // Midspan deflection from ring centroids, interpolated along the axis.
-  std::vector<int> ring_count(static_cast<std::size_t>(seg.rings), 0);
-  for (int k : seg.ring) ++ring_count[static_cast<std::size_t>(k)];
-  auto ring_z = [&](std::vector<double>& z) {
-    z.assign(static_cast<std::size_t>(seg.rings), 0.0);
-    const auto& x = w.particles().x;
-    for (int i = 0; i < n; ++i) z[static_cast<std::size_t>(seg.ring[static_cast<std::size_t>(i)])] += x[static_cast<std::size_t>(i)].z();
-    for (int k = 0; k < seg.rings; ++k) z[static_cast<std::size_t>(k)] /= ring_count[static_cast<std::size_t>(k)];
-  };
-  auto at = [&](const std::vector<double>& z, double x) {
-    const double u = std::clamp((x - x0) / seg.pitch, 0.0, static_cast<double>(seg.rings - 1));
-    const int k = std::min(static_cast<int>(std::floor(u)), seg.rings - 2);
-    const double f = u - k;
-    return (1.0 - f) * z[static_cast<std::size_t>(k)] + f * z[static_cast<std::size_t>(k + 1)];
-  };
-  std::vector<double> z0, z;
-  ring_z(z0);
-  const double s0 = 0.5 * (at(z0, -0.5 * L) + at(z0, 0.5 * L)) - at(z0, 0.0);
-  const double nose_z0 = w.geometries()[static_cast<std::size_t>(nose)].position.z();
-  auto sample = [&]() {
+/// What the bench reads: the midspan deflection from ring centroids, interpolated along the axis and
+/// measured from the start, the nose travel and the nose and support forces.
+class BendGauge {
+ public:
+  BendGauge(const dem::World& w, const PetioleSegment& seg, const BendRig& rig, double span)
+      : w_(w),
+        seg_(seg),
+        rig_(rig),
+        L_(span),
+        x0_(-0.5 * seg.length),
+        ring_count_(static_cast<std::size_t>(seg.rings), 0) {
+    for (int k : seg.ring) ++ring_count_[static_cast<std::size_t>(k)];
+    std::vector<double> z0;
+    ring_z(z0);
+    s0_ = 0.5 * (at(z0, -0.5 * L_) + at(z0, 0.5 * L_)) - at(z0, 0.0);
+    nose_z0_ = w.geometries()[static_cast<std::size_t>(rig.nose)].position.z();
+  }
+
+  BendSample sample() {
     BendSample b;
-    ring_z(z);
-    const auto& g = w.geometries();
-    b.time = w.time();
-    b.nose_travel = nose_z0 - g[static_cast<std::size_t>(nose)].position.z();
-    b.deflection = 0.5 * (at(z, -0.5 * L) + at(z, 0.5 * L)) - at(z, 0.0) - s0;
-    b.force = g[static_cast<std::size_t>(nose)].force.z();
-    b.support_force = -(g[static_cast<std::size_t>(sup_l)].force.z() + g[static_cast<std::size_t>(sup_r)].force.z());
-    const dem::Energies e = w.energies();
+    ring_z(z_);
+    const auto& g = w_.geometries();
+    const auto nose = static_cast<std::size_t>(rig_.nose);
+    b.time = w_.time();
+    b.nose_travel = nose_z0_ - g[nose].position.z();
+    b.deflection = 0.5 * (at(z_, -0.5 * L_) + at(z_, 0.5 * L_)) - at(z_, 0.0) - s0_;
+    b.force = g[nose].force.z();
+    b.support_force = -(g[static_cast<std::size_t>(rig_.support_left)].force.z() +
+                        g[static_cast<std::size_t>(rig_.support_right)].force.z());
+    const dem::Energies e = w_.energies();
     b.kinetic = e.kinetic();
     b.elastic = e.elastic();
-    b.broken_bonds = w.bond_counts().broken;
+    b.broken_bonds = w_.bond_counts().broken;
     return b;
-  };
-  res.curve.push_back(sample());
+  }
+
+ private:
+  void ring_z(std::vector<double>& z) const {
+    const int n = static_cast<int>(seg_.particles.size());
+    z.assign(static_cast<std::size_t>(seg_.rings), 0.0);
+    const auto& x = w_.particles().x;
+    for (int i = 0; i < n; ++i)
+      z[static_cast<std::size_t>(seg_.ring[static_cast<std::size_t>(i)])] +=
+          x[static_cast<std::size_t>(i)].z();
+    for (int k = 0; k < seg_.rings; ++k)
+      z[static_cast<std::size_t>(k)] /= ring_count_[static_cast<std::size_t>(k)];
+  }
+  double at(const std::vector<double>& z, double x) const {
+    const double u = std::clamp((x - x0_) / seg_.pitch, 0.0, static_cast<double>(seg_.rings - 1));
+    const int k = std::min(static_cast<int>(std::floor(u)), seg_.rings - 2);
+    const double f = u - k;
+    return (1.0 - f) * z[static_cast<std::size_t>(k)] + f * z[static_cast<std::size_t>(k + 1)];
+  }
+
+  const dem::World& w_;
+  const PetioleSegment& seg_;
+  BendRig rig_;
+  double L_, x0_;
+  std::vector<int> ring_count_;
+  std::vector<double> z_;
+  double s0_ = 0.0, nose_z0_ = 0.0;
+};
+
+/// Loads in chunks of steps, one sample after each, until the midspan reaches the test's deflection
+/// or the segment has failed (bonds broken and the load halved); ten planned loading times without
+/// getting there means the nose sinks into the segment instead of bending it.
+void load_segment(dem::World& w, BendGauge& gauge, BendResult& res, const BendOptions& o, double planned) {
   const long planned_steps = static_cast<long>(std::ceil(planned / res.time_step));
   const long every = std::max(1L, planned_steps / std::max(o.samples, 10));
   const double t_cap = 10.0 * planned;
   for (;;) {
     w.run_steps(every);
-    res.curve.push_back(sample());
+    res.curve.push_back(gauge.sample());
     const BendSample& b = res.curve.back();
     res.peak_force = std::max(res.peak_force, b.force);
     if (b.deflection >= res.max_deflection) break;
@@ -423,15 +474,14 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
                                    " s of loading (nose travel " + num(b.nose_travel * 1e3) +
                                    " mm): the nose sinks into the segment instead of bending it");
   }
-  res.steps = w.step_count();
-  res.loading_time = w.time();
-  res.broken_bonds = w.bond_counts().broken;
+}
 
-  // Eq 3 on the loading branch: the fit needs increasing deflection, so samples that do not pass the
-  // largest deflection so far (ringing at the start) are left out of it.
-  // The start-up transient (the nose sets the segment moving) decays as exp(-zeta omega1 t); after
-  // `settle_periods` first periods it is below exp(-2 pi zeta settle) = 0.7 % of its size: the fit sees
-  // the quasi-static branch only.
+/// Eq 3 on the loading branch: the fit needs increasing deflection, so samples that do not pass the
+/// largest deflection so far (ringing at the start) are left out of it.
+/// The start-up transient (the nose sets the segment moving) decays as exp(-zeta omega1 t); after
+/// `settle_periods` first periods it is below exp(-2 pi zeta settle) = 0.7 % of its size: the fit sees
+/// the quasi-static branch only.
+void fit_modulus(BendResult& res, const BendSetup& s, const BendOptions& o) {
   std::vector<double> sd, sf;
   std::vector<std::size_t> idx;
   double smax = -1e300;
@@ -454,12 +504,46 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
   res.r_squared = fit.r_squared;
   res.fit_first = idx[fit.first];
   res.fit_last = idx[fit.last];
-  res.modulus = analysis::three_point_bending_modulus(fit.slope, L, res.second_moment);
+  res.modulus = analysis::three_point_bending_modulus(fit.slope, o.span, res.second_moment);
   for (std::size_t k = res.fit_first; k <= res.fit_last; ++k)
     if (res.curve[k].elastic > 0.0)
       res.kinetic_to_elastic_max = std::max(res.kinetic_to_elastic_max, res.curve[k].kinetic / res.curve[k].elastic);
   const BendSample& end = res.curve.back();
   if (end.elastic > 0.0) res.kinetic_to_elastic_end = end.kinetic / end.elastic;
+}
+
+}  // namespace
+
+BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
+  check_bend_options(s, seg, o);
+  BendResult res;
+  res.span = o.span;
+  res.segment_length = seg.length;
+  res.rig_speed = o.rig_speed;
+  res.max_deflection = o.max_deflection > 0.0 ? o.max_deflection : o.span / 500.0;
+  res.second_moment = analysis::hollow_circle_second_moment(s.diameter, s.wall);
+  res.particles = static_cast<int>(seg.particles.size());
+  res.bonds = static_cast<int>(seg.bonds.size());
+  set_time_scales(res, s, seg, o);
+  res.time_step = stable_time_step(s, seg);
+  const double planned = plan_loading(res, s, seg, o);
+
+  dem::WorldSettings ws;
+  ws.gravity = dem::Vec3::Zero();
+  ws.time_step = res.time_step;
+  ws.global_damping = res.damping;
+  dem::World w(ws);
+  BendRig rig = add_specimen(w, s, seg, o);
+  add_supports_and_nose(w, rig, s, seg, o.span, res.simulated_speed);
+  w.initialize();
+
+  BendGauge gauge(w, seg, rig, o.span);
+  res.curve.push_back(gauge.sample());
+  load_segment(w, gauge, res, o, planned);
+  res.steps = w.step_count();
+  res.loading_time = w.time();
+  res.broken_bonds = w.bond_counts().broken;
+  fit_modulus(res, s, o);
   return res;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Bond formation (paper 2.1.2-2.1.3, DESIGN.md): at the bond-formation time a parallel bond forms
+// Bond formation (paper 2.1.2-2.1.3): at the bond-formation time a parallel bond forms
 // between two particles whose contact radii overlap, |x_i - x_j| < R_B,i + R_B,j, when the pair's organs
 // may be bonded at all (a rule the caller gives, e.g. none between a leaf and the corm). Members of one
 // rigid clump never bond to each other, whatever the rule.

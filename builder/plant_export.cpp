@@ -2,21 +2,17 @@
 #include "builder/plant_export.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <sstream>
 
 #include "builder/plant_physics.hpp"
 #include "solver/atomic_file.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::builder {
 
 namespace {
 // %.9e: sub-micrometre precision on metre-scale coordinates, as in the sphere exports.
-std::string f(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9e", v);
-  return b;
-}
+std::string f(double v) { return support::format_number("%.9e", v); }
 }  // namespace
 
 void write_particles_csv(const std::filesystem::path& file, const Model& m) {

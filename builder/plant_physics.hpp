@@ -5,7 +5,8 @@
 // Contact (bond) radius from moisture, paper eqs 15-17. The moisture is a water film around the particle:
 // w = (4/3 pi R_B^3 - 4/3 pi R_i^3) rho_w / (4/3 pi R_i^3 rho_m), solved for R_B:
 //     R_B = R_i ((rho_w + w rho_m) / rho_w)^(1/3)
-// (the printed eq 17 lost the factor R_i; DESIGN.md restores it). w is a fraction (0.8834, not 88.34).
+// (the printed eq 17 lost the factor R_i, restored here: R_B is a length). w is a fraction (0.8834,
+// not 88.34).
 //
 // Density correction, paper eqs 9-11: k filling spheres of volume V_s must carry the mass of the real
 // organ of volume V and bulk density rho_bulk, so their density is rho = V rho_bulk / (k V_s). With

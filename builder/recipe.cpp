@@ -24,10 +24,12 @@
 #include <sstream>
 
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::builder {
 
 namespace fs = std::filesystem;
+using support::exact;
 
 namespace {
 
@@ -180,7 +182,7 @@ double percent(Section& s, const std::string& key, double def_fraction) {
 }
 
 Material paper_material(const std::string& name) {
-  // Paper Table 1. Petiole modulus: Table 1 prints 1.67e8 Pa, the text 16.69 MPa (DESIGN.md); Table 1's
+  // Paper Table 1. Petiole modulus: Table 1 prints 1.67e8 Pa, the text 16.69 MPa; Table 1's
   // value is the default and a recipe key.
   if (name == "corm") return {"corm", 1540.0, 5.30e6, 0.25};
   if (name == "petiole") return {"petiole", 1.13e3, 1.67e8, 0.4};
@@ -340,80 +342,77 @@ struct PetioleKeys {
   }
 };
 
-PlantRecipe parse_table(const toml::table& root, const Context& c) {
-  PlantRecipe r = paper_recipe();
-  r.file = c.file;
-  r.mother.where = c.file;
-  Section s(c, root, "");
-  r.name = s.opt_str("name").value_or(r.name);
-  r.seed = s.seed(r.seed);
-  r.scale = positive(s, "scale", r.scale, 1.0);
+void read_materials(Section& m, PlantRecipe& r) {
+  for (const auto& name : m.keys()) {
+    bool known = false;
+    for (const auto& k : kMaterialNames) known = known || k == name;
+    if (!known) continue;  // reported by finish() below
+    auto t = m.table(name);
+    Material& mat = *std::find_if(r.materials.begin(), r.materials.end(),
+                                  [&](const Material& x) { return x.name == name; });
+    mat.density = positive(*t, "density_kg_m3", mat.density, 1.0);
+    mat.youngs_modulus = positive(*t, "youngs_modulus_pa", mat.youngs_modulus, 1.0);
+    mat.poisson_ratio = t->num("poisson_ratio", mat.poisson_ratio, 1.0);
+    require(mat.poisson_ratio > -1.0 && mat.poisson_ratio <= 0.5, *t, "poisson_ratio",
+            "'" + t->dotted("poisson_ratio") + "' must be in (-1, 0.5]", "");
+    t->finish();
+  }
+  m.finish();
+}
 
-  if (auto m = s.table("materials")) {
-    for (const auto& name : m->keys()) {
-      bool known = false;
-      for (const auto& k : kMaterialNames) known = known || k == name;
-      if (!known) continue;  // reported by finish() below
-      auto t = m->table(name);
-      Material& mat = *std::find_if(r.materials.begin(), r.materials.end(),
-                                    [&](const Material& x) { return x.name == name; });
-      mat.density = positive(*t, "density_kg_m3", mat.density, 1.0);
-      mat.youngs_modulus = positive(*t, "youngs_modulus_pa", mat.youngs_modulus, 1.0);
-      mat.poisson_ratio = t->num("poisson_ratio", mat.poisson_ratio, 1.0);
-      require(mat.poisson_ratio > -1.0 && mat.poisson_ratio <= 0.5, *t, "poisson_ratio",
-              "'" + t->dotted("poisson_ratio") + "' must be in (-1, 0.5]", "");
-      t->finish();
+void read_moisture(Section& m, PlantRecipe& r) {
+  r.moisture.corm = percent(m, "corm_percent", r.moisture.corm);
+  r.moisture.petiole = percent(m, "petiole_percent", r.moisture.petiole);
+  r.moisture.soil = percent(m, "soil_percent", r.moisture.soil);
+  r.moisture.water_density = positive(m, "water_density_kg_m3", r.moisture.water_density, 1.0);
+  m.finish();
+}
+
+void read_interactions(Section& it, PlantRecipe& r) {
+  for (const auto& key : it.keys()) {
+    Interaction* found = nullptr;
+    for (auto& x : r.interactions)
+      if (key == x.material_a + "_" + x.material_b || key == x.material_b + "_" + x.material_a) found = &x;
+    if (!found) {
+      // A new pair of known materials is allowed; anything else is an unknown key (finish() below).
+      for (const auto& a : kMaterialNames)
+        for (const auto& b : kMaterialNames)
+          if (!found && key == a + "_" + b) {
+            r.interactions.push_back({a, b, 0.0, 0.0, 0.0});
+            found = &r.interactions.back();
+          }
+      if (!found) continue;
     }
-    m->finish();
+    auto t = it.table(key);
+    found->restitution = t->num("restitution", found->restitution, 1.0);
+    require(found->restitution > 0.0 && found->restitution <= 1.0, *t, "restitution",
+            "'" + t->dotted("restitution") + "' must be in (0, 1]", "");
+    found->static_friction = t->num("static_friction", found->static_friction, 1.0);
+    found->rolling_friction = t->num("rolling_friction", found->rolling_friction, 1.0);
+    require(found->static_friction >= 0.0 && found->rolling_friction >= 0.0, *t, "",
+            "[" + t->path() + "]: friction coefficients must not be negative", "");
+    t->finish();
   }
-  if (auto m = s.table("moisture")) {
-    r.moisture.corm = percent(*m, "corm_percent", r.moisture.corm);
-    r.moisture.petiole = percent(*m, "petiole_percent", r.moisture.petiole);
-    r.moisture.soil = percent(*m, "soil_percent", r.moisture.soil);
-    r.moisture.water_density = positive(*m, "water_density_kg_m3", r.moisture.water_density, 1.0);
-    m->finish();
-  }
-  if (auto it = s.table("interactions")) {
-    for (const auto& key : it->keys()) {
-      Interaction* found = nullptr;
-      for (auto& x : r.interactions)
-        if (key == x.material_a + "_" + x.material_b || key == x.material_b + "_" + x.material_a) found = &x;
-      if (!found) {
-        // A new pair of known materials is allowed; anything else is an unknown key (finish() below).
-        for (const auto& a : kMaterialNames)
-          for (const auto& b : kMaterialNames)
-            if (!found && key == a + "_" + b) {
-              r.interactions.push_back({a, b, 0.0, 0.0, 0.0});
-              found = &r.interactions.back();
-            }
-        if (!found) continue;
-      }
-      auto t = it->table(key);
-      found->restitution = t->num("restitution", found->restitution, 1.0);
-      require(found->restitution > 0.0 && found->restitution <= 1.0, *t, "restitution",
-              "'" + t->dotted("restitution") + "' must be in (0, 1]", "");
-      found->static_friction = t->num("static_friction", found->static_friction, 1.0);
-      found->rolling_friction = t->num("rolling_friction", found->rolling_friction, 1.0);
-      require(found->static_friction >= 0.0 && found->rolling_friction >= 0.0, *t, "",
-              "[" + t->path() + "]: friction coefficients must not be negative", "");
-      t->finish();
-    }
-    it->finish();
-  }
-  if (auto b = s.table("bonds")) {
-    if (auto t = b->table("petiole_petiole")) read_bond_kind(*t, r.petiole_petiole);
-    if (auto t = b->table("pseudostem_corm")) read_bond_kind(*t, r.pseudostem_corm);
-    if (auto t = b->table("petiole_leaf")) read_bond_kind(*t, r.petiole_leaf);
-    if (auto t = b->table("sister_mother")) read_bond_kind(*t, r.sister_mother);
-    b->finish();
-  }
-  if (auto m = s.table("corm")) {
-    r.mother = read_corm_source(*m, c, r.mother, false);
-    if (r.mother.where.empty() || r.mother.where == c.file) r.mother.where = m->where();
-    r.corm_exposed = m->num("exposed_mm", r.corm_exposed, 1e-3);
-    require(r.corm_exposed >= 0.0, *m, "exposed_mm", "'corm.exposed_mm' must not be negative", "");
-    m->finish();
-  }
+  it.finish();
+}
+
+void read_bonds(Section& b, PlantRecipe& r) {
+  if (auto t = b.table("petiole_petiole")) read_bond_kind(*t, r.petiole_petiole);
+  if (auto t = b.table("pseudostem_corm")) read_bond_kind(*t, r.pseudostem_corm);
+  if (auto t = b.table("petiole_leaf")) read_bond_kind(*t, r.petiole_leaf);
+  if (auto t = b.table("sister_mother")) read_bond_kind(*t, r.sister_mother);
+  b.finish();
+}
+
+void read_corm(Section& m, const Context& c, PlantRecipe& r) {
+  r.mother = read_corm_source(m, c, r.mother, false);
+  if (r.mother.where.empty() || r.mother.where == c.file) r.mother.where = m.where();
+  r.corm_exposed = m.num("exposed_mm", r.corm_exposed, 1e-3);
+  require(r.corm_exposed >= 0.0, m, "exposed_mm", "'corm.exposed_mm' must not be negative", "");
+  m.finish();
+}
+
+void read_sisters(Section& s, const Context& c, PlantRecipe& r) {
   int k = 0;
   for (auto& t : s.tables("sister_corms")) {
     SisterCorm sc;
@@ -428,20 +427,52 @@ PlantRecipe parse_table(const toml::table& root, const Context& c) {
     t.finish();
     r.sisters.push_back(sc);
   }
-  if (auto p = s.table("pseudostem")) {
-    r.pseudostem.diameter = positive(*p, "diameter_mm", r.pseudostem.diameter, 1e-3);
-    r.pseudostem.top_height = positive(*p, "height_mm", r.pseudostem.top_height, 1e-3);
-    r.pseudostem.particle_radius = positive(*p, "particle_radius_mm", r.pseudostem.particle_radius, 1e-3);
-    require(r.pseudostem.diameter >= 2.0 * r.pseudostem.particle_radius, *p, "diameter_mm",
-            "the pseudostem is narrower than one of its particles", "lower pseudostem.particle_radius_mm");
-    require(r.pseudostem.top_height > r.corm_exposed, *p, "height_mm",
-            "the pseudostem top (" + std::to_string(r.pseudostem.top_height * 1e3) + " mm) is not above the corm top (" +
-                std::to_string(r.corm_exposed * 1e3) + " mm above the soil)",
-            "raise pseudostem.height_mm or lower corm.exposed_mm");
-    p->finish();
-  }
+}
 
-  // Petioles: paper defaults per petiole, then [petioles] (every petiole), then [[petiole]] entry k.
+void read_pseudostem(Section& p, PlantRecipe& r) {
+  r.pseudostem.diameter = positive(p, "diameter_mm", r.pseudostem.diameter, 1e-3);
+  r.pseudostem.top_height = positive(p, "height_mm", r.pseudostem.top_height, 1e-3);
+  r.pseudostem.particle_radius = positive(p, "particle_radius_mm", r.pseudostem.particle_radius, 1e-3);
+  require(r.pseudostem.diameter >= 2.0 * r.pseudostem.particle_radius, p, "diameter_mm",
+          "the pseudostem is narrower than one of its particles", "lower pseudostem.particle_radius_mm");
+  require(r.pseudostem.top_height > r.corm_exposed, p, "height_mm",
+          "the pseudostem top (" + std::to_string(r.pseudostem.top_height * 1e3) +
+              " mm) is not above the corm top (" + std::to_string(r.corm_exposed * 1e3) +
+              " mm above the soil)",
+          "raise pseudostem.height_mm or lower corm.exposed_mm");
+  p.finish();
+}
+
+/// A finished petiole against its leaf and the pseudostem. `wh` and `wl` are where its height and leaf
+/// height were given (the file itself when neither was).
+void check_petiole(const Petiole& p, const PlantRecipe& r, const Context& c, const std::string& wh,
+                   const std::string& wl) {
+  const std::string at = wl != c.file ? wl : (wh != c.file ? wh : p.where);
+  if (p.height > p.leaf.height)
+    throw InputError(at,
+                     "petiole '" + p.name + "' is taller (" + std::to_string(p.height * 1e2) +
+                         " cm) than its leaf height (" + std::to_string(p.leaf.height * 1e2) + " cm)",
+                     "the leaf sits at the petiole's tip: give leaf_height_cm above height_cm");
+  if (p.height == p.leaf.height)
+    throw InputError(at,
+                     "petiole '" + p.name + "' reaches its leaf height exactly, leaving no room for the leaf",
+                     "give leaf_height_cm above height_cm");
+  if (p.height <= r.pseudostem.top_height + 2.0 * p.particle_radius)
+    throw InputError(wh != c.file ? wh : p.where,
+                     "petiole '" + p.name + "' ends at " + std::to_string(p.height * 1e2) +
+                         " cm, not above the pseudostem top (" +
+                         std::to_string(r.pseudostem.top_height * 1e2) + " cm)",
+                     "raise height_cm or lower pseudostem.height_mm");
+  for (double d : p.diameters)
+    if (2.0 * p.wall >= d)
+      throw InputError(p.where,
+                       "petiole '" + p.name + "': wall " + std::to_string(p.wall * 1e3) +
+                           " mm is at least half its diameter " + std::to_string(d * 1e3) + " mm",
+                       "thin the wall (wall_mm) or widen the petiole (diameters_mm)");
+}
+
+/// Petioles: paper defaults per petiole, then [petioles] (every petiole), then [[petiole]] entry k.
+void read_petioles(Section& s, const Context& c, PlantRecipe& r) {
   PetioleKeys common;
   int count = 3;
   double diameter_scale = 1.0;
@@ -476,27 +507,27 @@ PlantRecipe parse_table(const toml::table& root, const Context& c) {
       p.where = entries[i].where();
     }
     for (auto& d : p.diameters) d *= diameter_scale;
-    const std::string at = wl != c.file ? wl : (wh != c.file ? wh : p.where);
-    if (p.height > p.leaf.height)
-      throw InputError(at,
-                       "petiole '" + p.name + "' is taller (" + std::to_string(p.height * 1e2) + " cm) than its leaf height (" +
-                           std::to_string(p.leaf.height * 1e2) + " cm)",
-                       "the leaf sits at the petiole's tip: give leaf_height_cm above height_cm");
-    if (p.height == p.leaf.height)
-      throw InputError(at, "petiole '" + p.name + "' reaches its leaf height exactly, leaving no room for the leaf",
-                       "give leaf_height_cm above height_cm");
-    if (p.height <= r.pseudostem.top_height + 2.0 * p.particle_radius)
-      throw InputError(wh != c.file ? wh : p.where,
-                       "petiole '" + p.name + "' ends at " + std::to_string(p.height * 1e2) +
-                           " cm, not above the pseudostem top (" + std::to_string(r.pseudostem.top_height * 1e2) + " cm)",
-                       "raise height_cm or lower pseudostem.height_mm");
-    for (double d : p.diameters)
-      if (2.0 * p.wall >= d)
-        throw InputError(p.where, "petiole '" + p.name + "': wall " + std::to_string(p.wall * 1e3) +
-                                      " mm is at least half its diameter " + std::to_string(d * 1e3) + " mm",
-                         "thin the wall (wall_mm) or widen the petiole (diameters_mm)");
+    check_petiole(p, r, c, wh, wl);
     r.petioles.push_back(p);
   }
+}
+
+PlantRecipe parse_table(const toml::table& root, const Context& c) {
+  PlantRecipe r = paper_recipe();
+  r.file = c.file;
+  r.mother.where = c.file;
+  Section s(c, root, "");
+  r.name = s.opt_str("name").value_or(r.name);
+  r.seed = s.seed(r.seed);
+  r.scale = positive(s, "scale", r.scale, 1.0);
+  if (auto m = s.table("materials")) read_materials(*m, r);
+  if (auto m = s.table("moisture")) read_moisture(*m, r);
+  if (auto it = s.table("interactions")) read_interactions(*it, r);
+  if (auto b = s.table("bonds")) read_bonds(*b, r);
+  if (auto m = s.table("corm")) read_corm(*m, c, r);
+  read_sisters(s, c, r);
+  if (auto p = s.table("pseudostem")) read_pseudostem(*p, r);
+  read_petioles(s, c, r);
   s.finish();
   return r;
 }
@@ -509,12 +540,6 @@ toml::table parse_toml(const fs::path& file) {
     throw InputError(file.string() + ":" + std::to_string(e.source().begin.line),
                      "not valid TOML: " + std::string(e.description()), "fix the syntax at that line");
   }
-}
-
-std::string fmt(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -547,11 +572,8 @@ void set_dotted(toml::table& t, const std::string& dotted, const toml::node& val
 
 std::string value_text(const toml::node& n) {
   if (const auto s = n.value_exact<std::string>()) return *s;
-  if (const auto d = n.value_exact<double>()) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.15g", *d);  // 0.9, not 0.90000000000000002
-    return b;
-  }
+  if (const auto d = n.value_exact<double>())
+    return support::format_number("%.15g", *d);  // 0.9, not 0.90000000000000002
   std::ostringstream o;
   n.visit([&](const auto& v) { o << v; });
   return o.str();
@@ -569,10 +591,10 @@ PlantRecipe paper_recipe() {
   PlantRecipe r;
   for (const auto& n : kMaterialNames) r.materials.push_back(paper_material(n));
   r.interactions = paper_interactions();
-  // Calibrated petiole bond (paper 3.1.2 and eq 22 at x = 6.375, DESIGN.md): X1 = 8.15e9 N/m^3, X2 = 1.22e9 Pa.
+  // Calibrated petiole bond (paper 3.1.2 and eq 22 at x = 6.375): X1 = 8.15e9 N/m^3, X2 = 1.22e9 Pa.
   r.petiole_petiole = kind("petiole_petiole", 8.15e9, 1.22e9);
   // Assumption: the paper calibrates no separate pseudostem-corm or petiole-leaf bond (its abstract's
-  // "pseudostem-corm" numbers are the swapped X2/X4 labels, DESIGN.md); both take the petiole bond, so
+  // "pseudostem-corm" numbers are X2 and X4 with their labels swapped); both take the petiole bond, so
   // the plant comes out of the soil whole, as on the bench.
   r.pseudostem_corm = kind("pseudostem_corm", 8.15e9, 1.22e9);
   r.petiole_leaf = kind("petiole_leaf", 8.15e9, 1.22e9);
@@ -592,59 +614,51 @@ PlantRecipe parse_recipe(const fs::path& file) {
 
 std::string canonical_text(const PlantRecipe& r) {
   std::ostringstream o;
-  o << "name=" << r.name << "\nseed=" << r.seed << "\nscale=" << fmt(r.scale) << "\nexposed=" << fmt(r.corm_exposed) << "\n";
+  o << "name=" << r.name << "\nseed=" << r.seed << "\nscale=" << exact(r.scale)
+    << "\nexposed=" << exact(r.corm_exposed) << "\n";
   for (const auto& m : r.materials)
-    o << "material " << m.name << ' ' << fmt(m.density) << ' ' << fmt(m.youngs_modulus) << ' ' << fmt(m.poisson_ratio) << '\n';
+    o << "material " << m.name << ' ' << exact(m.density) << ' ' << exact(m.youngs_modulus) << ' '
+      << exact(m.poisson_ratio) << '\n';
   for (const auto& x : r.interactions)
-    o << "interaction " << x.material_a << ' ' << x.material_b << ' ' << fmt(x.restitution) << ' ' << fmt(x.static_friction)
-      << ' ' << fmt(x.rolling_friction) << '\n';
+    o << "interaction " << x.material_a << ' ' << x.material_b << ' ' << exact(x.restitution) << ' '
+      << exact(x.static_friction) << ' ' << exact(x.rolling_friction) << '\n';
   for (const BondKind* k : {&r.petiole_petiole, &r.pseudostem_corm, &r.petiole_leaf, &r.sister_mother})
-    o << "bond " << k->name << ' ' << fmt(k->normal_stiffness) << ' ' << fmt(k->shear_stiffness) << ' '
-      << fmt(k->normal_strength) << ' ' << fmt(k->shear_strength) << '\n';
-  o << "moisture " << fmt(r.moisture.corm) << ' ' << fmt(r.moisture.petiole) << ' ' << fmt(r.moisture.soil) << ' '
-    << fmt(r.moisture.water_density) << '\n';
+    o << "bond " << k->name << ' ' << exact(k->normal_stiffness) << ' ' << exact(k->shear_stiffness) << ' '
+      << exact(k->normal_strength) << ' ' << exact(k->shear_strength) << '\n';
+  o << "moisture " << exact(r.moisture.corm) << ' ' << exact(r.moisture.petiole) << ' '
+    << exact(r.moisture.soil) << ' ' << exact(r.moisture.water_density) << '\n';
   auto corm = [&](const char* what, const CormSource& s) {
-    o << what << " scan=" << s.scan.string() << " model=" << s.model.string() << " dims=" << fmt(s.dims.x()) << ','
-      << fmt(s.dims.y()) << ',' << fmt(s.dims.z()) << " units=" << s.units << " spheres=" << s.spheres
-      << " min_radius=" << fmt(s.min_radius) << '\n';
+    o << what << " scan=" << s.scan.string() << " model=" << s.model.string() << " dims=" << exact(s.dims.x())
+      << ',' << exact(s.dims.y()) << ',' << exact(s.dims.z()) << " units=" << s.units
+      << " spheres=" << s.spheres << " min_radius=" << exact(s.min_radius) << '\n';
   };
   corm("mother", r.mother);
   for (const auto& s : r.sisters) {
     corm(s.name.c_str(), s.source);
-    o << "  azimuth=" << fmt(s.azimuth) << " tilt=" << fmt(s.tilt) << " offset=" << fmt(s.height_offset) << '\n';
+    o << "  azimuth=" << exact(s.azimuth) << " tilt=" << exact(s.tilt) << " offset=" << exact(s.height_offset)
+      << '\n';
   }
-  o << "pseudostem " << fmt(r.pseudostem.diameter) << ' ' << fmt(r.pseudostem.top_height) << ' '
-    << fmt(r.pseudostem.particle_radius) << '\n';
+  o << "pseudostem " << exact(r.pseudostem.diameter) << ' ' << exact(r.pseudostem.top_height) << ' '
+    << exact(r.pseudostem.particle_radius) << '\n';
   for (const auto& p : r.petioles) {
-    o << "petiole " << p.name << ' ' << fmt(p.height) << ' ' << fmt(p.tilt) << ' ' << fmt(p.azimuth);
-    for (double d : p.diameters) o << ' ' << fmt(d);
-    o << ' ' << fmt(p.wall) << ' ' << fmt(p.particle_radius) << " leaf " << fmt(p.leaf.mass) << ' ' << fmt(p.leaf.height)
-      << ' ' << p.leaf.particles << ' ' << fmt(p.leaf.particle_radius) << '\n';
+    o << "petiole " << p.name << ' ' << exact(p.height) << ' ' << exact(p.tilt) << ' ' << exact(p.azimuth);
+    for (double d : p.diameters) o << ' ' << exact(d);
+    o << ' ' << exact(p.wall) << ' ' << exact(p.particle_radius) << " leaf " << exact(p.leaf.mass) << ' '
+      << exact(p.leaf.height) << ' ' << p.leaf.particles << ' ' << exact(p.leaf.particle_radius) << '\n';
   }
   return o.str();
 }
 
-LibraryPlan parse_library(const fs::path& file) {
-  const toml::table lib = parse_toml(file);
-  Context lc{file.string(), file.parent_path(), {}};
-  Section s(lc, lib, "");
-  LibraryPlan plan;
-  plan.file = file;
-  plan.name = s.opt_str("name").value_or(file.stem().string());
-  const auto recipe = s.opt_str("recipe");
-  if (!recipe) s.fail("", "the library names no base recipe", "add recipe = \"taro-paper.toml\"");
-  fs::path base = *recipe;
-  if (base.is_relative()) base = (file.parent_path() / base).lexically_normal();
-  if (!fs::exists(base)) s.fail("recipe", "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")", "check the path");
-  plan.seed = s.seed(plan.seed);
-  plan.threads = s.integer("threads", 0);
-  require(plan.threads >= 0, s, "threads", "'threads' must not be negative", "0 picks the hardware's count");
+namespace {
 
-  // Axes of the product, in order: scans, then every array under [vary] (sorted by dotted key).
-  struct Axis {
-    std::string key;
-    std::vector<const toml::node*> values;
-  };
+/// One axis of a library's product: a dotted recipe key and the values it takes.
+struct Axis {
+  std::string key;
+  std::vector<const toml::node*> values;
+};
+
+/// Axes of the product, in order: scans, then every array under [vary] (sorted by dotted key).
+std::vector<Axis> library_axes(const toml::table& lib, Section& s, const Context& lc) {
   std::vector<Axis> axes;
   if (const toml::node* sn = lib.get("scans")) {
     const toml::array* a = sn->as_array();
@@ -682,54 +696,83 @@ LibraryPlan parse_library(const fs::path& file) {
       throw InputError(line_of(lc, &node, k), "unknown key '" + k + "' in the library",
                        "known keys: name, recipe, seed, threads, scans, [vary]");
   }
+  return axes;
+}
 
+/// Model `idx` (0-based) of the product: the base recipe parsed afresh with the picked value of every
+/// axis put in, the last axis varying fastest.
+LibraryEntry library_entry(const LibraryPlan& plan, const fs::path& base, const std::vector<Axis>& axes,
+                           const Context& lc, std::size_t idx) {
+  const fs::path& file = plan.file;
+  toml::table t = parse_toml(base);
+  Context c{base.string(), base.parent_path(), {}};
+  LibraryEntry e;
+  char id[16];
+  std::snprintf(id, sizeof id, "m%04zu", idx + 1);
+  e.id = id;
+  std::size_t rest = idx;
+  std::vector<std::size_t> pick(axes.size());
+  for (std::size_t a = axes.size(); a-- > 0;) {  // the last axis varies fastest
+    pick[a] = rest % axes[a].values.size();
+    rest /= axes[a].values.size();
+  }
+  bool seed_varied = false;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    const toml::node& v = *axes[a].values[pick[a]];
+    const std::string where = line_of(lc, &v, axes[a].key);
+    if (axes[a].key == "corm.scan") {
+      // A scan from the library: relative to the library file, and it replaces the base's corm source.
+      fs::path p(*v.value<std::string>());
+      if (p.is_relative()) p = fs::absolute(file.parent_path() / p).lexically_normal();
+      if (toml::node* cn = t.get("corm"); cn && cn->is_table()) {
+        cn->as_table()->erase("model");
+        cn->as_table()->erase("dims_mm");
+      }
+      set_dotted(t, "corm.scan", toml::value<std::string>(p.string()));
+    } else {
+      set_dotted(t, axes[a].key, v);
+    }
+    seed_varied = seed_varied || axes[a].key == "seed";
+    c.override_where[axes[a].key] = where;
+    e.parameters[axes[a].key] = value_text(v);
+  }
+  // Deterministic per-model seed: the same library gives every model the same seed on every run and
+  // in every process (serial, threads, MPI ranks).
+  if (!seed_varied) {
+    const std::uint64_t seed = splitmix64(plan.seed ^ (0x9E3779B97F4A7C15ull * (idx + 1))) >> 33;
+    t.insert_or_assign("seed", static_cast<std::int64_t>(seed));
+    c.override_where["seed"] = file.string();
+  }
+  e.recipe = parse_table(t, c);
+  e.recipe.name = plan.name + "/" + e.id;
+  return e;
+}
+
+}  // namespace
+
+LibraryPlan parse_library(const fs::path& file) {
+  const toml::table lib = parse_toml(file);
+  Context lc{file.string(), file.parent_path(), {}};
+  Section s(lc, lib, "");
+  LibraryPlan plan;
+  plan.file = file;
+  plan.name = s.opt_str("name").value_or(file.stem().string());
+  const auto recipe = s.opt_str("recipe");
+  if (!recipe) s.fail("", "the library names no base recipe", "add recipe = \"taro-paper.toml\"");
+  fs::path base = *recipe;
+  if (base.is_relative()) base = (file.parent_path() / base).lexically_normal();
+  if (!fs::exists(base))
+    s.fail("recipe", "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")",
+           "check the path");
+  plan.seed = s.seed(plan.seed);
+  plan.threads = s.integer("threads", 0);
+  require(plan.threads >= 0, s, "threads", "'threads' must not be negative", "0 picks the hardware's count");
+  const std::vector<Axis> axes = library_axes(lib, s, lc);
   std::size_t total = 1;
   for (const auto& a : axes) total *= a.values.size();
   if (total > 100000) s.fail("vary", "the library expands to " + std::to_string(total) + " models", "vary fewer keys");
-  for (std::size_t idx = 0; idx < total; ++idx) {
-    toml::table t = parse_toml(base);
-    Context c{base.string(), base.parent_path(), {}};
-    LibraryEntry e;
-    char id[16];
-    std::snprintf(id, sizeof id, "m%04zu", idx + 1);
-    e.id = id;
-    std::size_t rest = idx;
-    std::vector<std::size_t> pick(axes.size());
-    for (std::size_t a = axes.size(); a-- > 0;) {  // the last axis varies fastest
-      pick[a] = rest % axes[a].values.size();
-      rest /= axes[a].values.size();
-    }
-    bool seed_varied = false;
-    for (std::size_t a = 0; a < axes.size(); ++a) {
-      const toml::node& v = *axes[a].values[pick[a]];
-      const std::string where = line_of(lc, &v, axes[a].key);
-      if (axes[a].key == "corm.scan") {
-        // A scan from the library: relative to the library file, and it replaces the base's corm source.
-        fs::path p(*v.value<std::string>());
-        if (p.is_relative()) p = fs::absolute(file.parent_path() / p).lexically_normal();
-        if (toml::node* cn = t.get("corm"); cn && cn->is_table()) {
-          cn->as_table()->erase("model");
-          cn->as_table()->erase("dims_mm");
-        }
-        set_dotted(t, "corm.scan", toml::value<std::string>(p.string()));
-      } else {
-        set_dotted(t, axes[a].key, v);
-      }
-      seed_varied = seed_varied || axes[a].key == "seed";
-      c.override_where[axes[a].key] = where;
-      e.parameters[axes[a].key] = value_text(v);
-    }
-    // Deterministic per-model seed: the same library gives every model the same seed on every run and
-    // in every process (serial, threads, MPI ranks).
-    if (!seed_varied) {
-      const std::uint64_t seed = splitmix64(plan.seed ^ (0x9E3779B97F4A7C15ull * (idx + 1))) >> 33;
-      t.insert_or_assign("seed", static_cast<std::int64_t>(seed));
-      c.override_where["seed"] = file.string();
-    }
-    e.recipe = parse_table(t, c);
-    e.recipe.name = plan.name + "/" + e.id;
-    plan.entries.push_back(std::move(e));
-  }
+  for (std::size_t idx = 0; idx < total; ++idx)
+    plan.entries.push_back(library_entry(plan, base, axes, lc, idx));
   return plan;
 }
 

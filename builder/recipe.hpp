@@ -3,7 +3,7 @@
 // (docs/recipe-format.md) is known only to recipe.cpp: everything else sees these structs.
 //
 // Defaults are the paper's: Table 1 (materials), Table 2 (contact parameters), the calibrated bond set
-// (X1 = 8.15e9 N/m^3, X2 = 1.22e9 Pa; DESIGN.md), moisture contents corm 75.42 %, petiole 88.34 %,
+// (X1 = 8.15e9 N/m^3, X2 = 1.22e9 Pa, paper 3.1.2), moisture contents corm 75.42 %, petiole 88.34 %,
 // soil 21.05 %, mother and sister corm sizes and 58 filling spheres. What the paper shows only in figures
 // (petiole diameters and heights, leaf mass, pseudostem size) is an assumption and marked as one where
 // the default is set (recipe.cpp) and in models/taro-paper.toml.

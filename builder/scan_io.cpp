@@ -1,7 +1,7 @@
 // Scan import and mesh export.
 //
 // Rationale: every scan enters the project here, so this is where bad input is caught and where the
-// file's unit becomes metres (STYLE.md: SI inside, units converted at the door). assimp parses the
+// file's unit becomes metres (SI inside, units converted at the door). assimp parses the
 // mesh formats (STL ascii/binary, OBJ, PLY, OFF); it also returns PLY files without faces (e.g. the
 // Stanford `range_grid` scans) as a point mesh, which we keep as a point cloud. Two checks are done
 // before assimp sees the file because assimp's own messages do not name the problem: a binary STL's
@@ -10,7 +10,7 @@
 //
 // The geometric sanity checks follow the order a user would fix them: non-finite coordinates, too
 // few points, a flat patch (PCA: smallest over largest singular value of the centred points), then the
-// unit check of DESIGN.md (a corm is 5-500 mm in its largest extent).
+// unit check (a corm is 5-500 mm in its largest extent: outside that, the unit is likely wrong).
 #include "builder/scan_io.hpp"
 
 #include <algorithm>
@@ -31,6 +31,7 @@
 
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::builder {
 
@@ -38,7 +39,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Corm sizes the unit check accepts (DESIGN.md "Units"), mm.
+/// Corm sizes the unit check accepts, mm: from a small sister corm to a very large mother corm.
 constexpr double kMinExtentMm = 5.0;
 constexpr double kMaxExtentMm = 500.0;
 /// A cloud whose smallest principal spread is below this fraction of its largest is a flat patch: a
@@ -48,13 +49,6 @@ constexpr double kFlatRatio = 1e-3;
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
-}
-
-std::string fmt_g(double v, int digits = 4) {
-  std::ostringstream os;
-  os.precision(digits);
-  os << v;
-  return os.str();
 }
 
 // ---- STL pre-check ------------------------------------------------------------------------------
@@ -221,12 +215,13 @@ void check_geometry(const fs::path& file, const std::vector<Eigen::Vector3d>& pt
   const Eigen::Vector3d s(std::sqrt(ev(2)), std::sqrt(ev(1)), std::sqrt(ev(0)));  // descending
   if (!(s(0) > 0.0) || s(2) < kFlatRatio * s(0)) {
     throw InputError(file.string(),
-                     "all points lie on a plane (flat patch: thickness/span " + fmt_g(s(0) > 0 ? s(2) / s(0) : 0.0, 3) + ")",
+                     "all points lie on a plane (flat patch: thickness/span " +
+                         support::format_number("%.3g", s(0) > 0 ? s(2) / s(0) : 0.0) + ")",
                      "scan the whole organ, not one side of it");
   }
 }
 
-/// DESIGN.md "Units": a corm outside 5-500 mm in its largest extent suggests a unit mistake.
+/// A corm outside 5-500 mm in its largest extent suggests a unit mistake.
 void check_units(const fs::path& file, double raw_extent, LengthUnit unit, bool unit_given, std::string* warning) {
   const double mm = raw_extent * metres_per(unit) * 1000.0;
   if (mm >= kMinExtentMm && mm <= kMaxExtentMm) return;
@@ -240,8 +235,9 @@ void check_units(const fs::path& file, double raw_extent, LengthUnit unit, bool 
       break;
     }
   }
-  const std::string problem = "largest extent " + fmt_g(mm) + " mm" +
-                              (likely.empty() ? std::string(": no unit makes it 5-500 mm") : ": looks like " + likely);
+  const std::string problem =
+      "largest extent " + support::format_number("%.4g", mm) + " mm" +
+      (likely.empty() ? std::string(": no unit makes it 5-500 mm") : ": looks like " + likely);
   const std::string fix = flag.empty() ? "check the scan's scale" : "pass --units " + flag;
   if (!unit_given) throw InputError(file.string(), problem, fix);
   if (warning != nullptr) *warning = file.string() + ": " + problem + " (outside 5-500 mm); " + fix + " if that is wrong";
@@ -381,7 +377,10 @@ void write_mesh(const fs::path& file, const TriMesh& mesh, double file_units_per
   }
   if (mesh.F.rows() == 0) throw InputError(file.string(), "the mesh has no faces to write", "write a surface, not a point cloud");
   if (!(file_units_per_metre > 0) || !std::isfinite(file_units_per_metre)) {
-    throw InputError(file.string(), "file units per metre must be positive, got " + fmt_g(file_units_per_metre), "");
+    throw InputError(
+        file.string(),
+        "file units per metre must be positive, got " + support::format_number("%.4g", file_units_per_metre),
+        "");
   }
   if (!mesh.V.allFinite()) throw InputError(file.string(), "the mesh has a NaN or infinite coordinate", "clean the mesh first");
   if (mesh.F.size() > 0 && (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= mesh.V.rows())) {

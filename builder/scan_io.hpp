@@ -25,7 +25,7 @@ struct ImportedScan {
 };
 
 /// Reads a scan and scales it to metres. `unit_given` says whether the user chose the unit: when not,
-/// a largest extent outside 5-500 mm (DESIGN.md) is an error naming the likely unit ("pass --units m");
+/// a largest extent outside 5-500 mm (no corm's size) is an error naming the likely unit ("pass --units m");
 /// when given, the same check only warns (returned in `warning`).
 /// Throws InputError for: missing/empty file, unknown format, truncated binary STL, NaN/Inf
 /// coordinates, fewer than 4 points, all points on a plane (a flat patch).

@@ -148,31 +148,21 @@ Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   return a + (vb / denom) * ab + (vc / denom) * ac;
 }
 
-/// Distance field of the mesh on voxels of size h over its bounding box grown by `pad` (m); with
-/// `with_distance` false only the sign is kept (phi = -+ band width), which is all a quality measure
-/// reads.
-///
-/// OpenVDB computes the sign everywhere and, in a narrow band, the closest triangle of each voxel.
-/// Asking it for the distance deep inside as well costs several times the narrow band (it grows the
-/// band one voxel layer per pass), so the interior is done here instead: every voxel inherits the
-/// closest surface point of a neighbour when that point is nearer (the vector distance transform of
-/// Danielsson, "Euclidean distance mapping", CGIP 14, 1980, in its 3-D raster form: two passes over
-/// the slices, each with forward and backward sweeps of rows and columns). The points are exact
-/// surface points, so the distance never falls below the true one and equals it except where the
-/// nearest point's information cannot travel through the 26-neighbourhood (rare, sub-voxel errors).
-DenseField dense_field(const TriMesh& mesh, double h, double pad, bool with_distance) {
-  init_openvdb();
-  const Eigen::Vector3d lo = mesh.V.colwise().minCoeff().transpose();
-  const Eigen::Vector3d hi = mesh.V.colwise().maxCoeff().transpose();
-  // Index space relative to the box centre: a scan in machine coordinates far from the origin keeps
-  // its detail, and index coordinates stay small.
-  const Eigen::Vector3d shift = 0.5 * (lo + hi);
-  const IndexSpaceMesh ism(mesh, shift, h);
-  const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
-  const openvdb::Int32Grid::Ptr closest_tri = openvdb::Int32Grid::create(-1);
-  const openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
-      ism, *xform, kBandVoxels, kBandVoxels, 0, closest_tri.get());
+/// Per voxel of the dense box, what the vector distance transform carries: the closest surface point
+/// found so far (dense-box index coordinates), its squared distance in voxel units (kUnknown: none
+/// yet), and the sign OpenVDB gave the voxel.
+struct ClosestPoints {
+  std::vector<Eigen::Vector3f> cp;
+  std::vector<float> d2;
+  std::vector<std::uint8_t> inside;
+};
+constexpr float kUnknown = std::numeric_limits<float>::infinity();
 
+/// The dense box of voxels of size h over [lo, hi] grown by `pad` (m), in OpenVDB's index space
+/// relative to `shift`; `first_voxel` gets the index-space coordinates of the box's voxel (0, 0, 0).
+/// phi is all zeros.
+DenseField dense_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& shift,
+                     double h, double pad, Eigen::Vector3i& first_voxel) {
   // OpenVDB puts voxel centres at integer index coordinates: world = h * ijk + shift.
   const auto first = [&](double x) { return static_cast<int>(std::floor(x / h)); };
   const auto last = [&](double x) { return static_cast<int>(std::ceil(x / h)); };
@@ -189,41 +179,54 @@ DenseField dense_field(const TriMesh& mesh, double h, double pad, bool with_dist
     throw StageError("fill", "voxel size " + std::to_string(h) + " m gives " + std::to_string(total) +
                                  " voxels; choose a larger voxel size");
   f.origin = shift + h * Eigen::Vector3d(i0, j0, k0);
-  const auto n = static_cast<std::size_t>(total);
-  f.phi.assign(n, 0.0f);
+  f.phi.assign(static_cast<std::size_t>(total), 0.0f);
+  first_voxel = Eigen::Vector3i(i0, j0, k0);
+  return f;
+}
 
-  // Closest surface point (dense-box index coordinates) and squared distance, voxel units;
-  // infinity = not known yet.
-  constexpr float kUnknown = std::numeric_limits<float>::infinity();
-  std::vector<Eigen::Vector3f> cp(n, Eigen::Vector3f::Zero());
-  std::vector<float> d2(n, kUnknown);
-  std::vector<std::uint8_t> inside(n, 0);
+/// Every voxel's sign from OpenVDB's grid and, with `with_distance`, the exact closest point of the
+/// band voxels from their closest triangle.
+ClosestPoints seed_from_band(const DenseField& f, const openvdb::FloatGrid& grid,
+                             const openvdb::Int32Grid& closest_tri, const IndexSpaceMesh& ism,
+                             const Eigen::Vector3i& first_voxel, bool with_distance) {
+  const int i0 = first_voxel.x(), j0 = first_voxel.y(), k0 = first_voxel.z();
+  const std::size_t n = f.phi.size();
+  ClosestPoints c;
+  c.cp.assign(n, Eigen::Vector3f::Zero());
+  c.d2.assign(n, kUnknown);
+  c.inside.assign(n, 0);
   const Eigen::Vector3d to_box(-i0, -j0, -k0);
-  {
-    const auto acc = grid->getConstAccessor();
-    const auto tri_acc = closest_tri->getConstAccessor();
-    for (int k = 0; k < f.nz; ++k)
-      for (int j = 0; j < f.ny; ++j)
-        for (int i = 0; i < f.nx; ++i) {
-          const openvdb::Coord ijk(i0 + i, j0 + j, k0 + k);
-          const std::size_t v = f.index(i, j, k);
-          float value = 0.0f;
-          const bool in_band = acc.probeValue(ijk, value);
-          inside[v] = value < 0.0f ? 1 : 0;
-          if (!in_band || !with_distance) continue;
-          const std::int32_t t = tri_acc.getValue(ijk);
-          if (t < 0) continue;
-          const auto tn = static_cast<std::size_t>(t);
-          const Eigen::Vector3d p(ijk.x(), ijk.y(), ijk.z());
-          const Eigen::Vector3d q =
-              closest_on_triangle(p, ism.vertex(tn, 0), ism.vertex(tn, 1), ism.vertex(tn, 2));
-          cp[v] = (q + to_box).cast<float>();
-          d2[v] = static_cast<float>((q - p).squaredNorm());
-        }
-  }
+  const auto acc = grid.getConstAccessor();
+  const auto tri_acc = closest_tri.getConstAccessor();
+  for (int k = 0; k < f.nz; ++k)
+    for (int j = 0; j < f.ny; ++j)
+      for (int i = 0; i < f.nx; ++i) {
+        const openvdb::Coord ijk(i0 + i, j0 + j, k0 + k);
+        const std::size_t v = f.index(i, j, k);
+        float value = 0.0f;
+        const bool in_band = acc.probeValue(ijk, value);
+        c.inside[v] = value < 0.0f ? 1 : 0;
+        if (!in_band || !with_distance) continue;
+        const std::int32_t t = tri_acc.getValue(ijk);
+        if (t < 0) continue;
+        const auto tn = static_cast<std::size_t>(t);
+        const Eigen::Vector3d p(ijk.x(), ijk.y(), ijk.z());
+        const Eigen::Vector3d q =
+            closest_on_triangle(p, ism.vertex(tn, 0), ism.vertex(tn, 1), ism.vertex(tn, 2));
+        c.cp[v] = (q + to_box).cast<float>();
+        c.d2[v] = static_cast<float>((q - p).squaredNorm());
+      }
+  return c;
+}
 
-  // Only interior voxels need a distance (candidates and gradients); outside the band the sign is
-  // all the quality measure reads.
+/// The raster sweeps of the vector distance transform over the interior voxels (see dense_field): the
+/// slices forward then backward, each taking from the previous slice and then sweeping its rows and
+/// columns both ways. Only interior voxels need a distance (candidates and gradients); outside the band
+/// the sign is all the quality measure reads.
+void sweep_interior(const DenseField& f, ClosestPoints& c) {
+  auto& cp = c.cp;
+  auto& d2 = c.d2;
+  const auto& inside = c.inside;
   const auto relax = [&](std::size_t v, const Eigen::Vector3f& p, std::size_t from) {
     if (d2[from] == kUnknown) return;
     const float e = (p - cp[from]).squaredNorm();
@@ -238,7 +241,6 @@ DenseField dense_field(const TriMesh& mesh, double h, double pad, bool with_dist
     return static_cast<std::size_t>(static_cast<std::ptrdiff_t>(v) + off);
   };
   for (const int dir : {+1, -1}) {
-    if (!with_distance) break;
     const int kb = dir > 0 ? 1 : f.nz - 2, ke = dir > 0 ? f.nz - 1 : 0;
     for (int k = kb; k != ke; k += dir) {
       // From the previous slice: its 9 neighbours.
@@ -271,22 +273,57 @@ DenseField dense_field(const TriMesh& mesh, double h, double pad, bool with_dist
       }
     }
   }
+}
 
+/// phi from the closest points (m, negative inside), and the interior voxel count.
+void store_phi(DenseField& f, const ClosestPoints& c) {
   std::int64_t interior = 0;
-  const float background = static_cast<float>(kBandVoxels * h);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (inside[v]) {
+  const float background = static_cast<float>(kBandVoxels * f.h);
+  for (std::size_t v = 0; v < f.phi.size(); ++v) {
+    if (c.inside[v]) {
       ++interior;
       // An interior voxel no sweep reached would be a cavity without band voxels: cannot happen on a
       // grid that resolves the surface, but keep the sign right if it does.
-      f.phi[v] =
-          d2[v] == kUnknown ? -background : -static_cast<float>(std::sqrt(static_cast<double>(d2[v])) * h);
+      f.phi[v] = c.d2[v] == kUnknown ? -background
+                                     : -static_cast<float>(std::sqrt(static_cast<double>(c.d2[v])) * f.h);
     } else {
-      f.phi[v] =
-          d2[v] == kUnknown ? background : static_cast<float>(std::sqrt(static_cast<double>(d2[v])) * h);
+      f.phi[v] = c.d2[v] == kUnknown ? background
+                                     : static_cast<float>(std::sqrt(static_cast<double>(c.d2[v])) * f.h);
     }
   }
   f.interior = interior;
+}
+
+/// Distance field of the mesh on voxels of size h over its bounding box grown by `pad` (m); with
+/// `with_distance` false only the sign is kept (phi = -+ band width), which is all a quality measure
+/// reads.
+///
+/// OpenVDB computes the sign everywhere and, in a narrow band, the closest triangle of each voxel.
+/// Asking it for the distance deep inside as well costs several times the narrow band (it grows the
+/// band one voxel layer per pass), so the interior is done here instead: every voxel inherits the
+/// closest surface point of a neighbour when that point is nearer (the vector distance transform of
+/// Danielsson, "Euclidean distance mapping", CGIP 14, 1980, in its 3-D raster form: two passes over
+/// the slices, each with forward and backward sweeps of rows and columns). The points are exact
+/// surface points, so the distance never falls below the true one and equals it except where the
+/// nearest point's information cannot travel through the 26-neighbourhood (rare, sub-voxel errors).
+DenseField dense_field(const TriMesh& mesh, double h, double pad, bool with_distance) {
+  init_openvdb();
+  const Eigen::Vector3d lo = mesh.V.colwise().minCoeff().transpose();
+  const Eigen::Vector3d hi = mesh.V.colwise().maxCoeff().transpose();
+  // Index space relative to the box centre: a scan in machine coordinates far from the origin keeps
+  // its detail, and index coordinates stay small.
+  const Eigen::Vector3d shift = 0.5 * (lo + hi);
+  const IndexSpaceMesh ism(mesh, shift, h);
+  const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
+  const openvdb::Int32Grid::Ptr closest_tri = openvdb::Int32Grid::create(-1);
+  const openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+      ism, *xform, kBandVoxels, kBandVoxels, 0, closest_tri.get());
+
+  Eigen::Vector3i first_voxel;
+  DenseField f = dense_box(lo, hi, shift, h, pad, first_voxel);
+  ClosestPoints c = seed_from_band(f, *grid, *closest_tri, ism, first_voxel, with_distance);
+  if (with_distance) sweep_interior(f, c);
+  store_phi(f, c);
   return f;
 }
 

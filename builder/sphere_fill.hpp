@@ -15,7 +15,8 @@ struct FillOptions {
   /// How far a sphere may reach outside the surface, as a fraction of its radius (0 = strictly
   /// inscribed; larger = smoother, fuller outline at the price of volume outside). Non-dimensional.
   /// Default 0: on the corm-sized ellipsoid (58 spheres) inscribed balls already cover 0.998 of the
-  /// volume with nothing outside, while 0.02 puts 4 % of the volume outside (issue 2 allows 3 %).
+  /// volume with nothing outside, while 0.02 puts 4 % of the volume outside (a filling may leave
+  /// at most 3 %).
   double overshoot = 0.0;
   double voxel_size = 0.0;  ///< m; 0 chooses largest extent / 120
 };

@@ -248,7 +248,7 @@ TEST(Clean, DamagedSphereIsRepaired) {
   CleanReport rep;
   const TriMesh c = clean_mesh(raw, CleanOptions{}, rep);
   expect_good(c, rep, "damaged sphere");
-  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));  // issue 2: volume within 2 %
+  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));  // the cleaned volume within 2 %
   // Faired hole patches and the remesh stay within 1 % of R of the true surface.
   EXPECT_LT(hausdorff_distance(c, ref), 0.01 * R);
   const auto& r = rep.repairs;
@@ -263,7 +263,7 @@ TEST(Clean, DamagedSphereIsRepaired) {
 }
 
 TEST(Clean, DamagedEllipsoidKeepsVolume) {
-  // Mother-corm half-axes (DESIGN.md: 64.26 x 64.46 x 83.01 mm).
+  // Mother-corm dimensions (paper 2.1.1, mean of 60 mother corms: 64.26 x 64.46 x 83.01 mm).
   const Eigen::Vector3d half(0.03213, 0.03223, 0.041505);
   const TriMesh unit = icosphere(4);
   TriMesh ref = unit;
@@ -273,10 +273,10 @@ TEST(Clean, DamagedEllipsoidKeepsVolume) {
   CleanReport rep;
   const TriMesh c = clean_mesh(raw, CleanOptions{}, rep);
   expect_good(c, rep, "damaged ellipsoid");
-  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));  // issue 2: volume within 2 %
+  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));        // the cleaned volume within 2 %
   EXPECT_LT(hausdorff_distance(c, ref), 0.01 * half.maxCoeff());  // shape kept to 1 % of the size
   const Eigen::Vector3d ext = (c.V.colwise().maxCoeff() - c.V.colwise().minCoeff()).transpose();
-  EXPECT_NEAR(ext.z(), 2 * half.z(), 1e-3);  // height within 1 mm (issue 2's dimension tolerance)
+  EXPECT_NEAR(ext.z(), 2 * half.z(), 1e-3);  // height within 1 mm, the dimension tolerance
 }
 
 TEST(Clean, TargetEdgeSetsResolution) {
@@ -352,7 +352,7 @@ TEST(CleanReal, PeachKeepsItsVolume) {
   CleanReport rep;
   const TriMesh c = clean_mesh(scan.mesh, CleanOptions{}, rep);
   expect_good(c, rep, "peach");
-  EXPECT_NEAR(volume(c) * 1e6, 117.2, 0.02 * 117.2);  // PROVENANCE.md: 117.2 cm^3, issue 2: 2 %
+  EXPECT_NEAR(volume(c) * 1e6, 117.2, 0.02 * 117.2);    // PROVENANCE.md: 117.2 cm^3, within 2 %
   EXPECT_LT(hausdorff_distance(c, scan.mesh), 0.5e-3);  // a closed scan moves < 0.5 mm
 }
 

@@ -1,5 +1,5 @@
 // Mass properties against closed forms: boxes (exact: the formulas are exact for polyhedra) and a fine
-// ellipsoid mesh (within the issue's 0.5 %); invariance under rigid motion; orientation sign.
+// ellipsoid mesh (within 0.5 %); invariance under rigid motion; orientation sign.
 #include "builder/mass_properties.hpp"
 
 #include <gtest/gtest.h>
@@ -73,13 +73,13 @@ TEST(MassProperties, TwoDisjointBoxesFollowTheParallelAxisTheorem) {
 
 TEST(MassProperties, FineEllipsoidMatchesClosedForm) {
   // Corm-like semi-axes (mm -> m). A 400 x 800 UV mesh is inscribed; its volume and moments fall
-  // short of the smooth ellipsoid by O((pi/400)^2) ~ 1e-4, well inside the issue's 0.5 % check.
+  // short of the smooth ellipsoid by O((pi/400)^2) ~ 1e-4, well inside the 0.5 % check.
   const double a = 0.0201, b = 0.0312, c = 0.0415;
   const pb::TriMesh mesh = pt::uv_ellipsoid(a, b, c, 400, 800);
   const pb::MassProperties mp = pb::mass_properties(mesh, kDensity);
   const double V = 4.0 / 3.0 * std::numbers::pi * a * b * c;
   const double m = kDensity * V;
-  constexpr double tol = 0.005;  // issue 2: volume and inertia within 0.5 % at fine resolution
+  constexpr double tol = 0.005;  // volume and inertia within 0.5 % at fine resolution
   EXPECT_NEAR(mp.volume, V, tol * V);
   EXPECT_NEAR(mp.mass, m, tol * m);
   // Centre at the origin to round-off relative to the size (the mesh is symmetric).

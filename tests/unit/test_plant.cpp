@@ -132,7 +132,7 @@ TEST(Plant, EveryOrganCarriesVolumeTimesDensityWithin0p1Percent) {
   for (std::size_t o = 0; o < P.organs.size(); ++o) {
     const Organ& g = P.organs[o];
     const double rho = b.model.find_material(g.material)->density;
-    // The organ's real mass is its volume times the material density (issue 4: within 0.1 %).
+    // The organ's real mass is its volume times the material density (within 0.1 %).
     EXPECT_NEAR(g.mass, g.volume * rho, 1e-3 * g.mass) << g.name;
     // What its particles carry, summed independently from the particle arrays.
     EXPECT_NEAR(carried[o], g.volume * rho, 1e-3 * g.mass) << g.name;

@@ -1,6 +1,6 @@
 // Recipe parsing: defaults are the paper's, units are converted at the door, and each bad recipe of
-// issue 4 (unknown key, a petiole taller than its leaf height, moisture above 100 %, a missing scan) is
-// an InputError whose `where` is "FILE:LINE" of the offending key.
+// the kinds a user makes (unknown key, a petiole taller than its leaf height, moisture above 100 %, a missing
+// scan) is an InputError whose `where` is "FILE:LINE" of the offending key.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -160,5 +160,5 @@ TEST(Recipe, ShippedRecipesParse) {
   EXPECT_EQ(r.mother.spheres, 58);
   EXPECT_EQ(r.mother.scan.filename(), "taro-mother-corm.stl");
   const LibraryPlan lib = parse_library(models / "library-example.toml");
-  EXPECT_GE(lib.entries.size(), 12u);  // issue 4: at least 12 models
+  EXPECT_GE(lib.entries.size(), 12u);  // the sample library expands to at least 12 models
 }

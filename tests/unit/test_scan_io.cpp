@@ -1,4 +1,4 @@
-// Scan import and mesh export: every bad-input error of issue 2 names the file, each format reads
+// Scan import and mesh export: every bad-input error names the file, each format reads
 // back what was written (positions and winding), and real scans load with their known sizes.
 #include "builder/scan_io.hpp"
 

@@ -1,4 +1,4 @@
-// Sphere filling and its quality measures: issue 2's acceptance check on a corm-sized ellipsoid,
+// Sphere filling and its quality measures: the acceptance check on a corm-sized ellipsoid,
 // closed-form cases (one sphere in a sphere, a box whose distance field is known exactly), the quality
 // measures on hand-made sphere sets, the options, and determinism.
 #include "builder/sphere_fill.hpp"
@@ -71,7 +71,7 @@ TEST(SphereFill, RotatedCormEllipsoidIsFilledAsWell) {
   const pb::TriMesh mesh = pt::rigidly_moved(pt::uv_ellipsoid(kA, kB, kC, 80, 160), pt::skew_rotation(),
                                              Eigen::Vector3d(0.1, 0.2, -0.3));
   const pb::FillResult r = pb::fill_spheres(mesh, pb::FillOptions{});
-  // Same acceptance as the aligned case (issue 2).
+  // Same acceptance as the aligned case.
   EXPECT_GE(r.quality.coverage, 0.90);
   EXPECT_LE(r.quality.outside_fraction, 0.03);
   EXPECT_LE(r.spheres.size(), 58u);

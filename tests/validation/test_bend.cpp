@@ -7,9 +7,9 @@
 //    load application.
 //  - The test is quasi-static: at the end of the loading the kinetic energy is below 1 % of the elastic
 //    energy, and the supports carry the nose load within 4 % (the rest: the damping drag on the segment
-//    sinking into the supports, a constant offset that leaves the slope alone); a 4 times slower loading gives
-//    the same modulus within 0.5 % (the model is rate-independent once inertia is negligible).
-//  - Calibration (issue 4): after `calibrate_bond_stiffness` the test gives the target modulus within
+//    sinking into the supports, a constant offset that leaves the slope alone); a 4 times slower loading
+//    gives the same modulus within 0.5 % (the model is rate-independent once inertia is negligible).
+//  - Calibration: after `calibrate_bond_stiffness` the test gives the target modulus within
 //    5 % for two particle sizes of the paper's main petiole (2.5 mm, one sphere across the 5 mm wall, and
 //    1.5 mm, two layers); E is to first order linear in S_n, so the proportional first step lands within
 //    10 % and at most 4 tests are needed; the two sizes need different stiffnesses (by more than 5 %).
