@@ -477,6 +477,45 @@ TriMesh to_trimesh(Mesh& m) {
   return out;
 }
 
+/// What PMP::orient_to_bound_a_volume needs, checked before each call: a closed surface, not empty,
+/// each of whose shells encloses some volume. CGAL leaves anything else undefined (it crashed on a
+/// shell of two faces back to back, which is what hole filling makes of a lone triangle, and on the
+/// empty mesh the self-intersection repair leaves of a surface that crosses itself everywhere), so
+/// such a surface is refused here, naming the step `after` which it was found. Fewer than 4 faces (a
+/// tetrahedron's) or a volume below 1e-9 of the cube of its bounding-box diagonal is no volume.
+void check_bounds_a_volume(Mesh& m, const std::string& after) {
+  const std::string fix = "the scan holds fragments rather than an organ's surface: re-export or re-scan it";
+  if (m.number_of_faces() == 0) throw StageError("orient", "no face is left " + after + "; " + fix);
+  if (!CGAL::is_closed(m))
+    throw StageError("orient", "the surface " + after + " is not closed, so it bounds no volume; " + fix);
+  auto fcc = m.add_property_map<FI, std::size_t>("f:shell", 0).first;
+  const std::size_t shells = PMP::connected_components(m, fcc);
+  std::vector<long> faces(shells, 0);
+  std::vector<double> volume(shells, 0.0);
+  std::vector<CGAL::Bbox_3> box(shells);
+  std::vector<P3> origin(shells);
+  for (FI f : m.faces()) {
+    const std::size_t c = fcc[f];
+    std::array<P3, 3> p;
+    int k = 0;
+    for (VI v : CGAL::vertices_around_face(m.halfedge(f), m)) p[static_cast<std::size_t>(k++)] = m.point(v);
+    if (faces[c]++ == 0) origin[c] = p[0];
+    box[c] += p[0].bbox() + p[1].bbox() + p[2].bbox();
+    volume[c] +=
+        CGAL::scalar_product(p[0] - origin[c], CGAL::cross_product(p[1] - origin[c], p[2] - origin[c])) / 6.0;
+  }
+  m.remove_property_map(fcc);
+  for (std::size_t c = 0; c < shells; ++c) {
+    const double diag =
+        std::sqrt(CGAL::square(box[c].xmax() - box[c].xmin()) + CGAL::square(box[c].ymax() - box[c].ymin()) +
+                  CGAL::square(box[c].zmax() - box[c].zmin()));
+    if (faces[c] < 4 || !(std::abs(volume[c]) > 1e-9 * diag * diag * diag))
+      throw StageError("orient", "a closed piece of " + std::to_string(faces[c]) + " faces (of " +
+                                     std::to_string(m.number_of_faces()) + ") " + after +
+                                     " bounds no volume; " + fix);
+  }
+}
+
 double largest_extent(const std::vector<P3>& pts) {
   if (pts.empty()) return 0.0;
   const CGAL::Bbox_3 b = CGAL::bbox_3(pts.begin(), pts.end());
@@ -503,6 +542,10 @@ void final_checks(Mesh& m, CleanReport& report, const std::string& stage) {
 TriMesh clean_mesh(const TriMesh& raw, const CleanOptions& opt, CleanReport& report) {
   if (raw.F.rows() == 0) throw StageError("clean", "the input has no faces (a point cloud: reconstruct it first)");
   if (raw.F.minCoeff() < 0 || raw.F.maxCoeff() >= raw.V.rows()) throw StageError("clean", "a face refers to a missing vertex");
+  if (raw.F.rows() < 4)
+    throw StageError("clean",
+                     "the surface has " + std::to_string(raw.F.rows()) +
+                         " faces, fewer than the 4 of the smallest closed surface; give the whole scan");
   auto& r = report.repairs;
   auto t0 = std::chrono::steady_clock::now();
   auto lap = [&](const char* step) {
@@ -550,11 +593,13 @@ TriMesh clean_mesh(const TriMesh& raw, const CleanOptions& opt, CleanReport& rep
   r["holes_filled"] = fill_holes(m);
   lap("fill_holes");
 
+  check_bounds_a_volume(m, "after hole filling");
   PMP::orient_to_bound_a_volume(m);
   r["faces_reoriented"] = count_reoriented(m, raw);
   lap("orient");
 
   r["self_intersections_removed"] = remove_self_intersections(m, opt.island_fraction, true);
+  check_bounds_a_volume(m, "after removing self-intersections");
   PMP::orient_to_bound_a_volume(m);  // patches refilled by the repair follow their rim; recheck
   lap("self_intersections");
 
@@ -576,6 +621,7 @@ TriMesh clean_mesh(const TriMesh& raw, const CleanOptions& opt, CleanReport& rep
 
   // Remeshing a thin part can let two sheets touch; repair locally (the CGAL pass would re-smooth).
   r["self_intersections_removed"] += remove_self_intersections(m, opt.island_fraction, false);
+  check_bounds_a_volume(m, "after remeshing");
   if (!PMP::is_outward_oriented(m)) PMP::orient_to_bound_a_volume(m);
   lap("self_intersections");
 

@@ -21,10 +21,13 @@ double peak_rss_mib() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+/// Runs the stages of one scan, timed; a stage that cannot reach its guarantee says which scan it was
+/// working on (the stage's own message knows only the mesh).
 class Stages {
  public:
-  Stages(std::vector<StageTiming>& out, const std::function<void(const std::string&)>& progress)
-      : out_(out), progress_(progress) {}
+  Stages(std::vector<StageTiming>& out, const std::function<void(const std::string&)>& progress,
+         const std::filesystem::path& scan)
+      : out_(out), progress_(progress), scan_(scan) {}
   template <class F>
   auto run(const std::string& name, F&& f) {
     if (progress_) progress_(name);
@@ -33,19 +36,25 @@ class Stages {
       out_.push_back({name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                       peak_rss_mib()});
     };
-    if constexpr (std::is_void_v<decltype(f())>) {
-      f();
-      finish();
-    } else {
-      auto r = f();
-      finish();
-      return r;
+    try {
+      if constexpr (std::is_void_v<decltype(f())>) {
+        f();
+        finish();
+      } else {
+        auto r = f();
+        finish();
+        return r;
+      }
+    } catch (const StageError& e) {
+      const std::string why = std::string(e.what()).substr(e.stage().size() + 2);  // what() is "stage: why"
+      throw StageError(scan_.string() + ": " + e.stage(), why);
     }
   }
 
  private:
   std::vector<StageTiming>& out_;
   const std::function<void(const std::string&)>& progress_;
+  const std::filesystem::path& scan_;
 };
 
 }  // namespace
@@ -78,7 +87,7 @@ MeshToModelResult mesh_to_model(const std::filesystem::path& scan, const MeshToM
   validate(opt);
   MeshToModelResult res;
   auto& rep = res.report;
-  Stages stages(rep.timings, progress);
+  Stages stages(rep.timings, progress, scan);
 
   std::string warning;
   ImportedScan in = stages.run("import", [&] { return import_scan(scan, opt.unit, opt.unit_given, &warning); });

@@ -3,10 +3,13 @@
 // Rationale: every scan enters the project here, so this is where bad input is caught and where the
 // file's unit becomes metres (SI inside, units converted at the door). assimp parses the
 // mesh formats (STL ascii/binary, OBJ, PLY, OFF); it also returns PLY files without faces (e.g. the
-// Stanford `range_grid` scans) as a point mesh, which we keep as a point cloud. Two checks are done
-// before assimp sees the file because assimp's own messages do not name the problem: a binary STL's
-// triangle count against the file size (a truncated download otherwise loads as a partial mesh), and
-// the format from the extension. The .xyz reader is ours (assimp has none).
+// Stanford `range_grid` scans) as a point mesh, which we keep as a point cloud. Some checks are done
+// before assimp sees the file, because assimp's own messages do not name the problem and a damaged
+// file can crash or hang it: the format from the extension; a binary STL's triangle count against the
+// file size (a truncated download otherwise loads as a partial mesh); an ascii STL's closing
+// "endsolid"; a PLY header read to its end_header, and every record it announces found in the data
+// (assimp asserts on an ascii PLY cut inside its vertex list and never returns from a header without
+// end_header). The .xyz reader is ours (assimp has none).
 //
 // The geometric sanity checks follow the order a user would fix them: non-finite coordinates, too
 // few points, a flat patch (PCA: smallest over largest singular value of the centred points), then the
@@ -53,6 +56,24 @@ std::string lower(std::string s) {
 
 // ---- STL pre-check ------------------------------------------------------------------------------
 
+/// An ascii STL ends with "endsolid": a file cut short (a partial download, a full disk) does not, and
+/// assimp would read its last facet from whatever the cut left.
+void check_ascii_stl_end(const fs::path& file, std::uintmax_t size) {
+  std::ifstream in(file, std::ios::binary);
+  const std::uintmax_t tail = std::min<std::uintmax_t>(size, 1024);
+  in.seekg(static_cast<std::streamoff>(size - tail));
+  std::string text(static_cast<std::size_t>(tail), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(tail));
+  text = lower(text);
+  const auto last = text.find_last_not_of(" \t\r\n");
+  const auto line = last == std::string::npos ? std::string::npos : text.find_last_of('\n', last);
+  const auto start = text.find_first_not_of(" \t\r", line == std::string::npos ? 0 : line + 1);
+  if (start == std::string::npos || text.compare(start, 8, "endsolid") != 0)
+    throw InputError(file.string(),
+                     "ascii STL cut short: it does not end with 'endsolid' (its last facet is incomplete)",
+                     "re-export or re-download the scan");
+}
+
 /// Decides ascii vs binary and checks a binary STL's length: 80-byte header, uint32 triangle count,
 /// then 50 bytes per triangle (12 floats + uint16 attribute).
 void check_stl(const fs::path& file, std::uintmax_t size) {
@@ -73,8 +94,11 @@ void check_stl(const fs::path& file, std::uintmax_t size) {
   // which is why the word "facet" (or an empty "endsolid") is required as well.
   const auto first = text.find_first_not_of(" \t\r\n");
   const bool solid = first != std::string::npos && lower(text.substr(first, 5)) == "solid";
-  if (solid && (lower(text).find("facet") != std::string::npos || lower(text).find("endsolid") != std::string::npos))
+  if (solid &&
+      (lower(text).find("facet") != std::string::npos || lower(text).find("endsolid") != std::string::npos)) {
+    check_ascii_stl_end(file, size);
     return;
+  }
   if (got < 84) {
     throw InputError(file.string(), "binary STL truncated: " + std::to_string(size) + " bytes, less than the 84-byte header",
                      "re-export or re-download the scan");
@@ -86,6 +110,207 @@ void check_stl(const fs::path& file, std::uintmax_t size) {
                      "re-export or re-download the scan");
   }
   // Longer than announced: some exporters pad; assimp reads the announced triangles.
+}
+
+// ---- PLY pre-check ------------------------------------------------------------------------------
+
+/// One element of a PLY header: its records and, per property, whether it is a list and the sizes in
+/// bytes of its (count and) value type.
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  struct Property {
+    bool list = false;
+    int count_bytes = 0, value_bytes = 0;
+  };
+  std::vector<Property> properties;
+};
+
+struct PlyHeader {
+  std::string format;  ///< "ascii", "binary_little_endian" or "binary_big_endian"
+  std::vector<PlyElement> elements;
+  std::uint64_t header_bytes = 0;  ///< up to and including the end_header line
+  long header_lines = 0;
+};
+
+/// Size in bytes of a PLY scalar type, 0 for an unknown name.
+int ply_type_bytes(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+/// "N vertex, M face": what a header announces, for messages.
+std::string ply_announced(const PlyHeader& h) {
+  std::string out;
+  for (const auto& e : h.elements) out += (out.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+  return out;
+}
+
+/// Reads the header up to end_header. A header that never ends (or runs into data) is refused here:
+/// assimp searches for end_header without a bound.
+PlyHeader read_ply_header(const fs::path& file, std::istream& in) {
+  PlyHeader h;
+  std::string line;
+  const auto bad = [&](const std::string& problem) {
+    throw InputError(file.string() + ":" + std::to_string(h.header_lines), problem,
+                     "re-export the scan; a PLY header is 'ply', 'format ...', element and property lines, "
+                     "then 'end_header'");
+  };
+  while (std::getline(in, line)) {
+    ++h.header_lines;
+    h.header_bytes += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (h.header_lines == 1) {
+      if (word != "ply") bad("not a PLY file: the first line is not 'ply'");
+      continue;
+    }
+    if (word == "end_header") {
+      if (h.format.empty()) bad("the PLY header has no format line");
+      return h;
+    }
+    if (word == "comment" || word == "obj_info" || word.empty()) continue;
+    if (word == "format") {
+      ls >> h.format;
+      if (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian")
+        bad("unknown PLY format '" + h.format + "'");
+    } else if (word == "element") {
+      PlyElement e;
+      long long count = -1;
+      if (!(ls >> e.name >> count) || count < 0) bad("unreadable element line '" + line + "'");
+      e.count = static_cast<std::uint64_t>(count);
+      h.elements.push_back(e);
+    } else if (word == "property") {
+      if (h.elements.empty()) bad("a property line before any element line");
+      PlyElement::Property p;
+      std::string type, count_type, name;
+      ls >> type;
+      p.list = type == "list";
+      if (p.list) ls >> count_type >> type;
+      ls >> name;
+      p.value_bytes = ply_type_bytes(type);
+      p.count_bytes = p.list ? ply_type_bytes(count_type) : 0;
+      if (name.empty() || p.value_bytes == 0 || (p.list && p.count_bytes == 0))
+        bad("unreadable property line '" + line + "'");
+      h.elements.back().properties.push_back(p);
+    } else {
+      bad("the PLY header has no end_header line before '" + line.substr(0, 40) + "'");
+    }
+  }
+  bad("the PLY header has no end_header line");
+  return h;  // not reached: bad() throws
+}
+
+/// Every record of an ascii PLY on its own line, with the values its properties call for (a list's
+/// count, then that many values), and no line more than the header announces.
+void check_ply_ascii(const fs::path& file, std::istream& in, const PlyHeader& h) {
+  long lineno = h.header_lines;
+  std::string line;
+  const auto cut = [&](const PlyElement& e, std::uint64_t r) {
+    throw InputError(file.string(),
+                     "ascii PLY cut short: the data ends at " + e.name + " record " + std::to_string(r + 1) +
+                         " of " + std::to_string(e.count) + " (the header announces " + ply_announced(h) +
+                         ")",
+                     "re-export or re-download the scan");
+  };
+  const auto next_line = [&]() {
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (line.find_first_not_of(" \t\r") != std::string::npos) return true;
+    }
+    return false;
+  };
+  for (const auto& e : h.elements)
+    for (std::uint64_t r = 0; r < e.count; ++r) {
+      if (!next_line()) cut(e, r);
+      std::istringstream ls(line);
+      std::string tok;
+      bool ok = true;
+      for (const auto& p : e.properties) {
+        long long n = 1;
+        if (p.list) {
+          char* end = nullptr;
+          ok = ok && (ls >> tok) && (n = std::strtoll(tok.c_str(), &end, 10), *end == '\0' && n >= 0);
+        }
+        for (long long k = 0; ok && k < n; ++k) ok = static_cast<bool>(ls >> tok);
+      }
+      if (ok && !(ls >> tok)) continue;
+      if (in.eof()) cut(e, r);  // the last line, without its end: cut inside it
+      throw InputError(file.string() + ":" + std::to_string(lineno),
+                       "the line is not a " + e.name + " record as the PLY header describes it ('" +
+                           line.substr(0, 60) + "'): a line is damaged, missing or duplicated",
+                       "re-export or re-download the scan");
+    }
+  if (next_line())
+    throw InputError(file.string() + ":" + std::to_string(lineno),
+                     "data after the last record the PLY header announces (" + ply_announced(h) +
+                         "): a line is duplicated or the counts are wrong",
+                     "re-export the scan");
+}
+
+/// A binary PLY's records fit in the file: fixed-size properties by their size, lists by the count
+/// each record stores. The stream stands just after the header.
+void check_ply_binary(const fs::path& file, std::istream& in, const PlyHeader& h, std::uintmax_t size) {
+  const bool big = h.format == "binary_big_endian";
+  const std::uint64_t data = size - std::min<std::uint64_t>(size, h.header_bytes);
+  std::uint64_t pos = 0;
+  const auto cut = [&](const PlyElement& e, std::uint64_t r) {
+    throw InputError(file.string(),
+                     "binary PLY cut short: its " + std::to_string(size) + " bytes end inside " + e.name +
+                         " record " + std::to_string(r + 1) + " of " + std::to_string(e.count) +
+                         " (the header announces " + ply_announced(h) + ")",
+                     "re-export or re-download the scan");
+  };
+  for (const auto& e : h.elements) {
+    std::uint64_t fixed = 0;
+    bool lists = false;
+    for (const auto& p : e.properties) {
+      fixed += static_cast<std::uint64_t>(p.list ? p.count_bytes : p.value_bytes);
+      lists = lists || p.list;
+    }
+    if (!lists) {  // all records at once
+      if (fixed > 0 && (data - pos) / fixed < e.count) cut(e, (data - pos) / fixed);
+      pos += fixed * e.count;
+      in.seekg(static_cast<std::streamoff>(h.header_bytes + pos));
+      continue;
+    }
+    std::array<unsigned char, 8> b{};
+    for (std::uint64_t r = 0; r < e.count; ++r)
+      for (const auto& p : e.properties) {
+        const auto count_bytes = static_cast<std::uint64_t>(p.count_bytes);
+        const auto value_bytes = static_cast<std::uint64_t>(p.value_bytes);
+        if (!p.list) {
+          if (data - pos < value_bytes) cut(e, r);
+          in.ignore(static_cast<std::streamsize>(value_bytes));
+          pos += value_bytes;
+          continue;
+        }
+        if (data - pos < count_bytes) cut(e, r);
+        in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(count_bytes));
+        std::uint64_t n = 0;
+        for (std::uint64_t k = 0; k < count_bytes; ++k) n = (n << 8) | b[big ? k : count_bytes - 1 - k];
+        pos += count_bytes;
+        if ((data - pos) / value_bytes < n) cut(e, r);
+        in.ignore(static_cast<std::streamsize>(n * value_bytes));
+        pos += n * value_bytes;
+      }
+  }
+}
+
+/// The PLY header is read and the data checked against it before assimp sees the file: assimp asserts
+/// on an ascii file cut inside its vertex list and searches without end for a missing end_header.
+void check_ply(const fs::path& file, std::uintmax_t size) {
+  std::ifstream in(file, std::ios::binary);
+  const PlyHeader h = read_ply_header(file, in);
+  if (h.format == "ascii")
+    check_ply_ascii(file, in, h);
+  else
+    check_ply_binary(file, in, h, size);
 }
 
 // ---- .xyz point clouds --------------------------------------------------------------------------
@@ -336,6 +561,7 @@ ImportedScan import_scan(const fs::path& file, LengthUnit unit, bool unit_given,
     read_xyz(file, c.pts, c.nrm);
   } else {
     if (ext == "stl") check_stl(file, size);
+    if (ext == "ply") check_ply(file, size);
     read_with_assimp(file, ext, c);
   }
   if (c.pts.empty()) throw InputError(file.string(), "no vertices in the file", "re-export the scan");

@@ -305,6 +305,46 @@ TEST(Clean, PointCloudIsRefused) {
   EXPECT_THROW(clean_mesh(cloud, CleanOptions{}, rep), plantdem::StageError);  // reconstruct first
 }
 
+// Surfaces that bound no volume (synthetic, made here): a scan cut down to a few facets, or a lone
+// triangle beside a closed shell, are refused with a StageError before the mesh is oriented; orienting
+// them had crashed.
+TEST(Clean, TooFewFacesAreRefused) {
+  TriMesh two;  // two separate facets, as an ascii STL cut after its second facet
+  two.V.resize(6, 3);
+  two.V << 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0, 0.02, 0, 0.005, 0.03, 0, 0.005, 0.02, 0.01, 0.01;
+  two.F.resize(2, 3);
+  two.F << 0, 1, 2, 3, 4, 5;
+  CleanReport rep;
+  try {
+    (void)clean_mesh(two, CleanOptions{}, rep);
+    ADD_FAILURE() << "two facets were cleaned";
+  } catch (const plantdem::StageError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 faces"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Clean, ShellThatBoundsNoVolumeIsRefusedBeforeOrienting) {
+  TriMesh m = icosphere(1);  // 80 faces on the unit sphere, scaled to 20 mm
+  m.V *= 0.020;
+  const Eigen::Index nv = m.V.rows(), nf = m.F.rows();
+  m.V.conservativeResize(nv + 3, 3);
+  m.V.row(nv) << 0.05, 0, 0;
+  m.V.row(nv + 1) << 0.06, 0, 0;
+  m.V.row(nv + 2) << 0.05, 0.01, 0;
+  m.F.conservativeResize(nf + 1, 3);
+  m.F.row(nf) << static_cast<int>(nv), static_cast<int>(nv) + 1, static_cast<int>(nv) + 2;
+  CleanOptions opt;
+  opt.island_fraction = 0.0;  // keep the lone triangle: hole filling closes it into a flat shell
+  CleanReport rep;
+  try {
+    (void)clean_mesh(m, opt, rep);
+    ADD_FAILURE() << "a flat shell was oriented";
+  } catch (const plantdem::StageError& e) {
+    EXPECT_EQ(e.stage(), "orient") << e.what();
+    EXPECT_NE(std::string(e.what()).find("bounds no volume"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Clean, LargeScanIsCleaned) {
   // 4 n (n - 1) = 204,480 faces at n = 226, exploded like an STL (613k vertices to merge). Its speed is
   // measured by bench/bench_mesh_to_model, not here.

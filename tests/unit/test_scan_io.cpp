@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -327,6 +328,57 @@ TEST_F(ScanIo, WriteMeshErrorsLeaveNoFile) {
   EXPECT_THROW(write_mesh(file("out.ply"), broken), InputError);  // index past the last vertex
   EXPECT_THROW(write_mesh(file("missing_dir") / "out.stl", m), InputError);
   EXPECT_EQ(entries(), 0u);  // no output and no temporary after any of the failures
+}
+
+// ---- damaged files: refused before the importer sees them -----------------------------------------
+// Synthetic files made here from the icosahedron, cut or altered the way a partial download or a bad
+// export leaves a scan; each used to crash or hang the importer.
+
+TEST_F(ScanIo, PlyHeaderWithoutEndHeaderIsRejected) {
+  std::string text = ascii_ply(icosahedron(20.0));
+  text.erase(text.find("end_header\n"), 11);  // header runs straight into the vertex lines
+  write_text(file("noend.ply"), text);
+  expect_input_error(file("noend.ply"), "no end_header");
+  write_text(file("header_only.ply"), "ply\nformat ascii 1.0\nelement vertex 12\nproperty float x\n");
+  expect_input_error(file("header_only.ply"), "no end_header");
+}
+
+TEST_F(ScanIo, AsciiPlyCutInsideItsVertexListIsRejected) {
+  const std::string text = ascii_ply(icosahedron(20.0));
+  const auto header_end = text.find("end_header\n") + 11;
+  std::size_t cut = header_end;
+  for (int line = 0; line < 5; ++line) cut = text.find('\n', cut) + 1;
+  write_text(file("cut.ply"), text.substr(0, cut + 7));  // 5 vertices and a piece of the sixth line
+  expect_input_error(file("cut.ply"), "vertex record 6");
+  write_text(file("cut_at_line.ply"), text.substr(0, cut));  // 5 whole vertex lines of 12
+  expect_input_error(file("cut_at_line.ply"), "ascii PLY cut short");
+}
+
+TEST_F(ScanIo, AsciiPlyWithADuplicatedLineIsRejected) {
+  std::string text = ascii_ply(icosahedron(20.0));
+  const auto first = text.find("end_header\n") + 11;
+  const auto second = text.find('\n', first) + 1;
+  text.insert(second, text.substr(first, second - first));  // the first vertex line twice
+  write_text(file("dup.ply"), text);
+  expect_input_error(file("dup.ply"), "is not a face record");
+  std::string extra = ascii_ply(icosahedron(20.0)) + "3 0 1 2\n";  // one face more than announced
+  write_text(file("extra.ply"), extra);
+  expect_input_error(file("extra.ply"), "data after the last record");
+}
+
+TEST_F(ScanIo, BinaryPlyCutInsideItsFacesIsRejected) {
+  write_mesh(file("whole.ply"), icosahedron(0.020));
+  std::ifstream in(file("whole.ply"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write_text(file("cut.ply"), bytes.substr(0, bytes.size() - 20));  // the last face and a half missing
+  expect_input_error(file("cut.ply"), "binary PLY cut short");
+  EXPECT_NE(import_scan(file("whole.ply"), LengthUnit::mm, false).mesh.F.rows(), 0);  // the whole file reads
+}
+
+TEST_F(ScanIo, AsciiStlCutShortIsRejected) {
+  const std::string text = ascii_stl(icosahedron(20.0));
+  write_text(file("cut.stl"), text.substr(0, text.size() / 2));
+  expect_input_error(file("cut.stl"), "ascii STL cut short");
 }
 
 // ---- real scans ---------------------------------------------------------------------------------
