@@ -5,7 +5,7 @@ plantdem_add_test(NAME test_compare_cli LABELS e2e SOURCES test_compare_cli.cpp 
 add_dependencies(test_compare_cli plantdem)
 plantdem_add_test(NAME test_build_cli LABELS e2e SOURCES test_build_cli.cpp LIBS plantdem_io)
 add_dependencies(test_build_cli plantdem)
-# Pull experiment (issue 5): the quick configuration end to end; one settled bed shared by the tests.
+# Pull experiment: the quick configuration end to end; one settled bed shared by the tests.
 plantdem_add_test(NAME test_pull_quick LABELS e2e slow SOURCES test_pull_quick.cpp LIBS plantdem_pull plantdem_analysis
   TIMEOUT 1800)
 target_compile_definitions(test_pull_quick PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
@@ -18,23 +18,23 @@ plantdem_add_test(NAME test_pull_built_plant LABELS e2e slow SOURCES test_pull_b
   LIBS nlohmann_json::nlohmann_json TIMEOUT 1800)
 target_compile_definitions(test_pull_built_plant PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
 add_dependencies(test_pull_built_plant plantdem)
-# Virtual three-point bending and the bond calibration (issue 4).
+# Virtual three-point bending and the bond calibration.
 plantdem_add_test(NAME test_bend_cli LABELS e2e SOURCES test_bend_cli.cpp LIBS plantdem_io nlohmann_json::nlohmann_json)
 add_dependencies(test_bend_cli plantdem)
-# Pull-out force cross-check against LIGGGHTS (issue 5); skips the comparison without `liggghts`.
+# Pull-out force cross-check against LIGGGHTS; skips the comparison without `liggghts`.
 plantdem_add_test(NAME test_pull_liggghts LABELS e2e SOURCES test_pull_liggghts.cpp LIBS plantdem_crosscheck TIMEOUT 900)
 target_compile_definitions(test_pull_liggghts PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
-# Effects library (issue 6): `plantdem effects --json` lists every effect of the table.
+# Effects library: `plantdem effects --json` lists every effect of the table.
 plantdem_add_test(NAME test_effects_cli LABELS e2e SOURCES test_effects_cli.cpp LIBS plantdem_effects)
 add_dependencies(test_effects_cli plantdem)
-# Effects in the quick pull (issue 6): root anchorage raises the peak; the measurement chain filters only.
+# Effects in the quick pull: root anchorage raises the peak; the measurement chain filters only.
 plantdem_add_test(NAME test_pull_effects LABELS e2e slow SOURCES test_pull_effects.cpp LIBS plantdem_pull TIMEOUT 1800)
 target_compile_definitions(test_pull_effects PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
-# Pull run file (issue 5 "Output"): run.h5 snapshots with organs and the run.xdmf sidecar.
+# Pull run file: run.h5 snapshots with organs and the run.xdmf sidecar.
 plantdem_add_test(NAME test_pull_snapshots LABELS e2e slow SOURCES test_pull_snapshots.cpp
   LIBS plantdem_pull plantdem_io HDF5::HDF5 TIMEOUT 1800)
 target_compile_definitions(test_pull_snapshots PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
-# Calibration plans end to end on the closed-form surrogate (issue 7): resume, MPI farm = serial, bad plans.
+# Calibration plans end to end on the closed-form surrogate: resume, MPI farm = serial, bad plans.
 plantdem_add_test(NAME test_calibrate_cli LABELS e2e SOURCES test_calibrate_cli.cpp
   LIBS plantdem_calibration_core nlohmann_json::nlohmann_json)
 add_dependencies(test_calibrate_cli plantdem)
@@ -42,7 +42,7 @@ add_dependencies(test_calibrate_cli plantdem)
 plantdem_add_test(NAME test_calibrate_pull LABELS e2e slow SOURCES test_calibrate_pull.cpp LIBS plantdem_calibration
   TIMEOUT 3600)
 target_compile_definitions(test_calibrate_pull PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
-# Synthetic bench data with a hidden effect (issue 6): bad input refused before anything runs, and the
+# Synthetic bench data with a hidden effect: bad input refused before anything runs, and the
 # bench CSVs end to end (noise, offset, shift, seed) on one quick truth pull.
 plantdem_add_test(NAME test_synth_bench_errors LABELS e2e SOURCES test_synth_bench_errors.cpp LIBS plantdem_pull)
 add_dependencies(test_synth_bench_errors plantdem)
@@ -50,11 +50,11 @@ plantdem_add_test(NAME test_synth_bench_cli LABELS e2e slow SOURCES test_synth_b
   LIBS plantdem_pull plantdem_analysis TIMEOUT 1800)
 target_compile_definitions(test_synth_bench_cli PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
 add_dependencies(test_synth_bench_cli plantdem)
-# Diagnose, add-effect and history (issue 6): bad input before any pull; the ledger printed and plotted.
+# Diagnose, add-effect and history: bad input before any pull; the ledger printed and plotted.
 plantdem_add_test(NAME test_diagnose_cli LABELS e2e SOURCES test_diagnose_cli.cpp
   LIBS plantdem_diagnosis plantdem_pull plantdem_io nlohmann_json::nlohmann_json)
 add_dependencies(test_diagnose_cli plantdem)
-# Data with a hidden effect (issue 6): synth-bench, diagnose and add-effect end to end on the quick
+# Data with a hidden effect: synth-bench, diagnose and add-effect end to end on the quick
 # configuration; one pull cache shared by every case.
 plantdem_add_test(NAME test_hidden_effect LABELS e2e slow SOURCES test_hidden_effect.cpp
   LIBS plantdem_pull plantdem_io nlohmann_json::nlohmann_json TIMEOUT 7200)
