@@ -248,7 +248,7 @@ TEST(Clean, DamagedSphereIsRepaired) {
   CleanReport rep;
   const TriMesh c = clean_mesh(raw, CleanOptions{}, rep);
   expect_good(c, rep, "damaged sphere");
-  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));  // issue 2: volume within 2 %
+  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));  // the cleaned volume within 2 %
   // Faired hole patches and the remesh stay within 1 % of R of the true surface.
   EXPECT_LT(hausdorff_distance(c, ref), 0.01 * R);
   const auto& r = rep.repairs;
@@ -263,7 +263,7 @@ TEST(Clean, DamagedSphereIsRepaired) {
 }
 
 TEST(Clean, DamagedEllipsoidKeepsVolume) {
-  // Mother-corm half-axes (DESIGN.md: 64.26 x 64.46 x 83.01 mm).
+  // Mother-corm dimensions (paper 2.1.1, mean of 60 mother corms: 64.26 x 64.46 x 83.01 mm).
   const Eigen::Vector3d half(0.03213, 0.03223, 0.041505);
   const TriMesh unit = icosphere(4);
   TriMesh ref = unit;
@@ -273,10 +273,10 @@ TEST(Clean, DamagedEllipsoidKeepsVolume) {
   CleanReport rep;
   const TriMesh c = clean_mesh(raw, CleanOptions{}, rep);
   expect_good(c, rep, "damaged ellipsoid");
-  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));  // issue 2: volume within 2 %
+  EXPECT_NEAR(volume(c), volume(ref), 0.02 * volume(ref));        // the cleaned volume within 2 %
   EXPECT_LT(hausdorff_distance(c, ref), 0.01 * half.maxCoeff());  // shape kept to 1 % of the size
   const Eigen::Vector3d ext = (c.V.colwise().maxCoeff() - c.V.colwise().minCoeff()).transpose();
-  EXPECT_NEAR(ext.z(), 2 * half.z(), 1e-3);  // height within 1 mm (issue 2's dimension tolerance)
+  EXPECT_NEAR(ext.z(), 2 * half.z(), 1e-3);  // height within 1 mm, the dimension tolerance
 }
 
 TEST(Clean, TargetEdgeSetsResolution) {
@@ -303,6 +303,46 @@ TEST(Clean, PointCloudIsRefused) {
   cloud.V = icosphere(2).V;
   CleanReport rep;
   EXPECT_THROW(clean_mesh(cloud, CleanOptions{}, rep), plantdem::StageError);  // reconstruct first
+}
+
+// Surfaces that bound no volume (synthetic, made here): a scan cut down to a few facets, or a lone
+// triangle beside a closed shell, are refused with a StageError before the mesh is oriented; orienting
+// them had crashed.
+TEST(Clean, TooFewFacesAreRefused) {
+  TriMesh two;  // two separate facets, as an ascii STL cut after its second facet
+  two.V.resize(6, 3);
+  two.V << 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0, 0.02, 0, 0.005, 0.03, 0, 0.005, 0.02, 0.01, 0.01;
+  two.F.resize(2, 3);
+  two.F << 0, 1, 2, 3, 4, 5;
+  CleanReport rep;
+  try {
+    (void)clean_mesh(two, CleanOptions{}, rep);
+    ADD_FAILURE() << "two facets were cleaned";
+  } catch (const plantdem::StageError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 faces"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Clean, ShellThatBoundsNoVolumeIsRefusedBeforeOrienting) {
+  TriMesh m = icosphere(1);  // 80 faces on the unit sphere, scaled to 20 mm
+  m.V *= 0.020;
+  const Eigen::Index nv = m.V.rows(), nf = m.F.rows();
+  m.V.conservativeResize(nv + 3, 3);
+  m.V.row(nv) << 0.05, 0, 0;
+  m.V.row(nv + 1) << 0.06, 0, 0;
+  m.V.row(nv + 2) << 0.05, 0.01, 0;
+  m.F.conservativeResize(nf + 1, 3);
+  m.F.row(nf) << static_cast<int>(nv), static_cast<int>(nv) + 1, static_cast<int>(nv) + 2;
+  CleanOptions opt;
+  opt.island_fraction = 0.0;  // keep the lone triangle: hole filling closes it into a flat shell
+  CleanReport rep;
+  try {
+    (void)clean_mesh(m, opt, rep);
+    ADD_FAILURE() << "a flat shell was oriented";
+  } catch (const plantdem::StageError& e) {
+    EXPECT_EQ(e.stage(), "orient") << e.what();
+    EXPECT_NE(std::string(e.what()).find("bounds no volume"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Clean, LargeScanIsCleaned) {
@@ -352,7 +392,7 @@ TEST(CleanReal, PeachKeepsItsVolume) {
   CleanReport rep;
   const TriMesh c = clean_mesh(scan.mesh, CleanOptions{}, rep);
   expect_good(c, rep, "peach");
-  EXPECT_NEAR(volume(c) * 1e6, 117.2, 0.02 * 117.2);  // PROVENANCE.md: 117.2 cm^3, issue 2: 2 %
+  EXPECT_NEAR(volume(c) * 1e6, 117.2, 0.02 * 117.2);    // PROVENANCE.md: 117.2 cm^3, within 2 %
   EXPECT_LT(hausdorff_distance(c, scan.mesh), 0.5e-3);  // a closed scan moves < 0.5 mm
 }
 
