@@ -21,7 +21,7 @@ plantdem_add_test(NAME test_mesh_geometry LABELS unit SOURCES test_mesh_geometry
 plantdem_add_test(NAME test_pull LABELS unit SOURCES test_pull.cpp LIBS plantdem_pull)
 plantdem_add_test(NAME test_effects LABELS unit SOURCES test_effects.cpp LIBS plantdem_effects plantdem_analysis)
 plantdem_add_test(NAME test_simulate LABELS unit SOURCES test_simulate.cpp LIBS plantdem_pull)
-# Calibration plans, methods, identifiability and resume on the closed-form surrogate (issue 7).
+# Calibration plans, methods, identifiability and resume on the closed-form surrogate.
 plantdem_add_test(NAME test_calibration LABELS unit SOURCES test_calibration.cpp LIBS plantdem_calibration_core)
-# Diagnosis, add-effect's calibration and the ledger on closed-form curves (issue 6).
+# Diagnosis, add-effect's calibration and the ledger on closed-form curves.
 plantdem_add_test(NAME test_diagnosis LABELS unit SOURCES test_diagnosis.cpp LIBS plantdem_diagnosis)

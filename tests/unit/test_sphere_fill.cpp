@@ -47,7 +47,7 @@ TEST(SphereFill, CormEllipsoidWith58SpheresMeetsIssueAcceptance) {
             << q.outside_fraction << ", union/volume " << q.union_volume_ratio << ", gap mean "
             << q.gap_mean * 1e3 << " mm, gap p95 " << q.gap_p95 * 1e3 << " mm\n";
 
-  // Issue 2, checks: coverage >= 0.90 and outside_fraction <= 0.03 with 58 spheres.
+  // The fill's guarantee: coverage >= 0.90 and outside_fraction <= 0.03 with 58 spheres (the paper's count).
   EXPECT_GE(q.coverage, 0.90);
   EXPECT_LE(q.outside_fraction, 0.03);
   EXPECT_NEAR(q.union_volume_ratio, q.coverage + q.outside_fraction, 1e-12);  // same voxel counts
