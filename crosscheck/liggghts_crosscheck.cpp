@@ -2,7 +2,6 @@
 #include "solver/find_program.hpp"
 #include "crosscheck/liggghts_crosscheck.hpp"
 
-#include <omp.h>
 #include <unistd.h>
 #include <algorithm>
 #include <charconv>
@@ -404,7 +403,7 @@ ForceCurve run_plantdem_crosscheck(const Model& corm_plant, const CrosscheckBed&
   const auto t0 = std::chrono::steady_clock::now();
   dem::World w(world_settings(plan));
   const std::vector<int> corm = build_world(w, corm_plant, bed);
-  if (spec.threads > 0) omp_set_num_threads(spec.threads);
+  w.set_threads(spec.threads);
   w.initialize();
   w.run_steps(plan.relax_steps);
   auto& p = w.particles_mutable();

@@ -2,7 +2,6 @@
 // protocol, the sensors and the checks, and pull_run.hpp for the run phase by phase.
 #include "pull/protocol.hpp"
 
-#include <omp.h>
 
 #include <cmath>
 #include <filesystem>
@@ -81,7 +80,6 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s,
 PullResult run_pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, const PullSpec& spec,
                     const std::string& model_where, const Progress& progress) {
   validate_pull(plant, cfg, spec, model_where);
-  if (spec.threads > 0) omp_set_num_threads(spec.threads);
   Pull pull(plant, bed, cfg, spec, model_where, progress);
   return pull.run();
 }

@@ -71,7 +71,7 @@ struct PullSpec {
   double hang_time = 0.1;         ///< s, pulling after detachment (hanging weight)
   double max_time = 0.0;          ///< s, simulated; 0: derived from the depth and the speed
   double sample_interval = 0.001; ///< s, CSV rows (1000 Hz)
-  int threads = 1;                ///< OpenMP threads of this run (0: leave the OpenMP default)
+  int threads = 1;                ///< threads of this run's world (0: the cores OpenMP reports; World::set_threads)
   /// Run folder of run.h5 (sensor series and particle snapshots) and run.xdmf; empty: neither written.
   std::string run_dir;
   double snapshot_interval = 0.005;  ///< s, between particle snapshots in run.h5 (0: none)

@@ -48,6 +48,7 @@ Pull::Pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, cons
       off_(bed.plant_offset),
       surface_(bed.plant_offset.z()),
       w_(world_settings(cfg)) {
+  w_.set_threads(spec.threads);
   res_.spec = spec;
   res_.config = cfg.name;
   res_.surface = bed.plant_offset.z();

@@ -1,7 +1,6 @@
 // Soil bin generation, settling and the bed cache; see soil_bed.hpp for the rationale.
 #include "pull/soil_bed.hpp"
 
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -492,7 +491,6 @@ void meet_the_surface(Settling& settling, const std::vector<int>& plant_idx, con
 
 SettledBed prepare_bed(const Model& plant, const BinConfig& cfg, const fs::path& cache_dir,
                        const std::string& where, const Progress& progress, int threads) {
-  if (threads > 0) omp_set_num_threads(threads);
   const Progress say = [&](const std::string& s) {
     if (progress) progress(s);
   };
@@ -520,6 +518,7 @@ SettledBed prepare_bed(const Model& plant, const BinConfig& cfg, const fs::path&
   std::vector<double> sr;
   place_soil(plant, cfg, bed.plant_offset, count, sx, sr);
   dem::World w(settle_settings(plant, cfg));
+  w.set_threads(threads);
   int first = 0;
   const std::vector<int> plant_idx = fill_settle_world(w, plant, cfg, bed.plant_offset, sx, sr, where, first);
   say("soil bed " + bed.key + ": settling " + std::to_string(count) + " spheres around " +

@@ -117,7 +117,7 @@ int soil_count(const Model& plant, const BinConfig& cfg);
 std::string bed_key(const Model& plant, const BinConfig& cfg);
 
 /// Loads the bed of these inputs from `cache_dir`, or generates, settles and stores it there, on
-/// `threads` OpenMP threads (0: the OpenMP default).
+/// `threads` threads of the settling world (0: the cores OpenMP reports; World::set_threads).
 SettledBed prepare_bed(const Model& plant, const BinConfig& cfg, const std::filesystem::path& cache_dir,
                        const std::string& where, const Progress& progress = {}, int threads = 1);
 
