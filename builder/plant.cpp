@@ -20,7 +20,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <numeric>
 
@@ -29,6 +28,7 @@
 #include "builder/petiole_bundle.hpp"
 #include "builder/plant_physics.hpp"
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::builder {
 
@@ -409,9 +409,7 @@ std::string model_fingerprint(const Model& m) {
     str(c.template_name), str(c.organ), vec(c.position), d(c.orientation.w()), d(c.orientation.x()), d(c.orientation.y()), d(c.orientation.z());
   for (const auto& k : p.bond_kinds) str(k.name), d(k.normal_stiffness), d(k.shear_stiffness), d(k.normal_strength), d(k.shear_strength);
   for (const auto& b : p.bonds) i(b.i), i(b.j), d(b.radius), i(b.kind);
-  char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-  return out;
+  return support::hex64(h);
 }
 
 }  // namespace plantdem::builder

@@ -282,9 +282,7 @@ std::string bed_key(const Model& plant, const BinConfig& cfg) {
   for (const PlantParticle& q : plant.plant.particles)
     o << "p " << g(q.position.x()) << ' ' << g(q.position.y()) << ' ' << g(q.position.z()) << ' '
       << g(q.radius) << ' ' << g(q.contact_radius) << ' ' << q.organ << '\n';
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(o.str())));
-  return buf;
+  return support::hex64(fnv1a(o.str()));
 }
 
 double measure_surface(const std::vector<Vec3>& x, const std::vector<double>& r, const TroughSpec& t) {

@@ -7,6 +7,7 @@
 //   value written with `exact()` reads back to the same double.
 // - The printf form is kept (not iostreams) because a format such as "%.4g" or "%.3f" is what callers
 //   mean, and it does not depend on a stream's locale or sticky flags.
+#include <cstdint>
 #include <string>
 
 namespace plantdem::support {
@@ -17,6 +18,9 @@ std::string format_number(const char* f, double v);
 
 /// Six significant digits ("%.6g"): the default for a value quoted in a message.
 inline std::string num(double v) { return format_number("%.6g", v); }
+
+/// Sixteen hex digits, zero-padded ("00ab..."): hashes and keys in file names and JSON.
+std::string hex64(std::uint64_t v);
 
 /// Seventeen significant digits ("%.17g"): a double that reads back bit for bit (files, cache keys).
 inline std::string exact(double v) { return format_number("%.17g", v); }

@@ -2,7 +2,6 @@
 #include "tools/plant_job.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <ctime>
 
 #include "builder/plant.hpp"
@@ -13,6 +12,7 @@
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
 #include "solver/io/sphere_export.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::tools {
 
@@ -117,9 +117,7 @@ void write_model_files(const PlantJob& job, const Model& model) {
 std::string text_hash(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
-  char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-  return out;
+  return support::hex64(h);
 }
 
 json run_plant_job(const PlantJob& job, const std::function<void(const std::string&)>& progress) {

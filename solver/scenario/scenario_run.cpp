@@ -792,9 +792,7 @@ std::string summary_json(const RunSummary& s) {
   j["snapshots"] = s.snapshots;
   j["checkpoints"] = s.checkpoints;
   j["resumed"] = s.resumed;
-  char hash[24];
-  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(s.state_hash));
-  j["state_hash"] = hash;
+  j["state_hash"] = support::hex64(s.state_hash);
   j["energies"] = {{"kinetic_translational_J", s.energies.kinetic_translational},
                    {"kinetic_rotational_J", s.energies.kinetic_rotational},
                    {"elastic_contact_J", s.energies.elastic_contact},
