@@ -17,7 +17,7 @@ target_link_libraries(plantdem_builder
   PRIVATE plantdem_warnings)
 
 # Plant assembly: recipe (TOML), petiole bundles, bond formation, the whole plant, exports.
-# toml++ stays inside recipe.cpp.
+# toml++ stays inside recipe.cpp, which reads through the strict TOML tables of plantdem_support_toml.
 add_library(plantdem_plant
   recipe.cpp
   corm_template.cpp
@@ -29,7 +29,7 @@ add_library(plantdem_plant
 )
 target_link_libraries(plantdem_plant
   PUBLIC plantdem_builder plantdem_io plantdem_solver
-  PRIVATE tomlplusplus::tomlplusplus plantdem_warnings)
+  PRIVATE plantdem_support_toml plantdem_warnings)
 
 # The virtual three-point bending test of a petiole segment and the bond calibration against it:
 # runs the solver and the modulus fit, so it sits in its own library beside the plant assembly.

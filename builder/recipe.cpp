@@ -3,8 +3,9 @@
 // Rationale.
 // - Units are converted at the door: every key carries its unit in its name (_mm, _cm, _deg, _percent,
 //   _g, _kg_m3, _pa, _n_m3) and the structs hold SI.
-// - Every table is read through a Section that records the keys it was asked for; whatever remains is
-//   an unknown key, reported with its line. A typo therefore never silently falls back to a default.
+// - Every table is read through a strict TOML table that records the keys it was asked for; whatever
+//   remains is an unknown key, reported with its line. A typo therefore never silently falls back to a
+//   default.
 // - Every error names "FILE:LINE" of the offending key (toml++ keeps source regions). A library applies
 //   its [vary] values to a fresh parse of the base recipe; copied TOML nodes lose their source region,
 //   so the library passes the line of each varied value alongside, and errors caused by a varied value
@@ -20,11 +21,11 @@
 #include <cstdio>
 #include <functional>
 #include <optional>
-#include <set>
 #include <sstream>
 
 #include "solver/error.hpp"
 #include "support/format.hpp"
+#include "support/toml_strict.hpp"
 
 namespace plantdem::builder {
 
@@ -42,139 +43,91 @@ struct Context {
   std::map<std::string, std::string> override_where;  ///< dotted key -> "library.toml:LINE"
 };
 
-std::string line_of(const Context& c, const toml::node* n, const std::string& dotted) {
-  if (auto it = c.override_where.find(dotted); it != c.override_where.end()) return it->second;
-  if (n && n->source().begin.line > 0) {
-    const auto& p = n->source().path;
-    return (p ? *p : c.file) + ":" + std::to_string(n->source().begin.line);
-  }
-  return c.file;
+/// One TOML table of a recipe or library: errors name "FILE:LINE" of the key, or the library's line for
+/// a value the library put in.
+using Section = support::TomlTable;
+
+Section root_section(const toml::table& t, const Context& c) {
+  Section s(t, "", c.file, support::TomlPlace::line);
+  s.set_places(&c.override_where);
+  return s;
 }
 
-/// One TOML table being read; remembers which keys were asked for so the rest are unknown keys.
-class Section {
- public:
-  Section(const Context& c, const toml::table& t, std::string path) : c_(&c), t_(&t), path_(std::move(path)) {}
+std::optional<double> opt_num(Section& s, const std::string& key) {
+  return s.number(key, "'" + s.dotted(key) + "' must be a number", "write e.g. " + key + " = 1.0");
+}
+/// The value times `to_si`, or `def_si` when absent.
+double num(Section& s, const std::string& key, double def_si, double to_si) {
+  const auto v = opt_num(s, key);
+  return v ? *v * to_si : def_si;
+}
+int integer(Section& s, const std::string& key, int def) {
+  const auto v =
+      s.exact_integer(key, "'" + s.dotted(key) + "' must be an integer", "write e.g. " + key + " = 3");
+  if (!v) return def;
+  if (*v < -1000000000 || *v > 1000000000)
+    s.fail(key, "'" + s.dotted(key) + "' is out of range", "give a smaller value");
+  return static_cast<int>(*v);
+}
+/// A non-negative 64-bit integer seed (TOML integers are signed 64-bit).
+std::uint64_t seed(Section& s, std::uint64_t def) {
+  const std::string problem = "'" + s.dotted("seed") + "' must be a non-negative integer";
+  const auto v = s.exact_integer("seed", problem, "write e.g. seed = 1");
+  if (!v) return def;
+  if (*v < 0) s.fail("seed", problem, "write e.g. seed = 1");
+  return static_cast<std::uint64_t>(*v);
+}
+std::optional<std::string> opt_str(Section& s, const std::string& key) {
+  return s.string(key, "'" + s.dotted(key) + "' must be a string", "write e.g. " + key + " = \"text\"");
+}
+std::optional<std::vector<double>> opt_nums(Section& s, const std::string& key, std::size_t count) {
+  const std::string problem =
+      "'" + s.dotted(key) + "' must be an array of " + std::to_string(count) + " numbers";
+  const toml::array* a = s.array(key, problem, count);
+  if (!a) return std::nullopt;
+  std::vector<double> v;
+  for (const auto& e : *a) {
+    if (!e.is_number()) s.fail(key, problem);
+    v.push_back(*e.value<double>());
+  }
+  return v;
+}
+std::optional<Section> table(Section& s, const std::string& key) {
+  return s.table(key, "'" + s.dotted(key) + "' must be a table", "write [" + s.dotted(key) + "]");
+}
+std::vector<Section> tables(Section& s, const std::string& key) {
+  const std::string problem = "'" + s.dotted(key) + "' must be an array of tables";
+  const std::string fix = "write [[" + s.dotted(key) + "]] entries";
+  // An empty array or one holding other values is not a list of [[key]] entries either.
+  if (const toml::node* n = s.get(key); n && !(n->is_array() && n->as_array()->is_array_of_tables()))
+    s.fail(key, problem, fix);
+  return s.tables(key, problem, fix);
+}
 
-  const std::string& path() const { return path_; }
-  std::string dotted(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  std::string where(const std::string& key) const { return line_of(*c_, t_->get(key), dotted(key)); }
-  std::string where() const { return line_of(*c_, t_, path_); }
-  bool has(const std::string& key) const { return t_->contains(key); }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& problem, const std::string& fix) const {
-    throw InputError(key.empty() ? where() : where(key), problem, fix);
-  }
-
-  std::optional<double> opt_num(const std::string& key) {
-    used_.insert(key);
-    const toml::node* n = t_->get(key);
-    if (!n) return std::nullopt;
-    if (!n->is_number()) fail(key, "'" + dotted(key) + "' must be a number", "write e.g. " + key + " = 1.0");
-    return n->value<double>();
-  }
-  /// The value times `to_si`, or `def_si` when absent.
-  double num(const std::string& key, double def_si, double to_si) {
-    const auto v = opt_num(key);
-    return v ? *v * to_si : def_si;
-  }
-  int integer(const std::string& key, int def) {
-    used_.insert(key);
-    const toml::node* n = t_->get(key);
-    if (!n) return def;
-    if (!n->is_integer()) fail(key, "'" + dotted(key) + "' must be an integer", "write e.g. " + key + " = 3");
-    const std::int64_t v = *n->value<std::int64_t>();
-    if (v < -1000000000 || v > 1000000000) fail(key, "'" + dotted(key) + "' is out of range", "give a smaller value");
-    return static_cast<int>(v);
-  }
-  /// A non-negative 64-bit integer seed (TOML integers are signed 64-bit).
-  std::uint64_t seed(std::uint64_t def) {
-    used_.insert("seed");
-    const toml::node* n = t_->get("seed");
-    if (!n) return def;
-    if (!n->is_integer() || *n->value<std::int64_t>() < 0)
-      fail("seed", "'" + dotted("seed") + "' must be a non-negative integer", "write e.g. seed = 1");
-    return static_cast<std::uint64_t>(*n->value<std::int64_t>());
-  }
-  std::optional<std::string> opt_str(const std::string& key) {
-    used_.insert(key);
-    const toml::node* n = t_->get(key);
-    if (!n) return std::nullopt;
-    if (!n->is_string()) fail(key, "'" + dotted(key) + "' must be a string", "write e.g. " + key + " = \"text\"");
-    return n->value<std::string>();
-  }
-  std::optional<std::vector<double>> opt_nums(const std::string& key, std::size_t count) {
-    used_.insert(key);
-    const toml::node* n = t_->get(key);
-    if (!n) return std::nullopt;
-    const toml::array* a = n->as_array();
-    bool ok = a && a->size() == count;
-    std::vector<double> v;
-    if (ok)
-      for (const auto& e : *a) {
-        ok = ok && e.is_number();
-        if (ok) v.push_back(*e.value<double>());
-      }
-    if (!ok) fail(key, "'" + dotted(key) + "' must be an array of " + std::to_string(count) + " numbers", "");
-    return v;
-  }
-  std::optional<Section> table(const std::string& key) {
-    used_.insert(key);
-    const toml::node* n = t_->get(key);
-    if (!n) return std::nullopt;
-    if (!n->is_table()) fail(key, "'" + dotted(key) + "' must be a table", "write [" + dotted(key) + "]");
-    return Section(*c_, *n->as_table(), dotted(key));
-  }
-  std::vector<Section> tables(const std::string& key) {
-    used_.insert(key);
-    std::vector<Section> out;
-    const toml::node* n = t_->get(key);
-    if (!n) return out;
-    const toml::array* a = n->as_array();
-    if (!a || !a->is_array_of_tables())
-      fail(key, "'" + dotted(key) + "' must be an array of tables", "write [[" + dotted(key) + "]] entries");
-    for (std::size_t i = 0; i < a->size(); ++i)
-      out.emplace_back(*c_, *a->get(i)->as_table(), dotted(key) + "[" + std::to_string(i) + "]");
-    return out;
-  }
-  /// All keys of this table (for tables whose keys are names, e.g. [materials]).
-  std::vector<std::string> keys() const {
-    std::vector<std::string> k;
-    for (const auto& [key, node] : *t_) k.emplace_back(key.str());
-    return k;
-  }
-
-  /// Unknown keys are errors: a misspelt key must not fall back to a default without a word.
-  void finish() const {
-    for (const auto& [key, node] : *t_) {
-      if (used_.count(std::string(key.str()))) continue;
-      std::string known;
-      for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
-      throw InputError(line_of(*c_, &node, dotted(std::string(key.str()))),
-                       "unknown key '" + std::string(key.str()) + "' in " + (path_.empty() ? "the recipe" : "[" + path_ + "]"),
-                       "known keys here: " + known);
-    }
-  }
-
- private:
-  const Context* c_;
-  const toml::table* t_;
-  std::string path_;
-  std::set<std::string> used_;
-};
+/// Unknown keys are errors: a misspelt key must not fall back to a default without a word.
+void finish(const Section& s) {
+  const std::vector<std::string> unknown = s.unknown_keys();
+  if (unknown.empty()) return;
+  std::string known;
+  for (const auto& u : s.known_keys()) known += (known.empty() ? "" : ", ") + u;
+  s.fail(
+      unknown.front(),
+      "unknown key '" + unknown.front() + "' in " + (s.path().empty() ? "the recipe" : "[" + s.path() + "]"),
+      "known keys here: " + known);
+}
 
 void require(bool ok, Section& s, const std::string& key, const std::string& problem, const std::string& fix) {
   if (!ok) s.fail(key, problem, fix);
 }
 
 double positive(Section& s, const std::string& key, double def_si, double to_si) {
-  const double v = s.num(key, def_si, to_si);
+  const double v = num(s, key, def_si, to_si);
   require(std::isfinite(v) && v > 0.0, s, key, "'" + s.dotted(key) + "' must be positive", "give a value above 0");
   return v;
 }
 
 double percent(Section& s, const std::string& key, double def_fraction) {
-  const double v = s.num(key, def_fraction, 0.01);
+  const double v = num(s, key, def_fraction, 0.01);
   require(v >= 0.0 && v <= 1.0, s, key,
           "'" + s.dotted(key) + "' is " + std::to_string(v * 100.0) + " %, a moisture content must be within 0-100 %",
           "give the moisture content in percent of the wet mass, e.g. 88.34");
@@ -232,9 +185,9 @@ Petiole default_petiole(std::size_t k, std::size_t count) {
 
 CormSource read_corm_source(Section& s, const Context& c, CormSource def, bool required) {
   CormSource out = def;
-  const auto scan = s.opt_str("scan");
-  const auto model = s.opt_str("model");
-  const auto dims = s.opt_nums("dims_mm", 3);
+  const auto scan = opt_str(s, "scan");
+  const auto model = opt_str(s, "model");
+  const auto dims = opt_nums(s, "dims_mm", 3);
   const int given = int(scan.has_value()) + int(model.has_value()) + int(dims.has_value());
   if (given > 1) s.fail("", "[" + s.path() + "] gives more than one of scan, model, dims_mm", "keep exactly one");
   if (given == 1 || required) {
@@ -266,24 +219,24 @@ CormSource read_corm_source(Section& s, const Context& c, CormSource def, bool r
     require(out.dims.minCoeff() > 0.0, s, "dims_mm", "'" + s.dotted("dims_mm") + "' must be positive", "");
     out.where = s.where("dims_mm");
   }
-  out.units = s.opt_str("units").value_or(out.units);
+  out.units = opt_str(s, "units").value_or(out.units);
   require(out.units == "mm" || out.units == "cm" || out.units == "m", s, "units",
           "'" + s.dotted("units") + "' is '" + out.units + "'", "use mm, cm or m");
-  out.spheres = s.integer("spheres", out.spheres);
+  out.spheres = integer(s, "spheres", out.spheres);
   require(out.spheres >= 1 && out.spheres <= 10000, s, "spheres", "'" + s.dotted("spheres") + "' must be 1-10000", "");
-  out.min_radius = s.num("min_radius_mm", out.min_radius, 1e-3);
+  out.min_radius = num(s, "min_radius_mm", out.min_radius, 1e-3);
   require(out.min_radius >= 0.0, s, "min_radius_mm", "'" + s.dotted("min_radius_mm") + "' must not be negative", "");
   return out;
 }
 
 void read_bond_kind(Section& s, BondKind& k) {
-  if (const auto v = s.opt_num("stiffness_n_m3")) k.normal_stiffness = k.shear_stiffness = *v;
-  if (const auto v = s.opt_num("strength_pa")) k.normal_strength = k.shear_strength = *v;
+  if (const auto v = opt_num(s, "stiffness_n_m3")) k.normal_stiffness = k.shear_stiffness = *v;
+  if (const auto v = opt_num(s, "strength_pa")) k.normal_strength = k.shear_strength = *v;
   k.normal_stiffness = positive(s, "normal_stiffness_n_m3", k.normal_stiffness, 1.0);
   k.shear_stiffness = positive(s, "shear_stiffness_n_m3", k.shear_stiffness, 1.0);
   k.normal_strength = positive(s, "normal_strength_pa", k.normal_strength, 1.0);
   k.shear_strength = positive(s, "shear_strength_pa", k.shear_strength, 1.0);
-  s.finish();
+  finish(s);
 }
 
 /// Per-petiole keys, shared by [petioles] (applies to every petiole) and [[petiole]] (one petiole).
@@ -297,7 +250,7 @@ struct PetioleKeys {
     if (s.has("height_cm")) where_height = s.where("height_cm");
     if (s.has("leaf_height_cm")) where_leaf_height = s.where("leaf_height_cm");
     auto pos = [&](const std::string& key, double to_si) -> std::optional<double> {
-      const auto v = s.opt_num(key);
+      const auto v = opt_num(s, key);
       if (v) require(*v > 0.0, s, key, "'" + s.dotted(key) + "' must be positive", "give a value above 0");
       return v ? std::optional<double>(*v * to_si) : std::nullopt;
     };
@@ -307,21 +260,21 @@ struct PetioleKeys {
     radius = pos("particle_radius_mm", 1e-3);
     leaf_mass = pos("leaf_mass_g", 1e-3);
     leaf_radius = pos("leaf_particle_radius_mm", 1e-3);
-    if (const auto t = s.opt_num("tilt_deg")) {
+    if (const auto t = opt_num(s, "tilt_deg")) {
       require(*t >= 0.0 && *t < 80.0, s, "tilt_deg", "'" + s.dotted("tilt_deg") + "' must be within 0-80 degrees",
               "a petiole rises from the pseudostem");
       tilt = *t * kDeg;
     }
     if (with_azimuth)
-      if (const auto a = s.opt_num("azimuth_deg")) azimuth = *a * kDeg;
+      if (const auto a = opt_num(s, "azimuth_deg")) azimuth = *a * kDeg;
     if (s.has("leaf_particles")) {
-      leaf_particles = s.integer("leaf_particles", 0);
+      leaf_particles = integer(s, "leaf_particles", 0);
       require(*leaf_particles >= 1 && *leaf_particles <= 1000, s, "leaf_particles",
               "'" + s.dotted("leaf_particles") + "' must be 1-1000", "");
     } else {
-      s.integer("leaf_particles", 0);
+      integer(s, "leaf_particles", 0);
     }
-    diameters = s.opt_nums("diameters_mm", 4);
+    diameters = opt_nums(s, "diameters_mm", 4);
     if (diameters)
       for (auto& d : *diameters) {
         require(d > 0.0, s, "diameters_mm", "'" + s.dotted("diameters_mm") + "' must be positive", "");
@@ -347,17 +300,17 @@ void read_materials(Section& m, PlantRecipe& r) {
     bool known = false;
     for (const auto& k : kMaterialNames) known = known || k == name;
     if (!known) continue;  // reported by finish() below
-    auto t = m.table(name);
+    auto t = table(m, name);
     Material& mat = *std::find_if(r.materials.begin(), r.materials.end(),
                                   [&](const Material& x) { return x.name == name; });
     mat.density = positive(*t, "density_kg_m3", mat.density, 1.0);
     mat.youngs_modulus = positive(*t, "youngs_modulus_pa", mat.youngs_modulus, 1.0);
-    mat.poisson_ratio = t->num("poisson_ratio", mat.poisson_ratio, 1.0);
+    mat.poisson_ratio = num(*t, "poisson_ratio", mat.poisson_ratio, 1.0);
     require(mat.poisson_ratio > -1.0 && mat.poisson_ratio <= 0.5, *t, "poisson_ratio",
             "'" + t->dotted("poisson_ratio") + "' must be in (-1, 0.5]", "");
-    t->finish();
+    finish(*t);
   }
-  m.finish();
+  finish(m);
 }
 
 void read_moisture(Section& m, PlantRecipe& r) {
@@ -365,7 +318,7 @@ void read_moisture(Section& m, PlantRecipe& r) {
   r.moisture.petiole = percent(m, "petiole_percent", r.moisture.petiole);
   r.moisture.soil = percent(m, "soil_percent", r.moisture.soil);
   r.moisture.water_density = positive(m, "water_density_kg_m3", r.moisture.water_density, 1.0);
-  m.finish();
+  finish(m);
 }
 
 void read_interactions(Section& it, PlantRecipe& r) {
@@ -383,48 +336,48 @@ void read_interactions(Section& it, PlantRecipe& r) {
           }
       if (!found) continue;
     }
-    auto t = it.table(key);
-    found->restitution = t->num("restitution", found->restitution, 1.0);
+    auto t = table(it, key);
+    found->restitution = num(*t, "restitution", found->restitution, 1.0);
     require(found->restitution > 0.0 && found->restitution <= 1.0, *t, "restitution",
             "'" + t->dotted("restitution") + "' must be in (0, 1]", "");
-    found->static_friction = t->num("static_friction", found->static_friction, 1.0);
-    found->rolling_friction = t->num("rolling_friction", found->rolling_friction, 1.0);
+    found->static_friction = num(*t, "static_friction", found->static_friction, 1.0);
+    found->rolling_friction = num(*t, "rolling_friction", found->rolling_friction, 1.0);
     require(found->static_friction >= 0.0 && found->rolling_friction >= 0.0, *t, "",
             "[" + t->path() + "]: friction coefficients must not be negative", "");
-    t->finish();
+    finish(*t);
   }
-  it.finish();
+  finish(it);
 }
 
 void read_bonds(Section& b, PlantRecipe& r) {
-  if (auto t = b.table("petiole_petiole")) read_bond_kind(*t, r.petiole_petiole);
-  if (auto t = b.table("pseudostem_corm")) read_bond_kind(*t, r.pseudostem_corm);
-  if (auto t = b.table("petiole_leaf")) read_bond_kind(*t, r.petiole_leaf);
-  if (auto t = b.table("sister_mother")) read_bond_kind(*t, r.sister_mother);
-  b.finish();
+  if (auto t = table(b, "petiole_petiole")) read_bond_kind(*t, r.petiole_petiole);
+  if (auto t = table(b, "pseudostem_corm")) read_bond_kind(*t, r.pseudostem_corm);
+  if (auto t = table(b, "petiole_leaf")) read_bond_kind(*t, r.petiole_leaf);
+  if (auto t = table(b, "sister_mother")) read_bond_kind(*t, r.sister_mother);
+  finish(b);
 }
 
 void read_corm(Section& m, const Context& c, PlantRecipe& r) {
   r.mother = read_corm_source(m, c, r.mother, false);
-  if (r.mother.where.empty() || r.mother.where == c.file) r.mother.where = m.where();
-  r.corm_exposed = m.num("exposed_mm", r.corm_exposed, 1e-3);
+  if (r.mother.where.empty() || r.mother.where == c.file) r.mother.where = m.where("");
+  r.corm_exposed = num(m, "exposed_mm", r.corm_exposed, 1e-3);
   require(r.corm_exposed >= 0.0, m, "exposed_mm", "'corm.exposed_mm' must not be negative", "");
-  m.finish();
+  finish(m);
 }
 
 void read_sisters(Section& s, const Context& c, PlantRecipe& r) {
   int k = 0;
-  for (auto& t : s.tables("sister_corms")) {
+  for (auto& t : tables(s, "sister_corms")) {
     SisterCorm sc;
-    sc.name = t.opt_str("name").value_or("sister_corm_" + std::to_string(++k));
+    sc.name = opt_str(t, "name").value_or("sister_corm_" + std::to_string(++k));
     CormSource def;
     def.spheres = 12;
     sc.source = read_corm_source(t, c, def, true);
-    sc.azimuth = t.num("azimuth_deg", 180.0 * kDeg, kDeg);
-    sc.tilt = t.num("tilt_deg", 25.0 * kDeg, kDeg);
+    sc.azimuth = num(t, "azimuth_deg", 180.0 * kDeg, kDeg);
+    sc.tilt = num(t, "tilt_deg", 25.0 * kDeg, kDeg);
     require(sc.tilt >= 0.0 && sc.tilt < 90.0 * kDeg, t, "tilt_deg", "'" + t.dotted("tilt_deg") + "' must be 0-90", "");
-    sc.height_offset = t.num("height_offset_mm", -0.010, 1e-3);
-    t.finish();
+    sc.height_offset = num(t, "height_offset_mm", -0.010, 1e-3);
+    finish(t);
     r.sisters.push_back(sc);
   }
 }
@@ -440,7 +393,7 @@ void read_pseudostem(Section& p, PlantRecipe& r) {
               " mm) is not above the corm top (" + std::to_string(r.corm_exposed * 1e3) +
               " mm above the soil)",
           "raise pseudostem.height_mm or lower corm.exposed_mm");
-  p.finish();
+  finish(p);
 }
 
 /// A finished petiole against its leaf and the pseudostem. `wh` and `wl` are where its height and leaf
@@ -477,21 +430,21 @@ void read_petioles(Section& s, const Context& c, PlantRecipe& r) {
   int count = 3;
   double diameter_scale = 1.0;
   std::string where_count = c.file;
-  if (auto p = s.table("petioles")) {
-    count = p->integer("count", 3);
-    where_count = p->has("count") ? p->where("count") : p->where();
+  if (auto p = table(s, "petioles")) {
+    count = integer(*p, "count", 3);
+    where_count = p->has("count") ? p->where("count") : p->where("");
     require(count >= 1 && count <= 64, *p, "count", "'petioles.count' must be 1-64", "");
     diameter_scale = positive(*p, "diameter_scale", 1.0, 1.0);
     common.read(*p, false);
-    p->finish();
+    finish(*p);
   }
-  auto entries = s.tables("petiole");
+  auto entries = tables(s, "petiole");
   std::vector<PetioleKeys> own(entries.size());
   std::vector<std::string> names(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    names[i] = entries[i].opt_str("name").value_or("");
+    names[i] = opt_str(entries[i], "name").value_or("");
     own[i].read(entries[i], true);
-    entries[i].finish();
+    finish(entries[i]);
   }
   r.petioles.clear();
   for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
@@ -504,7 +457,7 @@ void read_petioles(Section& s, const Context& c, PlantRecipe& r) {
       own[i].apply(p, wh, wl);
       if (!own[i].leaf_height && !common.leaf_height) p.leaf.height = p.height + 0.04;
       if (!names[i].empty()) p.name = names[i];
-      p.where = entries[i].where();
+      p.where = entries[i].where("");
     }
     for (auto& d : p.diameters) d *= diameter_scale;
     check_petiole(p, r, c, wh, wl);
@@ -516,19 +469,19 @@ PlantRecipe parse_table(const toml::table& root, const Context& c) {
   PlantRecipe r = paper_recipe();
   r.file = c.file;
   r.mother.where = c.file;
-  Section s(c, root, "");
-  r.name = s.opt_str("name").value_or(r.name);
-  r.seed = s.seed(r.seed);
+  Section s = root_section(root, c);
+  r.name = opt_str(s, "name").value_or(r.name);
+  r.seed = seed(s, r.seed);
   r.scale = positive(s, "scale", r.scale, 1.0);
-  if (auto m = s.table("materials")) read_materials(*m, r);
-  if (auto m = s.table("moisture")) read_moisture(*m, r);
-  if (auto it = s.table("interactions")) read_interactions(*it, r);
-  if (auto b = s.table("bonds")) read_bonds(*b, r);
-  if (auto m = s.table("corm")) read_corm(*m, c, r);
+  if (auto m = table(s, "materials")) read_materials(*m, r);
+  if (auto m = table(s, "moisture")) read_moisture(*m, r);
+  if (auto it = table(s, "interactions")) read_interactions(*it, r);
+  if (auto b = table(s, "bonds")) read_bonds(*b, r);
+  if (auto m = table(s, "corm")) read_corm(*m, c, r);
   read_sisters(s, c, r);
-  if (auto p = s.table("pseudostem")) read_pseudostem(*p, r);
+  if (auto p = table(s, "pseudostem")) read_pseudostem(*p, r);
   read_petioles(s, c, r);
-  s.finish();
+  finish(s);
   return r;
 }
 
@@ -658,7 +611,7 @@ struct Axis {
 };
 
 /// Axes of the product, in order: scans, then every array under [vary] (sorted by dotted key).
-std::vector<Axis> library_axes(const toml::table& lib, Section& s, const Context& lc) {
+std::vector<Axis> library_axes(const toml::table& lib, Section& s) {
   std::vector<Axis> axes;
   if (const toml::node* sn = lib.get("scans")) {
     const toml::array* a = sn->as_array();
@@ -680,7 +633,7 @@ std::vector<Axis> library_axes(const toml::table& lib, Section& s, const Context
         for (const auto& e : *a) ax.values.push_back(&e);
         axes.push_back(ax);
       } else {
-        throw InputError(line_of(lc, &v, key), "[vary] '" + key + "' must be a non-empty array of values",
+        throw InputError(s.where_node(key, &v), "[vary] '" + key + "' must be a non-empty array of values",
                          "write " + key + " = [a, b, ...]");
       }
     }
@@ -693,7 +646,7 @@ std::vector<Axis> library_axes(const toml::table& lib, Section& s, const Context
   for (const auto& [key, node] : lib) {
     const std::string k(key.str());
     if (k != "name" && k != "recipe" && k != "seed" && k != "threads" && k != "scans" && k != "vary")
-      throw InputError(line_of(lc, &node, k), "unknown key '" + k + "' in the library",
+      throw InputError(s.where_node(k, &node), "unknown key '" + k + "' in the library",
                        "known keys: name, recipe, seed, threads, scans, [vary]");
   }
   return axes;
@@ -702,7 +655,7 @@ std::vector<Axis> library_axes(const toml::table& lib, Section& s, const Context
 /// Model `idx` (0-based) of the product: the base recipe parsed afresh with the picked value of every
 /// axis put in, the last axis varying fastest.
 LibraryEntry library_entry(const LibraryPlan& plan, const fs::path& base, const std::vector<Axis>& axes,
-                           const Context& lc, std::size_t idx) {
+                           const Section& ls, std::size_t idx) {
   const fs::path& file = plan.file;
   toml::table t = parse_toml(base);
   Context c{base.string(), base.parent_path(), {}};
@@ -719,7 +672,7 @@ LibraryEntry library_entry(const LibraryPlan& plan, const fs::path& base, const 
   bool seed_varied = false;
   for (std::size_t a = 0; a < axes.size(); ++a) {
     const toml::node& v = *axes[a].values[pick[a]];
-    const std::string where = line_of(lc, &v, axes[a].key);
+    const std::string where = ls.where_node(axes[a].key, &v);
     if (axes[a].key == "corm.scan") {
       // A scan from the library: relative to the library file, and it replaces the base's corm source.
       fs::path p(*v.value<std::string>());
@@ -753,26 +706,26 @@ LibraryEntry library_entry(const LibraryPlan& plan, const fs::path& base, const 
 LibraryPlan parse_library(const fs::path& file) {
   const toml::table lib = parse_toml(file);
   Context lc{file.string(), file.parent_path(), {}};
-  Section s(lc, lib, "");
+  Section s = root_section(lib, lc);
   LibraryPlan plan;
   plan.file = file;
-  plan.name = s.opt_str("name").value_or(file.stem().string());
-  const auto recipe = s.opt_str("recipe");
+  plan.name = opt_str(s, "name").value_or(file.stem().string());
+  const auto recipe = opt_str(s, "recipe");
   if (!recipe) s.fail("", "the library names no base recipe", "add recipe = \"taro-paper.toml\"");
   fs::path base = *recipe;
   if (base.is_relative()) base = (file.parent_path() / base).lexically_normal();
   if (!fs::exists(base))
     s.fail("recipe", "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")",
            "check the path");
-  plan.seed = s.seed(plan.seed);
-  plan.threads = s.integer("threads", 0);
+  plan.seed = seed(s, plan.seed);
+  plan.threads = integer(s, "threads", 0);
   require(plan.threads >= 0, s, "threads", "'threads' must not be negative", "0 picks the hardware's count");
-  const std::vector<Axis> axes = library_axes(lib, s, lc);
+  const std::vector<Axis> axes = library_axes(lib, s);
   std::size_t total = 1;
   for (const auto& a : axes) total *= a.values.size();
   if (total > 100000) s.fail("vary", "the library expands to " + std::to_string(total) + " models", "vary fewer keys");
   for (std::size_t idx = 0; idx < total; ++idx)
-    plan.entries.push_back(library_entry(plan, base, axes, lc, idx));
+    plan.entries.push_back(library_entry(plan, base, axes, s, idx));
   return plan;
 }
 

@@ -12,6 +12,8 @@ TomlTable::TomlTable(const toml::table& t, std::string path, std::string file, T
     : t_(&t), path_(std::move(path)), file_(std::move(file)), place_(place) {}
 
 std::string TomlTable::where_node(const std::string& dotted_path, const toml::node* n) const {
+  if (places_)
+    if (auto it = places_->find(dotted_path); it != places_->end()) return it->second;
   if (place_ == TomlPlace::key_path) return file_ + ": " + dotted_path;
   if (n && n->source().begin.line > 0) return file_ + ":" + std::to_string(n->source().begin.line);
   return file_;
@@ -35,11 +37,12 @@ const toml::node* TomlTable::get(const std::string& key) {
   return t_->get(key);
 }
 
-std::optional<double> TomlTable::number(const std::string& key, const std::string& problem) {
+std::optional<double> TomlTable::number(const std::string& key, const std::string& problem,
+                                        const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (auto v = n->value<double>()) return *v;
-  fail(key, problem);
+  fail(key, problem, fix);
 }
 
 std::optional<std::int64_t> TomlTable::integer(const std::string& key, const std::string& problem) {
@@ -49,6 +52,14 @@ std::optional<std::int64_t> TomlTable::integer(const std::string& key, const std
   fail(key, problem);
 }
 
+std::optional<std::int64_t> TomlTable::exact_integer(const std::string& key, const std::string& problem,
+                                                     const std::string& fix) {
+  const toml::node* n = get(key);
+  if (!n) return std::nullopt;
+  if (!n->is_integer()) fail(key, problem, fix);
+  return *n->value<std::int64_t>();
+}
+
 std::optional<bool> TomlTable::boolean(const std::string& key, const std::string& problem) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
@@ -56,11 +67,12 @@ std::optional<bool> TomlTable::boolean(const std::string& key, const std::string
   fail(key, problem);
 }
 
-std::optional<std::string> TomlTable::string(const std::string& key, const std::string& problem) {
+std::optional<std::string> TomlTable::string(const std::string& key, const std::string& problem,
+                                             const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (auto v = n->value<std::string>()) return *v;
-  fail(key, problem);
+  fail(key, problem, fix);
 }
 
 const toml::array* TomlTable::array(const std::string& key, const std::string& problem, std::size_t size) {
@@ -71,12 +83,15 @@ const toml::array* TomlTable::array(const std::string& key, const std::string& p
   return a;
 }
 
-std::optional<TomlTable> TomlTable::table(const std::string& key, const std::string& problem) {
+std::optional<TomlTable> TomlTable::table(const std::string& key, const std::string& problem,
+                                          const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const toml::table* t = n->as_table();
-  if (!t) fail(key, problem);
-  return TomlTable(*t, dotted(key), file_, place_);
+  if (!t) fail(key, problem, fix);
+  TomlTable sub(*t, dotted(key), file_, place_);
+  sub.places_ = places_;
+  return sub;
 }
 
 std::vector<TomlTable> TomlTable::tables(const std::string& key, const std::string& problem,
@@ -90,8 +105,14 @@ std::vector<TomlTable> TomlTable::tables(const std::string& key, const std::stri
     const toml::table* t = (*a)[k].as_table();
     const std::string p = dotted(key) + "[" + std::to_string(k) + "]";
     if (!t) throw InputError(where_node(p, &(*a)[k]), "is not a table", "");
-    out.emplace_back(*t, p, file_, place_);
+    out.emplace_back(*t, p, file_, place_).places_ = places_;
   }
+  return out;
+}
+
+std::vector<std::string> TomlTable::keys() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : *t_) out.emplace_back(k.str());
   return out;
 }
 

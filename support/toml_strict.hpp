@@ -9,12 +9,16 @@
 // - Each file format keeps its own words: the getters take the problem text a format uses for a wrong
 //   type, and a table names a key's place either by its key path ("run.toml: simulation.skin") or by
 //   its line ("recipe.toml:12"). The errors are InputError (where, problem, fix).
+// - A value copied in from another file (a library's [vary] value put into its base recipe) has lost
+//   its source region: the table can be given the places of such keys, and errors about them name the
+//   other file's line.
 // - Values a format reads element by element (vectors, index lists) come as the checked toml::array,
 //   so the format words an element's problem itself.
 #include <toml++/toml.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -40,6 +44,11 @@ class TomlTable {
   std::string dotted(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   /// Where an error about `key` points (the table itself for an empty key).
   std::string where(const std::string& key) const;
+  /// Where an error about node `n` at `dotted_path` points (a place given by set_places first).
+  std::string where_node(const std::string& dotted_path, const toml::node* n) const;
+  /// Places that replace the node's own, by dotted path from the root ("corm.scan" -> "lib.toml:7");
+  /// the map must outlive this table and the tables read from it, which share it.
+  void set_places(const std::map<std::string, std::string>* places) { places_ = places; }
   [[noreturn]] void fail(const std::string& key, const std::string& problem,
                          const std::string& fix = "") const;
 
@@ -50,20 +59,29 @@ class TomlTable {
 
   // Typed values: std::nullopt when the key is absent, fail(key, problem) when it holds another type.
   /// Any TOML number (an integer reads as a double).
-  std::optional<double> number(const std::string& key, const std::string& problem = "is not a number");
-  /// A TOML integer.
+  std::optional<double> number(const std::string& key, const std::string& problem = "is not a number",
+                               const std::string& fix = "");
+  /// A TOML integer, or a float with a whole value (3.0 reads as 3).
   std::optional<std::int64_t> integer(const std::string& key,
                                       const std::string& problem = "is not an integer");
+  /// A TOML integer as written: 3.0 and true are not integers here.
+  std::optional<std::int64_t> exact_integer(const std::string& key,
+                                            const std::string& problem = "is not an integer",
+                                            const std::string& fix = "");
   std::optional<bool> boolean(const std::string& key, const std::string& problem = "is not true or false");
-  std::optional<std::string> string(const std::string& key, const std::string& problem = "is not a string");
+  std::optional<std::string> string(const std::string& key, const std::string& problem = "is not a string",
+                                    const std::string& fix = "");
   /// An array, of exactly `size` elements unless `size` is 0; fail(key, problem) otherwise.
   const toml::array* array(const std::string& key, const std::string& problem, std::size_t size = 0);
   /// A sub-table; fail(key, problem) when `key` holds something else.
-  std::optional<TomlTable> table(const std::string& key, const std::string& problem = "is not a table");
+  std::optional<TomlTable> table(const std::string& key, const std::string& problem = "is not a table",
+                                 const std::string& fix = "");
   /// An array of tables ([[key]] sections), empty when absent: fail(key, problem, fix) when `key` is not
   /// an array, and "PLACE: path.key[i]: is not a table" for an element that is not a table.
   std::vector<TomlTable> tables(const std::string& key, const std::string& problem, const std::string& fix);
 
+  /// All keys of this table, in the table's order (for tables whose keys are names).
+  std::vector<std::string> keys() const;
   /// The keys of this table nobody asked for, in the table's order.
   std::vector<std::string> unknown_keys() const;
   /// The keys asked for so far, sorted (for a "known keys here" hint).
@@ -72,11 +90,10 @@ class TomlTable {
   void finish(const std::string& problem, const std::string& fix) const;
 
  private:
-  std::string where_node(const std::string& dotted_path, const toml::node* n) const;
-
   const toml::table* t_;
   std::string path_, file_;
   TomlPlace place_;
+  const std::map<std::string, std::string>* places_ = nullptr;
   std::set<std::string> used_;
 };
 
