@@ -1,31 +1,24 @@
-#include "solver/find_program.hpp"
 #include "calibration/report.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/find_program.hpp"
 #include "support/format.hpp"
+#include "support/gnuplot.hpp"
 
 namespace plantdem::calibration {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using support::gnuplot_string;
 
 namespace {
 
 /// Nine significant digits: what the tables and plot data files have always carried.
 std::string num9(double v) { return support::format_number("%.9g", v); }
-
-std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return q + "\"";
-}
 
 struct Plot {
   std::string name;    ///< PNG file name without extension
@@ -56,10 +49,11 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
             << num9(l["index"].get<double>()) << "\n";
         }
         write_text_atomically(dir / ("single_factor_" + name + ".dat"), d.str());
-        std::string s = "set xlabel " + quoted(name + " (" + f["unit"].get<std::string>() + ")") +
+        std::string s = "set xlabel " + gnuplot_string(name + " (" + f["unit"].get<std::string>() + ")") +
                         "\nset ylabel \"correlation coefficient\"\nset key bottom right\nset grid\n";
         if (lo > 0 && hi / lo > 20) s += "set logscale x\n";
-        s += "plot " + quoted("single_factor_" + name + ".dat") + " u 1:2 w lp pt 7 t \"R_C\", \"\" u 1:3 w lp pt 5 t \"R_L\"\n";
+        s += "plot " + gnuplot_string("single_factor_" + name + ".dat") +
+             " u 1:2 w lp pt 7 t \"R_C\", \"\" u 1:3 w lp pt 5 t \"R_L\"\n";
         plots.push_back({"single_factor_" + name, s});
       }
       break;
@@ -69,8 +63,8 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
       d << "# factor effect_on_index significant\n";
       int k = 0;
       for (const auto& e : r.result["effects"]["index"])
-        d << k++ << " " << quoted(e["name"].get<std::string>()) << " " << num9(e["effect"].get<double>())
-          << " " << (e["significant"].get<bool>() ? 1 : 0) << "\n";
+        d << k++ << " " << gnuplot_string(e["name"].get<std::string>()) << " "
+          << num9(e["effect"].get<double>()) << " " << (e["significant"].get<bool>() ? 1 : 0) << "\n";
       write_text_atomically(dir / "plackett_burman_effects.dat", d.str());
       plots.push_back(
           {"plackett_burman_effects",
@@ -109,10 +103,12 @@ std::vector<Plot> plots_for(const Evaluator& ev, const MethodResult& r, const fs
         d << t["call"].get<int>() << " " << num9(t["index"].get<double>()) << " "
           << num9(t["best"].get<double>()) << "\n";
       write_text_atomically(dir / "bobyqa.dat", d.str());
-      plots.push_back({"bobyqa",
-                       "set xlabel \"evaluation\"\nset ylabel " + quoted(std::string("index (") + index_name(plan.index.kind) + ")") +
-                           "\nset key bottom right\nset grid\nplot \"bobyqa.dat\" u 1:2 w p pt 7 t \"index\", \"\" u 1:3 "
-                           "w l lw 2 t \"best so far\"\n"});
+      plots.push_back(
+          {"bobyqa",
+           "set xlabel \"evaluation\"\nset ylabel " +
+               gnuplot_string(std::string("index (") + index_name(plan.index.kind) + ")") +
+               "\nset key bottom right\nset grid\nplot \"bobyqa.dat\" u 1:2 w p pt 7 t \"index\", \"\" u 1:3 "
+               "w l lw 2 t \"best so far\"\n"});
       break;
     }
   }
@@ -147,14 +143,16 @@ std::vector<std::string> write_report(const Evaluator& ev, const MethodResult& r
   if (gnuplot.empty()) return {};
   std::string gp;
   for (const auto& p : plots)
-    gp += "reset\nset terminal pngcairo size 900,600 noenhanced\nset output " + quoted(p.name + ".png.part") + "\n" +
-          p.script + "unset output\n";
+    gp += "reset\nset terminal pngcairo size 900,600 noenhanced\nset output " +
+          gnuplot_string(p.name + ".png.part") + "\n" + p.script + "unset output\n";
   write_text_atomically(dir / "plots.gp", gp);
-  const std::string cmd = "cd " + quoted(dir.string()) + " && " + quoted(gnuplot.string()) +
-                          " plots.gp > gnuplot.log 2>&1";
-  if (std::system(cmd.c_str()) != 0)
+  try {
+    support::run_gnuplot(gnuplot, dir, "plots.gp", "gnuplot.log");
+  } catch (const support::GnuplotError&) {
+    // gnuplot's own words are in gnuplot.log beside the script, where the message points.
     throw StageError("calibrate", "gnuplot failed on " + (dir / "plots.gp").string() + " (see " +
                                       (dir / "gnuplot.log").string() + ")");
+  }
   std::vector<std::string> out;
   for (const auto& p : plots) {
     fs::rename(dir / (p.name + ".png.part"), dir / (p.name + ".png"));

@@ -1,14 +1,16 @@
 // The run folder of a pull; see pull_output.hpp.
 #include "pull/pull_output.hpp"
 
-#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "plantdem/version.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/find_program.hpp"
 #include "support/format.hpp"
+#include "support/gnuplot.hpp"
 
 namespace plantdem::pull {
 
@@ -119,14 +121,14 @@ bool write_run(const fs::path& dir, const PullResult& r, const SettledBed& bed, 
   fs::create_directories(dir, ec);
   if (ec)
     throw InputError(dir.string(), "cannot create the run folder: " + ec.message(), "choose another -o");
-  write_text_atomically(dir / "sensors.csv", sensors_csv(r, bed, cfg, info));
-  // Plot: F_L and F_C against time, phase times as vertical lines.
+  const std::string csv = sensors_csv(r, bed, cfg, info);
+  write_text_atomically(dir / "sensors.csv", csv);
+  // Plot: F_L and F_C against time, phase times as vertical lines. The plot is optional: without gnuplot,
+  // or when it fails or its PNG cannot be placed, the run folder has no pull.png and summary.json says so.
   bool plotted = false;
-  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+  if (const fs::path gnuplot = find_program("gnuplot"); !gnuplot.empty()) {
     std::ostringstream gp;
-    const fs::path png = dir / "pull.png";
-    const fs::path tmp = dir / ".pull.png.tmp";
-    gp << "set terminal pngcairo size 1000,600\nset output '" << tmp.string() << "'\n";
+    gp << "set terminal pngcairo size 1000,600\nset output 'pull.png'\n";
     gp << "set datafile separator ','\nset key top right noenhanced\nset grid\nset termoption noenhanced\n";
     gp << "set title 'pull " << g(r.spec.speed) << " m/s, " << clamp_mode_name(r.spec.mode) << " ("
        << cfg.name << " configuration)'\n";
@@ -140,18 +142,19 @@ bool write_run(const fs::path& dir, const PullResult& r, const SettledBed& bed, 
     if (r.detached)
       gp << "set arrow from " << g(r.t_detach) << ", graph 0 to " << g(r.t_detach)
          << ", graph 1 nohead dt 4\n";
-    gp << "plot '" << (dir / "sensors.csv").string() << "' using 1:4 with lines lw 2 title 'F_L (pull)', "
+    gp << "plot 'sensors.csv' using 1:4 with lines lw 2 title 'F_L (pull)', "
        << "'' using 1:5 with lines lw 2 title 'F_C (clamp)', " << g(r.hanging_weight)
        << " with lines dt 2 title 'plant + carried soil weight'\n";
-    const fs::path script = dir / ".pull.gp";
-    write_text_atomically(script, gp.str());
-    const std::string cmd = "gnuplot '" + script.string() + "' > /dev/null 2>&1";
-    if (std::system(cmd.c_str()) == 0 && fs::exists(tmp)) {
-      fs::rename(tmp, png, ec);
-      plotted = !ec;
+    try {
+      support::draw_png(gnuplot, gp.str(), {{"sensors.csv", csv}}, "pull.png", [&](const fs::path& drawn) {
+        write_atomically(dir / "pull.png", [&](const fs::path& t) {
+          fs::copy_file(drawn, t, fs::copy_options::overwrite_existing);
+        });
+      });
+      plotted = true;
+    } catch (const std::runtime_error&) {
+      // GnuplotError, or a temporary or the PNG that could not be written: the run stands without a plot.
     }
-    fs::remove(script, ec);
-    fs::remove(tmp, ec);
   }
   write_text_atomically(dir / "summary.json", summary_json(r, bed, cfg, info, plotted));
   return plotted;
