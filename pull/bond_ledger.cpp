@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "solver/error.hpp"
+#include "support/binary_io.hpp"
 
 namespace plantdem::pull {
 
@@ -67,26 +68,29 @@ int BondLedger::broken_total() const {
 }
 
 void BondLedger::save_state(std::ostream& out) const {
-  const std::uint64_t n = broken_.size();
-  out.write(reinterpret_cast<const char*>(&n), sizeof n);
-  out.write(reinterpret_cast<const char*>(broken_.data()), static_cast<std::streamsize>(n));
-  const unsigned char c = consistent_ ? 1 : 0;
-  out.write(reinterpret_cast<const char*>(&c), 1);
-  out.write(reinterpret_cast<const char*>(&mismatch_time_), sizeof mismatch_time_);
+  support::BinaryWriter w(out);
+  w.vec(broken_);
+  w.pod(static_cast<unsigned char>(consistent_ ? 1 : 0));
+  w.pod(mismatch_time_);
 }
 
+// The count has a reader of its own: a short or other count names both sizes, a cut after it is a
+// truncated ledger.
 void BondLedger::load_state(std::istream& in, const std::string& where) {
   std::uint64_t n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n != broken_.size())
-    throw InputError(where, "holds a bond ledger of " + std::to_string(n) + " bonds, this set-up has " +
-                     std::to_string(broken_.size()), "resume with the plant, bed and options that wrote it, or rerun without --resume");
-  in.read(reinterpret_cast<char*>(broken_.data()), static_cast<std::streamsize>(n));
-  unsigned char c = 0;
-  in.read(reinterpret_cast<char*>(&c), 1);
-  in.read(reinterpret_cast<char*>(&mismatch_time_), sizeof mismatch_time_);
-  consistent_ = c != 0;
-  if (!in) throw InputError(where, "is truncated (bond ledger)", "rerun without --resume");
+  const auto other_ledger = [&] {
+    return "holds a bond ledger of " + std::to_string(n) + " bonds, this set-up has " +
+           std::to_string(broken_.size());
+  };
+  const std::string other_fix =
+      "resume with the plant, bed and options that wrote it, or rerun without --resume";
+  n = support::BinaryReader(in, where, other_ledger, other_fix).pod<std::uint64_t>();
+  if (n != broken_.size()) throw InputError(where, other_ledger(), other_fix);
+  support::BinaryReader rd(
+      in, where, [] { return std::string("is truncated (bond ledger)"); }, "rerun without --resume");
+  rd.bytes(broken_.data(), broken_.size());
+  consistent_ = rd.pod<unsigned char>() != 0;
+  mismatch_time_ = rd.pod<decltype(mismatch_time_)>();
 }
 
 }  // namespace plantdem::pull

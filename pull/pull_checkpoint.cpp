@@ -19,6 +19,7 @@
 #include "pull/pull_run.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "support/binary_io.hpp"
 #include "support/format.hpp"
 
 namespace plantdem::pull {
@@ -31,31 +32,6 @@ constexpr char kPullCheckpointMagic[8] = {'P', 'D', 'P', 'U', 'L', 'L', 'C', 'K'
 constexpr std::uint32_t kPullCheckpointVersion = 3;
 
 std::string num(double v) { return support::format_number("%.4g", v); }
-
-template <class T>
-void put_raw(std::ostream& o, const T& v) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  o.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-void get_raw(std::istream& in, T& v) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  in.read(reinterpret_cast<char*>(&v), sizeof v);
-}
-template <class T>
-void put_vec(std::ostream& o, const std::vector<T>& v) {
-  put_raw(o, static_cast<std::uint64_t>(v.size()));
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-template <class T>
-void get_vec(std::istream& in, std::vector<T>& v, const std::string& where) {
-  std::uint64_t n = 0;
-  get_raw(in, n);
-  if (!in || n > (std::uint64_t{1} << 32))
-    throw InputError(where, "is truncated or corrupt", "rerun without --resume");
-  v.resize(static_cast<size_t>(n));
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-}
 
 std::filesystem::path checkpoint_file(const PullSpec& spec) {
   return std::filesystem::path(spec.run_dir) / "checkpoint.bin";
@@ -117,18 +93,18 @@ void Pull::save_checkpoint() {
   out_->flush();  // the outputs hold at least what the checkpoint says they do
   write_atomically(checkpoint_file(spec_), [&](const std::filesystem::path& tmp) {
     std::ofstream o(tmp, std::ios::binary);
-    o.write(kPullCheckpointMagic, sizeof kPullCheckpointMagic);
-    put_raw(o, kPullCheckpointVersion);
-    put_raw(o, spec_.speed);
-    put_raw(o, static_cast<int>(spec_.mode));
-    put_raw(o, w_.dt());
-    put_raw(o, static_cast<std::int64_t>(w_.particles().size()));
-    put_raw(o, static_cast<std::int64_t>(out_->rows()));
-    put_raw(o, static_cast<std::int64_t>(out_->snapshots()));
-    put_raw(o, static_cast<std::uint64_t>(hooks_.key().size()));
-    o.write(hooks_.key().data(), static_cast<std::streamsize>(hooks_.key().size()));
-    auto r = [&](auto& v) { put_raw(o, v); };
-    auto v = [&](auto& x) { put_vec(o, x); };
+    support::BinaryWriter bw(o);
+    bw.bytes(kPullCheckpointMagic, sizeof kPullCheckpointMagic);
+    bw.pod(kPullCheckpointVersion);
+    bw.pod(spec_.speed);
+    bw.pod(static_cast<int>(spec_.mode));
+    bw.pod(w_.dt());
+    bw.pod(static_cast<std::int64_t>(w_.particles().size()));
+    bw.pod(static_cast<std::int64_t>(out_->rows()));
+    bw.pod(static_cast<std::int64_t>(out_->snapshots()));
+    bw.str(hooks_.key());
+    auto r = [&](auto& v) { bw.pod(v); };
+    auto v = [&](auto& x) { bw.vec(x); };
     protocol_state(r, v);
     ledger_.save_state(o);
     w_.save_state(o);
@@ -144,10 +120,21 @@ void Pull::resume_from_checkpoint() {
   std::ifstream in(file, std::ios::binary);
   std::int64_t rows = 0, snaps = 0;
   check_checkpoint_header(in, rows, snaps);
-  auto r = [&](auto& v) { get_raw(in, v); };
-  auto v = [&](auto& x) { get_vec(in, x, where); };
+  // A cut or oversized vector count is "truncated or corrupt", a cut anywhere else in the protocol state
+  // "truncated (protocol state)".
+  bool counting = false;
+  support::BinaryReader rd(
+      in, where,
+      [&] { return std::string(counting ? "is truncated or corrupt" : "is truncated (protocol state)"); },
+      "rerun without --resume");
+  auto r = [&](auto& x) { x = rd.pod<std::decay_t<decltype(x)>>(); };
+  auto v = [&](auto& x) {
+    counting = true;
+    rd.count(x);
+    counting = false;
+    rd.bytes(x.data(), x.size() * sizeof x[0]);
+  };
   protocol_state(r, v);
-  if (!in) throw InputError(where, "is truncated (protocol state)", "rerun without --resume");
   ledger_.load_state(in, where);
   w_.load_state(in);
   hooks_.load_state(in, where);
@@ -163,45 +150,59 @@ void Pull::resume_from_checkpoint() {
 // Magic, version, the pull's identity and the effects' key; the output's counts into `rows`, `snaps`.
 void Pull::check_checkpoint_header(std::istream& in, std::int64_t& rows, std::int64_t& snaps) {
   const std::string where = checkpoint_file(spec_).string();
+  // Each part has a reader of its own, so a file cut inside it gets that part's message and fix.
+  const std::string not_pull = "is not a plantdem pull checkpoint (wrong magic bytes)";
+  const std::string not_pull_fix =
+      "give the run folder a `plantdem pull --checkpoint-interval` wrote, or leave out --resume";
   char magic[sizeof kPullCheckpointMagic] = {};
-  in.read(magic, sizeof magic);
-  if (!in || std::memcmp(magic, kPullCheckpointMagic, sizeof magic) != 0)
-    throw InputError(
-        where, "is not a plantdem pull checkpoint (wrong magic bytes)",
-        "give the run folder a `plantdem pull --checkpoint-interval` wrote, or leave out --resume");
+  support::BinaryReader mk(
+      in, where, [&] { return not_pull; }, not_pull_fix);
+  mk.bytes(magic, sizeof magic);
+  if (std::memcmp(magic, kPullCheckpointMagic, sizeof magic) != 0)
+    throw InputError(where, not_pull, not_pull_fix);
+
   std::uint32_t version = 0;
+  const auto other_version = [&] {
+    return "has checkpoint version " + std::to_string(version) + "; this plantdem reads " +
+           std::to_string(kPullCheckpointVersion);
+  };
+  const std::string other_version_fix = "resume with the plantdem that wrote it, or leave out --resume";
+  version = support::BinaryReader(in, where, other_version, other_version_fix).pod<std::uint32_t>();
+  if (version != kPullCheckpointVersion) throw InputError(where, other_version(), other_version_fix);
+
   double speed = 0.0, dt = 0.0;
   int mode = -1;
   std::int64_t n = 0;
-  get_raw(in, version);
-  if (version != kPullCheckpointVersion)
-    throw InputError(where,
-                     "has checkpoint version " + std::to_string(version) + "; this plantdem reads " +
-                         std::to_string(kPullCheckpointVersion),
-                     "resume with the plantdem that wrote it, or leave out --resume");
-  get_raw(in, speed);
-  get_raw(in, mode);
-  get_raw(in, dt);
-  get_raw(in, n);
-  get_raw(in, rows);
-  get_raw(in, snaps);
   const int size = w_.particles().size();
-  if (!in || speed != spec_.speed || mode != static_cast<int>(spec_.mode) || dt != w_.dt() ||
+  const auto other_pull = [&] {
+    return "was written by another pull (speed " + num(speed) + " m/s, " + std::to_string(n) +
+           " particles, dt " + num(dt) + " s; this one: " + num(spec_.speed) + " m/s, " +
+           std::to_string(size) + " particles, dt " + num(w_.dt()) + " s)";
+  };
+  const std::string other_pull_fix =
+      "resume with the plant, options and bed that wrote it, or leave out --resume";
+  support::BinaryReader id(in, where, other_pull, other_pull_fix);
+  speed = id.pod<double>();
+  mode = id.pod<int>();
+  dt = id.pod<double>();
+  n = id.pod<std::int64_t>();
+  rows = id.pod<std::int64_t>();
+  snaps = id.pod<std::int64_t>();
+  if (speed != spec_.speed || mode != static_cast<int>(spec_.mode) || dt != w_.dt() ||
       n != static_cast<std::int64_t>(size))
-    throw InputError(where,
-                     "was written by another pull (speed " + num(speed) + " m/s, " + std::to_string(n) +
-                         " particles, dt " + num(dt) + " s; this one: " + num(spec_.speed) + " m/s, " +
-                         std::to_string(size) + " particles, dt " + num(w_.dt()) + " s)",
-                     "resume with the plant, options and bed that wrote it, or leave out --resume");
-  std::uint64_t key_size = 0;
-  get_raw(in, key_size);
-  std::string key(static_cast<size_t>(std::min<std::uint64_t>(key_size, 1u << 20)), '\0');
-  in.read(key.data(), static_cast<std::streamsize>(key.size()));
-  if (!in || key != hooks_.key())
-    throw InputError(where,
-                     "was written by a pull with other effects (" + none_if_empty(key) +
-                         "; this one: " + none_if_empty(hooks_.key()) + ")",
-                     "resume with the effects that wrote it, or leave out --resume");
+    throw InputError(where, other_pull(), other_pull_fix);
+
+  std::string key;
+  const auto other_effects = [&] {
+    return "was written by a pull with other effects (" + none_if_empty(key) +
+           "; this one: " + none_if_empty(hooks_.key()) + ")";
+  };
+  const std::string other_effects_fix = "resume with the effects that wrote it, or leave out --resume";
+  support::BinaryReader ek(in, where, other_effects, other_effects_fix);
+  const auto key_size = ek.pod<std::uint64_t>();
+  key.assign(static_cast<size_t>(std::min<std::uint64_t>(key_size, 1u << 20)), '\0');
+  ek.bytes(key.data(), key.size());
+  if (key != hooks_.key()) throw InputError(where, other_effects(), other_effects_fix);
 }
 
 // The plates' kinematics of the saved phase (as start_rise() and stop_closing() set them).

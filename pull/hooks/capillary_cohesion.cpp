@@ -72,11 +72,12 @@ class CapillaryCohesionHook : public EffectHook {
   void save_state(std::ostream& out) const override {
     std::vector<double> flat;
     for (const dem::Vec3& x : x_build_) flat.insert(flat.end(), {x.x(), x.y(), x.z()});
-    hook_io::put_vec(out, flat);
+    support::BinaryWriter(out).vec(flat);
   }
   void load_state(std::istream& in, const std::string& where) override {
     std::vector<double> flat;
-    hook_io::get_vec(in, flat, where);
+    auto rd = hook_io::reader(in, where);
+    hook_io::get_vec(rd, flat, where);
     std::vector<dem::Vec3> x;
     for (size_t k = 0; k + 2 < flat.size(); k += 3) x.emplace_back(flat[k], flat[k + 1], flat[k + 2]);
     if (x.empty()) {

@@ -43,10 +43,12 @@ class MeasurementChainHook : public EffectHook {
   }
 
   void save_state(std::ostream& out) const override {
-    for (const auto& s : raw_) hook_io::put_vec(out, s);
+    support::BinaryWriter w(out);
+    for (const auto& s : raw_) w.vec(s);
   }
   void load_state(std::istream& in, const std::string& where) override {
-    for (auto& s : raw_) hook_io::get_vec(in, s, where);
+    auto rd = hook_io::reader(in, where);
+    for (auto& s : raw_) hook_io::get_vec(rd, s, where);
   }
 
  private:

@@ -66,12 +66,14 @@ class PetioleViscoelasticityHook : public EffectHook {
   }
 
   void save_state(std::ostream& out) const override {
-    hook_io::put_vec(out, arm_);
-    hook_io::put_vec(out, last_);
+    support::BinaryWriter w(out);
+    w.vec(arm_);
+    w.vec(last_);
   }
   void load_state(std::istream& in, const std::string& where) override {
-    hook_io::get_vec(in, arm_, where, static_cast<long long>(arm_.size()));
-    hook_io::get_vec(in, last_, where, static_cast<long long>(last_.size()));
+    auto rd = hook_io::reader(in, where);
+    hook_io::get_vec(rd, arm_, where, static_cast<long long>(arm_.size()));
+    hook_io::get_vec(rd, last_, where, static_cast<long long>(last_.size()));
   }
 
  private:

@@ -51,12 +51,14 @@ class RootAnchorageHook : public EffectHook {
   }
 
   void save_state(std::ostream& out) const override {
-    hook_io::put(out, z0_);
-    hook_io::put_vec(out, bundle_.broken);
+    support::BinaryWriter w(out);
+    w.pod(z0_);
+    w.vec(bundle_.broken);
   }
   void load_state(std::istream& in, const std::string& where) override {
-    hook_io::get(in, z0_, where);
-    hook_io::get_vec(in, bundle_.broken, where, static_cast<long long>(bundle_.breaking_extension.size()));
+    auto rd = hook_io::reader(in, where);
+    z0_ = rd.pod<double>();
+    hook_io::get_vec(rd, bundle_.broken, where, static_cast<long long>(bundle_.breaking_extension.size()));
   }
 
  private:
