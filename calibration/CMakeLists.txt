@@ -11,7 +11,7 @@ add_library(plantdem_calibration_core
 )
 target_link_libraries(plantdem_calibration_core
   PUBLIC plantdem_analysis plantdem_support_mpi nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus plantdem_support_nlopt plantdem_warnings)
+  PRIVATE plantdem_support_toml plantdem_support_nlopt plantdem_warnings)
 
 add_library(plantdem_calibration sim_model.cpp)
 target_link_libraries(plantdem_calibration

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 #include "solver/error.hpp"
 #include "support/format.hpp"
+#include "support/toml_strict.hpp"
 
 namespace plantdem::calibration {
 
@@ -91,93 +91,69 @@ toml::table parse(const fs::path& file) {
   }
 }
 
-/// One TOML table with its location; every key it holds must be read (typos are errors).
-class Section {
- public:
-  Section(const fs::path& file, const toml::table& t, std::string name)
-      : file_(file.string()), t_(&t), name_(std::move(name)) {}
-  std::string where(const std::string& key = "") const {
-    const toml::node* n = key.empty() ? nullptr : t_->get(key);
-    const auto& src = n ? n->source() : t_->source();
-    const std::string line = src.begin.line > 0 ? ":" + std::to_string(src.begin.line) : "";
-    return file_ + line + " [" + name_ + "]" + (key.empty() ? "" : " " + key);
-  }
-  bool has(const std::string& k) const { return t_->contains(k); }
-  std::optional<std::string> str(const std::string& k) {
-    used_.insert(k);
-    const toml::node* n = t_->get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_string()) throw InputError(where(k), "must be a string", "quote the value");
-    return n->value<std::string>();
-  }
-  std::optional<double> num(const std::string& k) {
-    used_.insert(k);
-    const toml::node* n = t_->get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_number()) throw InputError(where(k), "must be a number", "write it in SI units, e.g. 8.0e9");
-    const double v = *n->value<double>();
-    if (!std::isfinite(v)) throw InputError(where(k), "must be finite", "write a finite number");
-    return v;
-  }
-  std::optional<bool> boolean(const std::string& k) {
-    used_.insert(k);
-    const toml::node* n = t_->get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_boolean()) throw InputError(where(k), "must be true or false", "write true or false");
-    return n->value<bool>();
-  }
-  std::optional<std::vector<double>> nums(const std::string& k) {
-    used_.insert(k);
-    const toml::node* n = t_->get(k);
-    if (!n) return std::nullopt;
-    const toml::array* a = n->as_array();
-    if (!a) throw InputError(where(k), "must be an array of numbers", "write e.g. [1.0e9, 4.0e9]");
-    std::vector<double> v;
-    for (const auto& e : *a) {
-      if (!e.is_number()) throw InputError(where(k), "must hold numbers only", "write e.g. [1.0e9, 4.0e9]");
-      v.push_back(*e.value<double>());
-    }
-    return v;
-  }
-  std::optional<std::vector<std::string>> strs(const std::string& k) {
-    used_.insert(k);
-    const toml::node* n = t_->get(k);
-    if (!n) return std::nullopt;
-    const toml::array* a = n->as_array();
-    if (!a) throw InputError(where(k), "must be an array of strings", "write e.g. [\"bench_0.3.csv\"]");
-    std::vector<std::string> v;
-    for (const auto& e : *a) {
-      if (!e.is_string()) throw InputError(where(k), "must hold strings only", "quote each file name");
-      v.push_back(*e.value<std::string>());
-    }
-    return v;
-  }
-  /// Unknown keys are refused (a misspelt key would otherwise be ignored silently).
-  void finish(const std::string& known) const {
-    for (const auto& [k, v] : *t_)
-      if (!used_.count(std::string(k.str())))
-        throw InputError(where(std::string(k.str())), "unknown key '" + std::string(k.str()) + "'",
-                         "use one of: " + known);
-  }
+using Reader = support::TomlTable;
 
- private:
-  std::string file_;
-  const toml::table* t_;
-  std::string name_;
-  std::set<std::string> used_;
-};
+/// A plan table: every key it holds must be read (typos are errors); a key's place is
+/// "PLAN:LINE [table] key".
+Reader section(const fs::path& file, const toml::table& t, const std::string& name) {
+  return Reader(t, name, file.string(), support::TomlPlace::line_table_key);
+}
 
-const toml::table& table_of(const toml::table& root, const fs::path& file, const std::string& name, bool required) {
+/// The plan file's top level: its tables are placed by their line alone.
+Reader top_level(const fs::path& file, const toml::table& root) {
+  return Reader(root, "", file.string(), support::TomlPlace::line);
+}
+
+// The plan's words for a mistyped key.
+
+std::optional<std::string> str(Reader& r, const std::string& k) {
+  return r.string(k, "must be a string", "quote the value");
+}
+
+std::optional<double> num(Reader& r, const std::string& k) {
+  const auto v = r.number(k, "must be a number", "write it in SI units, e.g. 8.0e9");
+  if (v && !std::isfinite(*v)) r.fail(k, "must be finite", "write a finite number");
+  return v;
+}
+
+std::optional<std::vector<double>> nums(Reader& r, const std::string& k) {
+  const toml::array* a = r.array(k, "must be an array of numbers", 0, "write e.g. [1.0e9, 4.0e9]");
+  if (!a) return std::nullopt;
+  std::vector<double> v;
+  for (const auto& e : *a) {
+    if (!e.is_number()) r.fail(k, "must hold numbers only", "write e.g. [1.0e9, 4.0e9]");
+    v.push_back(*e.value<double>());
+  }
+  return v;
+}
+
+std::optional<std::vector<std::string>> strs(Reader& r, const std::string& k) {
+  const toml::array* a = r.array(k, "must be an array of strings", 0, "write e.g. [\"bench_0.3.csv\"]");
+  if (!a) return std::nullopt;
+  std::vector<std::string> v;
+  for (const auto& e : *a) {
+    if (!e.is_string()) r.fail(k, "must hold strings only", "quote each file name");
+    v.push_back(*e.value<std::string>());
+  }
+  return v;
+}
+
+/// Unknown keys are refused (a misspelt key would otherwise be ignored silently).
+void finish(const Reader& r, const std::string& known) {
+  const std::vector<std::string> unknown = r.unknown_keys();
+  if (!unknown.empty())
+    r.fail(unknown.front(), "unknown key '" + unknown.front() + "'", "use one of: " + known);
+}
+
+/// The top-level table `name` of the plan (an empty one when it is absent and not required).
+const toml::table& table_of(Reader& top, const std::string& name, bool required) {
   static const toml::table empty;
-  const toml::node* n = root.get(name);
+  const toml::node* n = top.get(name);
   if (!n) {
-    if (required)
-      throw InputError(file.string(), "no [" + name + "] table", "add it (see docs/calibration-plan.md)");
+    if (required) top.fail(name, "no [" + name + "] table", "add it (see docs/calibration-plan.md)");
     return empty;
   }
-  if (!n->is_table())
-    throw InputError(file.string() + ":" + std::to_string(n->source().begin.line), "'" + name + "' must be a table",
-                     "write it as [" + name + "]");
+  if (!n->is_table()) top.fail(name, "'" + name + "' must be a table", "write it as [" + name + "]");
   return *n->as_table();
 }
 
@@ -190,12 +166,14 @@ fs::path resolve(const fs::path& plan, const std::string& p) {
 
 ModelKind plan_model_kind(const fs::path& file, fs::path* model) {
   const toml::table root = parse(file);
-  Section s(file, table_of(root, file, "model", true), "model");
-  const auto f = s.str("file"), r = s.str("recipe"), a = s.str("surrogate");
+  Reader top = top_level(file, root);
+  Reader s = section(file, table_of(top, "model", true), "model");
+  const auto f = str(s, "file"), r = str(s, "recipe"), a = str(s, "surrogate");
   const int given = (f ? 1 : 0) + (r ? 1 : 0) + (a ? 1 : 0);
   if (given != 1)
-    throw InputError(s.where(), given == 0 ? "names no model" : "names more than one model",
-                     "give exactly one of file = \"MODEL.h5\", recipe = \"RECIPE.toml\" or surrogate = \"analytic\"");
+    throw InputError(
+        s.where(""), given == 0 ? "names no model" : "names more than one model",
+        "give exactly one of file = \"MODEL.h5\", recipe = \"RECIPE.toml\" or surrogate = \"analytic\"");
   if (a) {
     if (*a != "analytic")
       throw InputError(s.where("surrogate"), "'" + *a + "' is not a surrogate", "write surrogate = \"analytic\"");
@@ -212,20 +190,18 @@ ModelKind plan_model_kind(const fs::path& file, fs::path* model) {
 namespace {
 
 /// Only the plan's own tables: a misspelt table name would otherwise be ignored.
-void check_tables(const toml::table& root, const fs::path& file) {
-  for (const auto& [k, v] : root) {
-    static const std::set<std::string> known = {"model", "measured", "index", "method", "parameter", "output"};
-    if (!known.count(std::string(k.str())))
-      throw InputError(file.string() + ":" + std::to_string(v.source().begin.line),
-                       "unknown table '" + std::string(k.str()) + "'",
-                       "use [model], [measured], [index], [method], [[parameter]] and [output]");
-  }
+void check_tables(Reader& top) {
+  for (const char* k : {"model", "measured", "index", "method", "parameter", "output"}) top.has(k);
+  const std::vector<std::string> unknown = top.unknown_keys();
+  if (!unknown.empty())
+    top.fail(unknown.front(), "unknown table '" + unknown.front() + "'",
+             "use [model], [measured], [index], [method], [[parameter]] and [output]");
 }
 
 /// [model]'s configuration (the model itself is read by plan_model_kind()).
-void read_model(Section s, Plan& plan) {
-  s.str("file"), s.str("recipe"), s.str("surrogate");
-  if (const auto c = s.str("config")) {
+void read_model(Reader s, Plan& plan) {
+  str(s, "file"), str(s, "recipe"), str(s, "surrogate");
+  if (const auto c = str(s, "config")) {
     if (*c == "quick")
       plan.quick = true;
     else if (*c == "paper")
@@ -234,16 +210,18 @@ void read_model(Section s, Plan& plan) {
       throw InputError(s.where("config"), "'" + *c + "' is not a configuration",
                        "write \"quick\" or \"paper\"");
   }
-  s.finish("file, recipe, surrogate, config");
+  finish(s, "file, recipe, surrogate, config");
 }
 
 /// [method]: the method and its settings. Returns [method] levels (0: none given), the single-factor
 /// default of equal steps over each range.
-int read_method(Section ms, Plan& plan) {
-  plan.where_method = ms.where();
-  const auto mname = ms.str("name");
-  if (!mname) throw InputError(ms.where(), "no method name", "write name = \"bobyqa\" (or single_factor, "
-                                                             "plackett_burman, steepest_ascent)");
+int read_method(Reader ms, Plan& plan) {
+  plan.where_method = ms.where("");
+  const auto mname = str(ms, "name");
+  if (!mname)
+    throw InputError(ms.where(""), "no method name",
+                     "write name = \"bobyqa\" (or single_factor, "
+                     "plackett_burman, steepest_ascent)");
   if (*mname == "single_factor") plan.method = Method::single_factor;
   else if (*mname == "plackett_burman") plan.method = Method::plackett_burman;
   else if (*mname == "steepest_ascent") plan.method = Method::steepest_ascent;
@@ -251,7 +229,7 @@ int read_method(Section ms, Plan& plan) {
   else
     throw InputError(ms.where("name"), "'" + *mname + "' is not a method",
                      "use single_factor, plackett_burman, steepest_ascent or bobyqa");
-  if (const auto m = ms.num("steps")) {
+  if (const auto m = num(ms, "steps")) {
     if (plan.method != Method::steepest_ascent)
       throw InputError(ms.where("steps"), "steps is a steepest_ascent setting", "remove it or change the method");
     if (*m < 4 || *m != std::floor(*m))
@@ -259,48 +237,48 @@ int read_method(Section ms, Plan& plan) {
                        "write e.g. steps = 11 (the paper's m)");
     plan.steps = static_cast<int>(*m);
   }
-  if (const auto f = ms.str("fit")) {
+  if (const auto f = str(ms, "fit")) {
     if (*f != "quadratic" && *f != "cubic")
       throw InputError(ms.where("fit"), "'" + *f + "' is not a fit", "write \"quadratic\" or \"cubic\"");
     plan.fit = *f;
   }
-  if (const auto m = ms.num("max_evaluations")) {
+  if (const auto m = num(ms, "max_evaluations")) {
     if (*m < 3 || *m != std::floor(*m))
       throw InputError(ms.where("max_evaluations"), "must be a whole number of at least 3", "write e.g. 60");
     plan.max_evaluations = static_cast<int>(*m);
   }
-  if (const auto v = ms.num("initial_step")) {
+  if (const auto v = num(ms, "initial_step")) {
     if (!(*v > 0.0 && *v <= 0.5))
       throw InputError(ms.where("initial_step"), "must be in (0, 0.5] (a fraction of each range)", "write e.g. 0.25");
     plan.initial_step = *v;
   }
-  if (const auto v = ms.num("alpha")) {
+  if (const auto v = num(ms, "alpha")) {
     if (!(*v > 0.0 && *v < 1.0)) throw InputError(ms.where("alpha"), "must be in (0, 1)", "write e.g. 0.05");
     plan.alpha = *v;
   }
-  if (const auto v = ms.num("flat_threshold")) {
+  if (const auto v = num(ms, "flat_threshold")) {
     if (!(*v > 0.0)) throw InputError(ms.where("flat_threshold"), "must be positive", "write e.g. 0.002");
     plan.flat_threshold = *v;
   }
   int default_levels = 0;
-  if (const auto v = ms.num("levels")) {
+  if (const auto v = num(ms, "levels")) {
     if (plan.method != Method::single_factor)
       throw InputError(ms.where("levels"), "levels is a single_factor setting", "remove it or change the method");
     if (*v < 2 || *v != std::floor(*v))
       throw InputError(ms.where("levels"), "must be a whole number of at least 2", "write e.g. levels = 6");
     default_levels = static_cast<int>(*v);
   }
-  if (const auto v = ms.num("threads")) {
+  if (const auto v = num(ms, "threads")) {
     if (*v < 0 || *v != std::floor(*v))
       throw InputError(ms.where("threads"), "must be a whole number >= 0 (0: all cores)", "write e.g. 0");
     plan.threads = static_cast<int>(*v);
   }
-  ms.finish("name, steps, fit, max_evaluations, initial_step, alpha, flat_threshold, levels, threads");
+  finish(ms, "name, steps, fit, max_evaluations, initial_step, alpha, flat_threshold, levels, threads");
   return default_levels;
 }
 
-void read_index(Section s, Plan& plan) {
-  if (const auto k = s.str("kind")) {
+void read_index(Reader s, Plan& plan) {
+  if (const auto k = str(s, "kind")) {
     if (*k == "pearson")
       plan.index.kind = IndexKind::pearson;
     else if (*k == "nrmse")
@@ -310,7 +288,7 @@ void read_index(Section s, Plan& plan) {
     else
       throw InputError(s.where("kind"), "'" + *k + "' is not an index", "write pearson, nrmse or mix");
   }
-  const auto wr = s.num("weight_pearson"), wn = s.num("weight_nrmse");
+  const auto wr = num(s, "weight_pearson"), wn = num(s, "weight_nrmse");
   if ((wr || wn) && plan.index.kind != IndexKind::mix)
     throw InputError(s.where(wr ? "weight_pearson" : "weight_nrmse"), "weights belong to kind = \"mix\"",
                      "write kind = \"mix\" or remove the weight");
@@ -318,15 +296,15 @@ void read_index(Section s, Plan& plan) {
   if (wn) plan.index.weight_nrmse = *wn;
   if (plan.index.weight_pearson < 0 || plan.index.weight_nrmse < 0 ||
       plan.index.weight_pearson + plan.index.weight_nrmse <= 0)
-    throw InputError(s.where(), "weights must be >= 0 and not both 0", "write e.g. weight_pearson = 1.0");
-  s.finish("kind, weight_pearson, weight_nrmse");
+    throw InputError(s.where(""), "weights must be >= 0 and not both 0", "write e.g. weight_pearson = 1.0");
+  finish(s, "kind, weight_pearson, weight_nrmse");
 }
 
 /// [measured]: the curves, read and checked, and the conditions the plan needs.
-void read_measured(Section s, const fs::path& file, Plan& plan) {
-  const auto files = s.strs("files");
+void read_measured(Reader s, const fs::path& file, Plan& plan) {
+  const auto files = strs(s, "files");
   if (!files || files->empty())
-    throw InputError(s.where(), "names no measured curves", "write files = [\"bench_0.3.csv\", ...]");
+    throw InputError(s.where(""), "names no measured curves", "write files = [\"bench_0.3.csv\", ...]");
   for (const auto& f : *files) {
     const fs::path p = resolve(file, f);
     if (!fs::exists(p))
@@ -341,7 +319,7 @@ void read_measured(Section s, const fs::path& file, Plan& plan) {
     plan.measured.push_back(std::move(r));
   }
   std::vector<analysis::PullCondition> have = analysis::conditions_of(plan.measured);
-  if (const auto speeds = s.nums("speeds")) {
+  if (const auto speeds = nums(s, "speeds")) {
     // The plan's conditions: every one must have a measured curve; curves of other speeds are left out.
     std::vector<analysis::PullCondition> want;
     std::vector<analysis::Recording> keep;
@@ -368,16 +346,16 @@ void read_measured(Section s, const fs::path& file, Plan& plan) {
     have = want;
   }
   plan.conditions = have;
-  s.finish("files, speeds");
+  finish(s, "files, speeds");
 }
 
 /// One [[parameter]] table, checked against the catalogue and the method.
-PlanParam read_param(Section s, const std::vector<ParamInfo>& catalogue, const Plan& plan,
+PlanParam read_param(Reader s, const std::vector<ParamInfo>& catalogue, const Plan& plan,
                      int default_levels) {
   PlanParam p;
-  p.where = s.where();
-  const auto name = s.str("name");
-  if (!name) throw InputError(s.where(), "parameter without a name", "write name = \"X1\"");
+  p.where = s.where("");
+  const auto name = str(s, "name");
+  if (!name) throw InputError(s.where(""), "parameter without a name", "write name = \"X1\"");
   const auto info =
       std::find_if(catalogue.begin(), catalogue.end(), [&](const ParamInfo& c) { return c.name == *name; });
   if (info == catalogue.end()) {
@@ -390,8 +368,8 @@ PlanParam read_param(Section s, const std::vector<ParamInfo>& catalogue, const P
       throw InputError(s.where("name"), "parameter '" + *name + "' given twice", "keep one");
   p.name = info->name;
   p.unit = info->unit;
-  const auto lo = s.num("lower"), hi = s.num("upper");
-  auto levels = s.nums("levels");
+  const auto lo = num(s, "lower"), hi = num(s, "upper");
+  auto levels = nums(s, "levels");
   if (levels && plan.method != Method::single_factor)
     throw InputError(s.where("levels"), "levels are a single_factor setting",
                      "remove them or change the method");
@@ -407,7 +385,7 @@ PlanParam read_param(Section s, const std::vector<ParamInfo>& catalogue, const P
     p.lower = *std::min_element(p.levels.begin(), p.levels.end());
     p.upper = *std::max_element(p.levels.begin(), p.levels.end());
   } else {
-    throw InputError(s.where(), "parameter '" + p.name + "' has no " + (lo ? "upper" : "lower") + " bound",
+    throw InputError(s.where(""), "parameter '" + p.name + "' has no " + (lo ? "upper" : "lower") + " bound",
                      "write lower = ... and upper = ... (SI, " + p.unit + ")");
   }
   if (!(p.lower < p.upper))
@@ -425,37 +403,36 @@ PlanParam read_param(Section s, const std::vector<ParamInfo>& catalogue, const P
     if (l < p.lower || l > p.upper)
       throw InputError(s.where("levels"), "level " + support::num(l) + " is outside lower .. upper",
                        "move it inside");
-  p.fixed = s.num("fixed").value_or(std::clamp(info->value, p.lower, p.upper));
+  p.fixed = num(s, "fixed").value_or(std::clamp(info->value, p.lower, p.upper));
   if (p.fixed < p.lower || p.fixed > p.upper)
     throw InputError(s.where("fixed"), "fixed " + support::num(p.fixed) + " is outside lower .. upper",
                      "move it inside");
-  p.start = s.num("start").value_or(0.5 * (p.lower + p.upper));
+  p.start = num(s, "start").value_or(0.5 * (p.lower + p.upper));
   if (p.start < p.lower || p.start > p.upper)
     throw InputError(s.where("start"), "start " + support::num(p.start) + " is outside lower .. upper",
                      "move it inside");
   if (plan.method == Method::single_factor && p.levels.empty()) {
     if (default_levels == 0)
       throw InputError(
-          s.where(), "parameter '" + p.name + "' has no levels for the single-factor method",
+          s.where(""), "parameter '" + p.name + "' has no levels for the single-factor method",
           "write levels = [...] here, or levels = N in [method] for N equal steps over each range");
     for (int k = 0; k < default_levels; ++k)
       p.levels.push_back(p.lower + k * (p.upper - p.lower) / (default_levels - 1));
   }
-  s.finish("name, lower, upper, fixed, start, levels");
+  finish(s, "name, lower, upper, fixed, start, levels");
   return p;
 }
 
-void read_params(const toml::table& root, const fs::path& file, const std::vector<ParamInfo>& catalogue,
-                 Plan& plan, int default_levels) {
-  const toml::node* pn = root.get("parameter");
+void read_params(Reader& top, const fs::path& file, const std::vector<ParamInfo>& catalogue, Plan& plan,
+                 int default_levels) {
+  const toml::node* pn = top.get("parameter");
   if (!pn) return;
   const toml::array* arr = pn->as_array();
   if (!arr || !arr->is_array_of_tables())
-    throw InputError(file.string() + ":" + std::to_string(pn->source().begin.line),
-                     "'parameter' must be an array of tables", "write each parameter as [[parameter]]");
+    top.fail("parameter", "'parameter' must be an array of tables", "write each parameter as [[parameter]]");
   for (const auto& node : *arr)
     plan.params.push_back(
-        read_param(Section(file, *node.as_table(), "parameter"), catalogue, plan, default_levels));
+        read_param(section(file, *node.as_table(), "parameter"), catalogue, plan, default_levels));
 }
 
 /// What the method can take: the design's capacity and BOBYQA's least budget.
@@ -480,13 +457,14 @@ Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
   plan.source = file;
   plan.model_kind = plan_model_kind(file, &plan.model);
   const toml::table root = parse(file);
-  check_tables(root, file);
-  read_model(Section(file, table_of(root, file, "model", true), "model"), plan);
+  Reader top = top_level(file, root);
+  check_tables(top);
+  read_model(section(file, table_of(top, "model", true), "model"), plan);
   // Method first: it decides which parameter keys are needed.
-  const int default_levels = read_method(Section(file, table_of(root, file, "method", true), "method"), plan);
-  read_index(Section(file, table_of(root, file, "index", false), "index"), plan);
-  read_measured(Section(file, table_of(root, file, "measured", true), "measured"), file, plan);
-  read_params(root, file, catalogue, plan, default_levels);
+  const int default_levels = read_method(section(file, table_of(top, "method", true), "method"), plan);
+  read_index(section(file, table_of(top, "index", false), "index"), plan);
+  read_measured(section(file, table_of(top, "measured", true), "measured"), file, plan);
+  read_params(top, file, catalogue, plan, default_levels);
   if (plan.params.empty()) {
     if (plan.method != Method::single_factor)
       throw InputError(
@@ -496,10 +474,10 @@ Plan load_plan(const fs::path& file, const std::vector<ParamInfo>& catalogue) {
   }
   check_method_capacity(plan);
 
-  Section s(file, table_of(root, file, "output", false), "output");
-  const auto d = s.str("dir");
+  Reader s = section(file, table_of(top, "output", false), "output");
+  const auto d = str(s, "dir");
   plan.output = d ? resolve(file, *d) : file.parent_path() / (file.stem().string() + "-calibration");
-  s.finish("dir");
+  finish(s, "dir");
   return plan;
 }
 

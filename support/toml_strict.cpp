@@ -11,14 +11,26 @@ namespace plantdem::support {
 TomlTable::TomlTable(const toml::table& t, std::string path, std::string file, TomlPlace place)
     : t_(&t), path_(std::move(path)), file_(std::move(file)), place_(place) {}
 
-std::string TomlTable::where_node(const std::string& dotted_path, const toml::node* n) const {
-  if (place_ == TomlPlace::key_path) return file_ + ": " + dotted_path;
-  if (n && n->source().begin.line > 0) return file_ + ":" + std::to_string(n->source().begin.line);
+std::string TomlTable::where_node(const std::string& table_path, const std::string& key,
+                                  const toml::node* n) const {
+  const std::string line =
+      n && n->source().begin.line > 0 ? ":" + std::to_string(n->source().begin.line) : "";
+  switch (place_) {
+    case TomlPlace::key_path:
+      return file_ + ": " + (key.empty() ? table_path : table_path.empty() ? key : table_path + "." + key);
+    case TomlPlace::line:
+      return file_ + line;
+    case TomlPlace::line_table_key:
+      return file_ + line + " [" + table_path + "]" + (key.empty() ? "" : " " + key);
+  }
   return file_;
 }
 
 std::string TomlTable::where(const std::string& key) const {
-  return key.empty() ? where_node(path_, t_) : where_node(dotted(key), t_->get(key));
+  const toml::node* n = key.empty() ? t_ : t_->get(key);
+  // An absent key is still placed at its table's line.
+  if (!n && place_ == TomlPlace::line_table_key) n = t_;
+  return where_node(path_, key, n);
 }
 
 void TomlTable::fail(const std::string& key, const std::string& problem, const std::string& fix) const {
@@ -35,39 +47,44 @@ const toml::node* TomlTable::get(const std::string& key) {
   return t_->get(key);
 }
 
-std::optional<double> TomlTable::number(const std::string& key, const std::string& problem) {
+std::optional<double> TomlTable::number(const std::string& key, const std::string& problem,
+                                        const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (auto v = n->value<double>()) return *v;
-  fail(key, problem);
+  fail(key, problem, fix);
 }
 
-std::optional<std::int64_t> TomlTable::integer(const std::string& key, const std::string& problem) {
+std::optional<std::int64_t> TomlTable::integer(const std::string& key, const std::string& problem,
+                                               const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (auto v = n->value<std::int64_t>()) return *v;
-  fail(key, problem);
+  fail(key, problem, fix);
 }
 
-std::optional<bool> TomlTable::boolean(const std::string& key, const std::string& problem) {
+std::optional<bool> TomlTable::boolean(const std::string& key, const std::string& problem,
+                                       const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (auto v = n->value<bool>()) return *v;
-  fail(key, problem);
+  fail(key, problem, fix);
 }
 
-std::optional<std::string> TomlTable::string(const std::string& key, const std::string& problem) {
+std::optional<std::string> TomlTable::string(const std::string& key, const std::string& problem,
+                                             const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (auto v = n->value<std::string>()) return *v;
-  fail(key, problem);
+  fail(key, problem, fix);
 }
 
-const toml::array* TomlTable::array(const std::string& key, const std::string& problem, std::size_t size) {
+const toml::array* TomlTable::array(const std::string& key, const std::string& problem, std::size_t size,
+                                    const std::string& fix) {
   const toml::node* n = get(key);
   if (!n) return nullptr;
   const toml::array* a = n->as_array();
-  if (!a || (size > 0 && a->size() != size)) fail(key, problem);
+  if (!a || (size > 0 && a->size() != size)) fail(key, problem, fix);
   return a;
 }
 
@@ -89,7 +106,7 @@ std::vector<TomlTable> TomlTable::tables(const std::string& key, const std::stri
   for (std::size_t k = 0; k < a->size(); ++k) {
     const toml::table* t = (*a)[k].as_table();
     const std::string p = dotted(key) + "[" + std::to_string(k) + "]";
-    if (!t) throw InputError(where_node(p, &(*a)[k]), "is not a table", "");
+    if (!t) throw InputError(where_node(p, "", &(*a)[k]), "is not a table", "");
     out.emplace_back(*t, p, file_, place_);
   }
   return out;

@@ -6,9 +6,10 @@
 // Rationale.
 // - A misspelt key silently ignored is a wrong simulation: each table remembers the keys it was
 //   asked for, so the rest can be reported as unknown.
-// - Each file format keeps its own words: the getters take the problem text a format uses for a wrong
-//   type, and a table names a key's place either by its key path ("run.toml: simulation.skin") or by
-//   its line ("recipe.toml:12"). The errors are InputError (where, problem, fix).
+// - Each file format keeps its own words: the getters take the problem text (and fix) a format uses for
+//   a wrong type, and a table names a key's place by its key path ("run.toml: simulation.skin"), by its
+//   line ("recipe.toml:12") or by its line, table and key ("plan.toml:7 [method] steps"). The errors are
+//   InputError (where, problem, fix).
 // - Values a format reads element by element (vectors, index lists) come as the checked toml::array,
 //   so the format words an element's problem itself.
 #include <toml++/toml.h>
@@ -26,6 +27,9 @@ namespace plantdem::support {
 enum class TomlPlace {
   key_path,  ///< "FILE: path.key"
   line,      ///< "FILE:LINE" of the key's value (the file alone when toml++ knows no line)
+  /// "FILE:LINE [path] key", LINE of the key's value or, for an absent key, of the table ("FILE [path] key"
+  /// when toml++ knows no line); the table itself is "FILE:LINE [path]".
+  line_table_key,
 };
 
 /// One TOML table being read.
@@ -48,16 +52,21 @@ class TomlTable {
   /// The node of `key` (nullptr when absent); the key counts as known from now on.
   const toml::node* get(const std::string& key);
 
-  // Typed values: std::nullopt when the key is absent, fail(key, problem) when it holds another type.
+  // Typed values: std::nullopt when the key is absent, fail(key, problem, fix) when it holds another type.
   /// Any TOML number (an integer reads as a double).
-  std::optional<double> number(const std::string& key, const std::string& problem = "is not a number");
+  std::optional<double> number(const std::string& key, const std::string& problem = "is not a number",
+                               const std::string& fix = "");
   /// A TOML integer.
   std::optional<std::int64_t> integer(const std::string& key,
-                                      const std::string& problem = "is not an integer");
-  std::optional<bool> boolean(const std::string& key, const std::string& problem = "is not true or false");
-  std::optional<std::string> string(const std::string& key, const std::string& problem = "is not a string");
-  /// An array, of exactly `size` elements unless `size` is 0; fail(key, problem) otherwise.
-  const toml::array* array(const std::string& key, const std::string& problem, std::size_t size = 0);
+                                      const std::string& problem = "is not an integer",
+                                      const std::string& fix = "");
+  std::optional<bool> boolean(const std::string& key, const std::string& problem = "is not true or false",
+                              const std::string& fix = "");
+  std::optional<std::string> string(const std::string& key, const std::string& problem = "is not a string",
+                                    const std::string& fix = "");
+  /// An array, of exactly `size` elements unless `size` is 0; fail(key, problem, fix) otherwise.
+  const toml::array* array(const std::string& key, const std::string& problem, std::size_t size = 0,
+                           const std::string& fix = "");
   /// A sub-table; fail(key, problem) when `key` holds something else.
   std::optional<TomlTable> table(const std::string& key, const std::string& problem = "is not a table");
   /// An array of tables ([[key]] sections), empty when absent: fail(key, problem, fix) when `key` is not
@@ -72,7 +81,9 @@ class TomlTable {
   void finish(const std::string& problem, const std::string& fix) const;
 
  private:
-  std::string where_node(const std::string& dotted_path, const toml::node* n) const;
+  /// Where an error about `key` of the table at `table_path` points (the table itself for an empty key);
+  /// `n` gives the line.
+  std::string where_node(const std::string& table_path, const std::string& key, const toml::node* n) const;
 
   const toml::table* t_;
   std::string path_, file_;
