@@ -6,9 +6,10 @@
 // Rationale.
 // - A misspelt key silently ignored is a wrong simulation: each table remembers the keys it was
 //   asked for, so the rest can be reported as unknown.
-// - Each file format keeps its own words: the getters take the problem text a format uses for a wrong
-//   type, and a table names a key's place either by its key path ("run.toml: simulation.skin") or by
-//   its line ("recipe.toml:12"). The errors are InputError (where, problem, fix).
+// - Each file format keeps its own words: the getters take the problem text (and fix) a format uses for
+//   a wrong type, and a table names a key's place by its key path ("run.toml: simulation.skin"), by its
+//   line ("recipe.toml:12") or by its line, table and key ("plan.toml:7 [method] steps"). The errors are
+//   InputError (where, problem, fix).
 // - A value copied in from another file (a library's [vary] value put into its base recipe) has lost
 //   its source region: the table can be given the places of such keys, and errors about them name the
 //   other file's line.
@@ -30,6 +31,9 @@ namespace plantdem::support {
 enum class TomlPlace {
   key_path,  ///< "FILE: path.key"
   line,      ///< "FILE:LINE" of the key's value (the file alone when toml++ knows no line)
+  /// "FILE:LINE [path] key", LINE of the key's value or, for an absent key, of the table ("FILE [path] key"
+  /// when toml++ knows no line); the table itself is "FILE:LINE [path]".
+  line_table_key,
 };
 
 /// One TOML table being read.
@@ -57,22 +61,25 @@ class TomlTable {
   /// The node of `key` (nullptr when absent); the key counts as known from now on.
   const toml::node* get(const std::string& key);
 
-  // Typed values: std::nullopt when the key is absent, fail(key, problem) when it holds another type.
+  // Typed values: std::nullopt when the key is absent, fail(key, problem, fix) when it holds another type.
   /// Any TOML number (an integer reads as a double).
   std::optional<double> number(const std::string& key, const std::string& problem = "is not a number",
                                const std::string& fix = "");
   /// A TOML integer, or a float with a whole value (3.0 reads as 3).
   std::optional<std::int64_t> integer(const std::string& key,
-                                      const std::string& problem = "is not an integer");
+                                      const std::string& problem = "is not an integer",
+                                      const std::string& fix = "");
   /// A TOML integer as written: 3.0 and true are not integers here.
   std::optional<std::int64_t> exact_integer(const std::string& key,
                                             const std::string& problem = "is not an integer",
                                             const std::string& fix = "");
-  std::optional<bool> boolean(const std::string& key, const std::string& problem = "is not true or false");
+  std::optional<bool> boolean(const std::string& key, const std::string& problem = "is not true or false",
+                              const std::string& fix = "");
   std::optional<std::string> string(const std::string& key, const std::string& problem = "is not a string",
                                     const std::string& fix = "");
-  /// An array, of exactly `size` elements unless `size` is 0; fail(key, problem) otherwise.
-  const toml::array* array(const std::string& key, const std::string& problem, std::size_t size = 0);
+  /// An array, of exactly `size` elements unless `size` is 0; fail(key, problem, fix) otherwise.
+  const toml::array* array(const std::string& key, const std::string& problem, std::size_t size = 0,
+                           const std::string& fix = "");
   /// A sub-table; fail(key, problem) when `key` holds something else.
   std::optional<TomlTable> table(const std::string& key, const std::string& problem = "is not a table",
                                  const std::string& fix = "");
@@ -90,6 +97,10 @@ class TomlTable {
   void finish(const std::string& problem, const std::string& fix) const;
 
  private:
+  /// Where an error about `key` of the table at `table_path` points (the table itself for an empty key;
+  /// a place given by set_places first); `n` gives the line.
+  std::string where_node(const std::string& table_path, const std::string& key, const toml::node* n) const;
+
   const toml::table* t_;
   std::string path_, file_;
   TomlPlace place_;
