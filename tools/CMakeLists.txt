@@ -23,19 +23,15 @@ target_link_libraries(plantdem_tools
   PUBLIC plantdem_builder plantdem_io plantdem_scenario plantdem_pull plantdem_analysis plantdem_synthetic
          CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE plantdem_warnings)
-# Plant builder and model library; the library verb is an MPI task farm when MPI is found.
-target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend)
+# Plant builder and model library; the library verb shares its models between MPI ranks (the task farm,
+# one rank when MPI is not found).
+target_link_libraries(plantdem_tools PUBLIC plantdem_plant plantdem_bend PRIVATE plantdem_support_mpi)
 # The effects table.
 target_link_libraries(plantdem_tools PUBLIC plantdem_effects)
 # Diagnosis, add-effect and the error ledger.
 target_link_libraries(plantdem_tools PUBLIC plantdem_diagnosis)
 # Calibration plans, methods and the MPI farm.
 target_link_libraries(plantdem_tools PUBLIC plantdem_calibration)
-find_package(MPI COMPONENTS CXX)
-if(MPI_CXX_FOUND)
-  target_link_libraries(plantdem_tools PRIVATE MPI::MPI_CXX)
-  set_source_files_properties(cmd_library.cpp PROPERTIES COMPILE_DEFINITIONS PLANTDEM_HAVE_MPI=1)
-endif()
 
 add_executable(plantdem main.cpp)
 target_link_libraries(plantdem PRIVATE plantdem_tools plantdem_warnings)

@@ -17,7 +17,6 @@
 #include <array>
 #include <atomic>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -25,14 +24,6 @@
 #include <mutex>
 #include <optional>
 #include <sstream>
-#include <thread>
-
-#ifdef PLANTDEM_HAVE_MPI
-// The C API only: the deprecated C++ bindings are neither needed nor warning-free.
-#define OMPI_SKIP_MPICXX 1
-#define MPICH_SKIP_MPICXX 1
-#include <mpi.h>
-#endif
 
 #include "builder/recipe.hpp"
 #include "plantdem/version.hpp"
@@ -40,6 +31,8 @@
 #include "solver/error.hpp"
 #include "solver/io/sha256.hpp"
 #include "support/format.hpp"
+#include "support/job_pool.hpp"
+#include "support/task_farm.hpp"
 #include "tools/commands.hpp"
 #include "tools/plant_job.hpp"
 
@@ -54,55 +47,6 @@ struct LibraryArgs {
   std::string library, output;
   int threads = -1;
   bool force = false, no_exports = false, quiet = false;
-};
-
-/// The MPI world if the command runs under mpirun, else one rank.
-class World {
- public:
-  World() {
-    const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE");
-#ifdef PLANTDEM_HAVE_MPI
-    if (launched) {
-      int provided = 0;
-      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
-      MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-      MPI_Comm_size(MPI_COMM_WORLD, &size_);
-      mpi_ = true;
-    }
-#else
-    if (launched)
-      std::cerr << "plantdem: warning: started under mpirun, but this plantdem was built without MPI; every "
-                   "rank builds the whole library\n";
-#endif
-  }
-  ~World() {
-#ifdef PLANTDEM_HAVE_MPI
-    if (mpi_) MPI_Finalize();
-#endif
-  }
-  World(const World&) = delete;
-  World& operator=(const World&) = delete;
-  void barrier() const {
-#ifdef PLANTDEM_HAVE_MPI
-    if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
-#endif
-  }
-  /// Sum of an integer over all ranks.
-  int sum(int v) const {
-#ifdef PLANTDEM_HAVE_MPI
-    int out = v;
-    if (mpi_) MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
-    return out;
-#else
-    return v;
-#endif
-  }
-  int rank() const { return rank_; }
-  int size() const { return size_; }
-
- private:
-  int rank_ = 0, size_ = 1;
-  bool mpi_ = false;
 };
 
 /// Nine significant digits: the catalog's numbers and the progress lines.
@@ -158,56 +102,47 @@ ShareResult build_share(const builder::LibraryPlan& plan, const LibraryArgs& a, 
                         const std::vector<std::string>& hashes, const std::vector<std::size_t>& mine,
                         int nthreads, int rank) {
   const std::size_t n = plan.entries.size();
-  std::atomic<std::size_t> next{0};
   std::atomic<int> built{0}, skipped{0};
   std::mutex io_mutex;
   std::vector<std::string> failures;
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t slot = next.fetch_add(1);
-      if (slot >= mine.size()) return;
-      const std::size_t k = mine[slot];
-      const auto& e = plan.entries[k];
-      const fs::path model = dir / (e.id + ".h5"), report = dir / (e.id + ".json");
-      if (!a.force && fs::exists(model)) {
-        const auto old = read_report(report);
-        if (old && old->value("input_hash", "") == hashes[k]) {
-          ++skipped;
-          if (!a.quiet) {
-            std::lock_guard<std::mutex> lock(io_mutex);
-            std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " up to date\n";
-          }
-          continue;
-        }
-      }
-      PlantJob job;
-      job.recipe = e.recipe;
-      job.output = model;
-      job.json = report;
-      job.source_file = plan.file.string();
-      job.extra_parameters = e.parameters;
-      job.exports = !a.no_exports;
-      job.input_hash = hashes[k];
-      try {
-        const json rep = run_plant_job(job, {});
-        ++built;
+  support::run_jobs(mine.size(), nthreads, [&](std::size_t slot) {
+    const std::size_t k = mine[slot];
+    const auto& e = plan.entries[k];
+    const fs::path model = dir / (e.id + ".h5"), report = dir / (e.id + ".json");
+    if (!a.force && fs::exists(model)) {
+      const auto old = read_report(report);
+      if (old && old->value("input_hash", "") == hashes[k]) {
+        ++skipped;
         if (!a.quiet) {
           std::lock_guard<std::mutex> lock(io_mutex);
-          std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " " << rep["particles"]["count"]
-                    << " particles, " << rep["bonds"]["count"] << " bonds, "
-                    << num(rep["seconds"].get<double>()) << " s (rank " << rank << ")\n";
+          std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " up to date\n";
         }
-      } catch (const std::exception& ex) {
-        std::lock_guard<std::mutex> lock(io_mutex);
-        failures.push_back(e.id + ": " + ex.what());
-        std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " FAILED: " << ex.what() << "\n";
+        return;
       }
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::min<int>(nthreads, static_cast<int>(std::max<std::size_t>(mine.size(), 1))); ++t)
-    pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+    PlantJob job;
+    job.recipe = e.recipe;
+    job.output = model;
+    job.json = report;
+    job.source_file = plan.file.string();
+    job.extra_parameters = e.parameters;
+    job.exports = !a.no_exports;
+    job.input_hash = hashes[k];
+    try {
+      const json rep = run_plant_job(job, {});
+      ++built;
+      if (!a.quiet) {
+        std::lock_guard<std::mutex> lock(io_mutex);
+        std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " " << rep["particles"]["count"]
+                  << " particles, " << rep["bonds"]["count"] << " bonds, "
+                  << num(rep["seconds"].get<double>()) << " s (rank " << rank << ")\n";
+      }
+    } catch (const std::exception& ex) {
+      std::lock_guard<std::mutex> lock(io_mutex);
+      failures.push_back(e.id + ": " + ex.what());
+      std::cerr << "library: [" << k + 1 << "/" << n << "] " << e.id << " FAILED: " << ex.what() << "\n";
+    }
+  });
   return {built.load(), skipped.load(), std::move(failures)};
 }
 
@@ -305,7 +240,7 @@ void build_catalog(Catalog& c, const builder::LibraryPlan& plan, const fs::path&
 }
 
 void run_library(const LibraryArgs& a) {
-  World world;
+  support::TaskFarm world(true, "builds the whole library");
   const builder::LibraryPlan plan = builder::parse_library(a.library);
   const fs::path dir(a.output);
   if (world.rank() == 0) {
@@ -319,13 +254,9 @@ void run_library(const LibraryArgs& a) {
   const std::size_t n = plan.entries.size();
   const std::vector<std::string> hashes = input_hashes(plan, a);
   const int threads = a.threads >= 0 ? a.threads : plan.threads;
-  const int nthreads =
-      std::max(1, threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()));
+  const int nthreads = support::resolve_threads(threads);
 
-  std::vector<std::size_t> mine;
-  for (std::size_t k = static_cast<std::size_t>(world.rank()); k < n;
-       k += static_cast<std::size_t>(world.size()))
-    mine.push_back(k);
+  const std::vector<std::size_t> mine = world.mine(n);
   if (!a.quiet)
     std::cerr << "library: " << n << " models in " << dir.string() << "; rank " << world.rank() << "/"
               << world.size() << " takes " << mine.size() << " on " << nthreads << " threads\n";

@@ -9,7 +9,6 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "pull/protocol.hpp"
 #include "pull/pull_output.hpp"
@@ -18,6 +17,7 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "support/job_pool.hpp"
 #include "tools/commands.hpp"
 #include "tools/sim_options.hpp"
 
@@ -71,31 +71,11 @@ std::vector<pull::PullResult> run_specs(const Model& plant, const pull::SettledB
                                         const std::string& where, int jobs, int per_run,
                                         const pull::Progress& say) {
   std::vector<pull::PullResult> results(specs.size());
-  std::vector<std::exception_ptr> errors(specs.size());
-  std::vector<std::thread> pool;
-  std::mutex next_mutex;
-  size_t next = 0;
-  for (int j = 0; j < jobs; ++j)
-    pool.emplace_back([&]() {
-      while (true) {
-        size_t k;
-        {
-          std::lock_guard<std::mutex> lock(next_mutex);
-          if (next >= specs.size()) return;
-          k = next++;
-        }
-        try {
-          pull::PullSpec s = specs[k];
-          s.threads = per_run;
-          results[k] = pull::run_pull(plant, bed, cfg, s, where, say);
-        } catch (...) {
-          errors[k] = std::current_exception();
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  support::run_jobs(specs.size(), jobs, [&](std::size_t k) {
+    pull::PullSpec s = specs[k];
+    s.threads = per_run;
+    results[k] = pull::run_pull(plant, bed, cfg, s, where, say);
+  });
   return results;
 }
 
@@ -138,8 +118,7 @@ void run(const Args& a) {
   // Everything is checked before anything runs.
   for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
 
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = a.sim.threads > 0 ? a.sim.threads : hw;
+  const int threads = support::resolve_threads(a.sim.threads);
   const int jobs = std::min(static_cast<int>(specs.size()), threads);
   const int per_run = std::max(1, threads / jobs);
   std::mutex out_mutex;
