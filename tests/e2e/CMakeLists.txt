@@ -67,3 +67,6 @@ add_dependencies(test_hidden_effect plantdem)
 # Damaged scans from ../shared/data/bad-inputs: one line and exit 2 or 3 each, never a signal or a hang.
 plantdem_add_test(NAME test_bad_inputs LABELS e2e SOURCES test_bad_inputs.cpp)
 add_dependencies(test_bad_inputs plantdem)
+# Command-line failures as one line and exit 2; unknown verbs named with the list of verbs.
+plantdem_add_test(NAME test_cli_errors LABELS e2e SOURCES test_cli_errors.cpp)
+add_dependencies(test_cli_errors plantdem)
