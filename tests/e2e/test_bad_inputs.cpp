@@ -4,16 +4,14 @@
 // with 2 (bad input) or 3 (a stage could not reach its guarantee), one line on stderr that names the
 // file, and no model written. The folder is not part of the repository: without it the test skips.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "cli_runner.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,28 +21,11 @@ namespace {
 /// a few; a hang shows up as `timeout`'s exit code 124.
 constexpr int kTimeLimitSeconds = 60;
 
-struct CliRun {
-  int code = -1;          ///< exit code of the command (124: killed by the time limit)
-  bool signaled = false;  ///< the shell itself ended by a signal
-  std::string err;        ///< what the command wrote to stderr
-};
-
-/// `plantdem mesh-to-model` on `scan` under `timeout`, stderr captured.
-CliRun run_mesh_to_model(const fs::path& scan, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = "timeout -k 5 " + std::to_string(kTimeLimitSeconds) + " " +
-                          std::string(PLANTDEM_EXE) + " mesh-to-model '" + scan.string() + "' -o '" +
-                          (dir / "out.h5").string() + "' --spheres 8 -q 2> '" + err.string() +
-                          "' > /dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.signaled = WIFSIGNALED(status);
-  if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.err = s.str();
-  return r;
+/// `plantdem mesh-to-model` on `scan` under `timeout` (exit 124 when it does not answer in time).
+plantdem::e2e::CliRun run_mesh_to_model(const fs::path& scan, const fs::path& dir) {
+  return plantdem::e2e::run_plantdem(
+      "mesh-to-model '" + scan.string() + "' -o '" + (dir / "out.h5").string() + "' --spheres 8 -q",
+      "timeout -k 5 " + std::to_string(kTimeLimitSeconds));
 }
 
 }  // namespace
@@ -63,8 +44,8 @@ TEST(BadInputs, EachEndsInOneLineAndExitCode) {
     SCOPED_TRACE(scan.filename().string());
     fs::remove_all(dir);
     fs::create_directories(dir);
-    const CliRun r = run_mesh_to_model(scan, dir);
-    EXPECT_FALSE(r.signaled);
+    const auto r = run_mesh_to_model(scan, dir);
+    EXPECT_NE(r.code, -1) << "the shell itself ended by a signal";
     EXPECT_NE(r.code, 124) << "no answer within " << kTimeLimitSeconds << " s";
     EXPECT_LT(r.code, 128) << "ended by signal " << r.code - 128;
     EXPECT_TRUE(r.code == 2 || r.code == 3) << "exit " << r.code << ": " << r.err;
