@@ -11,6 +11,7 @@
 //   DEM plant) and the condition of a measured curve. Validating the names is the implementation's job.
 // - A batch goes in at once, so an implementation can run its jobs in parallel (pull::simulate runs
 //   one pull per core); the recordings come back in job order.
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,6 +27,8 @@ struct CurveJob {
   std::vector<EffectSetting> effects;    ///< switched on in addition to the model's own
   std::map<std::string, double> params;  ///< model parameter values by name; the rest as the model has them
   PullCondition condition;
+  /// Realisation of the soil bed (0: the model's own). Closed-form models have no bed and ignore it.
+  std::uint64_t bed_seed = 0;
 };
 
 class CurveModel {

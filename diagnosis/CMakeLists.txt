@@ -4,6 +4,8 @@
 add_library(plantdem_diagnosis
   candidates.cpp
   diagnose.cpp
+  spread.cpp
+  confirm.cpp
   residual.cpp
   calibrate.cpp
   ledger.cpp

@@ -110,6 +110,27 @@ std::pair<double, double> Candidate::amplitude_range() const {
   return {std::max(a, floor), b};
 }
 
+pull::Variant Candidate::at(double amplitude) const {
+  pull::Variant v = variant;
+  if (estimate_param.empty()) return v;
+  const double value = estimate(amplitude);
+  if (kind == CandidateKind::param) {
+    v.params[target] = value;
+    return v;
+  }
+  for (auto& e : v.effects)
+    if (e.name == target) e.params[estimate_param] = value;
+  return v;
+}
+
+pull::Variant combine(const pull::Variant& a, const pull::Variant& b) {
+  pull::Variant v = a;
+  for (const auto& e : b.effects)
+    if (!has_effect(v, e.name)) v.effects.push_back(e);
+  for (const auto& [k, x] : b.params) v.params[k] = x;
+  return v;
+}
+
 std::vector<Candidate> effect_candidates(const pull::Variant& base, const std::vector<std::string>& names,
                                          const std::map<std::string, std::map<std::string, double>>& probe_overrides,
                                          const std::string& where) {
@@ -192,7 +213,7 @@ analysis::CompareOptions loop_compare_options() {
 }
 
 analysis::CurveJob curve_job(const pull::Variant& v, const analysis::PullCondition& c) {
-  return {v.effects, v.params, c};
+  return {v.effects, v.params, c, v.bed_seed};
 }
 
 }  // namespace plantdem::diagnosis

@@ -69,7 +69,14 @@ struct Candidate {
   /// max): a candidate explains a residual only as far as its physical range lets it. Unbounded
   /// without a range.
   std::pair<double, double> amplitude_range() const;
+  /// The variant with this candidate's strength at estimate(amplitude): what a fitted amplitude proposes,
+  /// simulated to confirm it. Without an estimate_param, the probe's variant.
+  pull::Variant at(double amplitude) const;
 };
+
+/// `a` with what `b` adds to the same base: `b`'s effects that `a` lacks, and `b`'s parameter values.
+/// Two candidates' variants combined, to confirm a pair.
+pull::Variant combine(const pull::Variant& a, const pull::Variant& b);
 
 /// True where a range spans two decades or more (and is positive): fitted in log coordinates.
 bool spans_decades(double min, double max);

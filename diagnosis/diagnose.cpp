@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <numeric>
 
 #include "analysis/phases.hpp"
@@ -33,23 +34,50 @@ void project_out(std::vector<double>& v, const std::vector<std::vector<double>>&
   }
 }
 
-/// Orthonormal basis (Gram-Schmidt) of the block's nuisance: a constant and the base curve's slope.
-std::vector<std::vector<double>> nuisance_basis(const AlignedChannel& ch) {
+/// Orthonormal basis (Gram-Schmidt) of the block's nuisance, whitened like the block (each sample divided by
+/// its floor): a constant (the zero offset), the base curve's slope (the time shift), a linear drift of
+/// the zero, and mains hum (a sine and a cosine per frequency the sampling resolves over at least five
+/// periods).
+std::vector<std::vector<double>> nuisance_basis(const AlignedChannel& ch, const Nuisance& nu) {
   const std::size_t n = ch.t.size();
-  std::vector<std::vector<double>> raw(2, std::vector<double>(n, 1.0));
+  std::vector<std::vector<double>> raw;
+  if (n < 2) return {};
+  raw.emplace_back(n, 1.0);
+  std::vector<double> slope(n, 0.0);
   const auto sm = analysis::smooth(analysis::Series{ch.t, ch.base}, 0.01);
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 >= n ? n - 1 : i + 1;
-    raw[1][i] = b > a ? (sm[b] - sm[a]) / (ch.t[b] - ch.t[a]) / std::max(ch.noise, 1e-300) : 0.0;
+    slope[i] = b > a ? (sm[b] - sm[a]) / (ch.t[b] - ch.t[a]) : 0.0;
   }
+  raw.push_back(std::move(slope));
+  const double t0 = ch.t.front(), span = ch.t.back() - ch.t.front();
+  if (nu.drift && span > 0) {
+    std::vector<double> d(n);
+    for (std::size_t i = 0; i < n; ++i) d[i] = (ch.t[i] - t0) / span;
+    raw.push_back(std::move(d));
+  }
+  const double dt = span / static_cast<double>(n - 1);
+  for (double f : nu.hum) {
+    if (!(f > 0) || !(dt * f < 0.4) || span * f < 5.0) continue;  // unresolved, or too few periods
+    std::vector<double> sn(n), cs(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double ph = 2.0 * std::numbers::pi * f * (ch.t[i] - t0);
+      sn[i] = std::sin(ph), cs[i] = std::cos(ph);
+    }
+    raw.push_back(std::move(sn));
+    raw.push_back(std::move(cs));
+  }
+  for (auto& c : raw)
+    for (std::size_t i = 0; i < n; ++i) c[i] /= std::max(ch.weight(i), 1e-300);
   std::vector<std::vector<double>> q;
   for (auto& c : raw) {
+    const double norm0 = std::sqrt(dot(c, c));
     for (const auto& e : q) {
       const double p = dot(c, e);
       for (std::size_t i = 0; i < n; ++i) c[i] -= p * e[i];
     }
     const double norm = std::sqrt(dot(c, c));
-    if (norm < 1e-9 * std::sqrt(static_cast<double>(n))) continue;  // flat base: no slope to absorb
+    if (!(norm > 1e-9 * norm0) || norm0 == 0.0) continue;  // flat base, or a column the others span
     for (auto& v : c) v /= norm;
     q.push_back(std::move(c));
   }
@@ -150,8 +178,13 @@ std::vector<double> signature_on(const AlignedChannel& ch, const analysis::Recor
   return s;
 }
 
+double Stacked::chi2_per_sample() const {
+  const std::size_t dof = residual.size() > nuisance ? residual.size() - nuisance : 1;
+  return dot(residual, residual) / static_cast<double>(dof);
+}
+
 Stacked stack(const std::vector<AlignedCurve>& curves, const std::vector<std::vector<analysis::Recording>>& sims,
-              bool nuisance) {
+              const Nuisance& nuisance) {
   Stacked st;
   st.signatures.resize(sims.size());
   for (std::size_t ci = 0; ci < curves.size(); ++ci) {
@@ -159,16 +192,16 @@ Stacked stack(const std::vector<AlignedCurve>& curves, const std::vector<std::ve
     for (std::size_t hi = 0; hi < cv.channels.size(); ++hi) {
       const auto& ch = cv.channels[hi];
       Stacked::Block b{ci, hi, st.residual.size(), ch.t.size(), ch.noise};
-      for (std::size_t i = 0; i < ch.t.size(); ++i) st.residual.push_back((ch.measured[i] - ch.base[i]) / ch.noise);
+      for (std::size_t i = 0; i < ch.t.size(); ++i) st.residual.push_back((ch.measured[i] - ch.base[i]) / ch.weight(i));
       for (std::size_t k = 0; k < sims.size(); ++k) {
         if (cv.condition_index >= sims[k].size())
           throw InputError(cv.source, "no simulated run for its condition " + cv.condition.label(true),
                            "simulate every measured condition");
         const auto s = signature_on(ch, sims[k][cv.condition_index]);
-        for (double v : s) st.signatures[k].push_back(v / ch.noise);
+        for (std::size_t i = 0; i < s.size(); ++i) st.signatures[k].push_back(s[i] / ch.weight(i));
       }
-      if (nuisance) {
-        const auto q = nuisance_basis(ch);
+      if (nuisance.enabled) {
+        const auto q = nuisance_basis(ch, nuisance);
         project_out(st.residual, q, b.begin);
         for (auto& s : st.signatures) project_out(s, q, b.begin);
         st.nuisance += q.size();
@@ -383,39 +416,57 @@ Explanation explain(const Stacked& data, const std::vector<Candidate>& candidate
   return ex;
 }
 
-Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
-                   const std::vector<Candidate>& candidates, const analysis::CurveModel& sim,
-                   const DiagnoseOptions& opt) {
-  if (measured.empty()) throw InputError("--measured", "no measured curve", "give at least one bench CSV");
-  Diagnosis d;
-  d.conditions = conditions_of(measured);
-  d.candidates = candidates;
-  std::vector<analysis::CurveJob> req;
-  for (const auto& c : d.conditions) req.push_back(curve_job(base, c));
-  for (const auto& cand : candidates)
-    for (const auto& c : d.conditions) req.push_back(curve_job(cand.variant, c));
-  d.simulations = req.size();
-  const auto runs = sim.run(req);
-  if (runs.size() != req.size())
-    throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
-                                     std::to_string(req.size()) + " requests");
-  const std::size_t nc = d.conditions.size();
-  for (const auto& m : measured) {
-    const auto it = std::find(d.conditions.begin(), d.conditions.end(), m.condition);
-    const auto ci = static_cast<std::size_t>(it - d.conditions.begin());
-    AlignedCurve a = align_curve(m, runs[ci], opt.compare);
-    a.condition_index = ci;
-    d.curves.push_back(std::move(a));
+void set_floors(AlignedCurve& c, const ModelSpread& spread) {
+  for (auto& ch : c.channels) {
+    ch.floor.resize(ch.t.size());
+    for (std::size_t i = 0; i < ch.t.size(); ++i) {
+      const double m = spread.at(c.condition_index, ch.quantity, ch.t[i]);
+      ch.floor[i] = std::sqrt(ch.noise * ch.noise + m * m);
+    }
   }
-  std::vector<std::vector<analysis::Recording>> sims(candidates.size());
-  for (std::size_t k = 0; k < candidates.size(); ++k)
-    sims[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)),
-                   runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 2)));
-  const Stacked st = stack(d.curves, sims, opt.nuisance);
+}
 
-  // Each candidate in its own alignment: measured against base + a x signature, a refitted each round.
+std::vector<AlignedCurve> align_all(const std::vector<analysis::Recording>& measured,
+                                    const std::vector<analysis::Recording>& runs,
+                                    const std::vector<analysis::PullCondition>& conditions,
+                                    const ModelSpread& spread, const analysis::CompareOptions& opt) {
+  std::vector<AlignedCurve> out;
+  for (const auto& m : measured) {
+    const auto it = std::find(conditions.begin(), conditions.end(), m.condition);
+    if (it == conditions.end())
+      throw StageError("diagnose", m.source + ": its condition is not among the simulated ones");
+    const auto ci = static_cast<std::size_t>(it - conditions.begin());
+    if (ci >= runs.size())
+      throw StageError("diagnose", "no simulated run for condition " + m.condition.label(true));
+    AlignedCurve a = align_curve(m, runs[ci], opt);
+    a.condition_index = ci;
+    set_floors(a, spread);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+namespace {
+
+/// The runs of a batch, `per` at a time: runs[k * per + c] as out[k][c].
+std::vector<std::vector<analysis::Recording>> by_variant(const std::vector<analysis::Recording>& runs,
+                                                         std::size_t first, std::size_t count, std::size_t per) {
+  std::vector<std::vector<analysis::Recording>> out(count);
+  for (std::size_t k = 0; k < count; ++k)
+    out[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(first + per * k),
+                  runs.begin() + static_cast<std::ptrdiff_t>(first + per * (k + 1)));
+  return out;
+}
+
+/// Each candidate in its own alignment: measured against base + a x signature, a refitted each round.
+std::vector<Stacked> own_alignments(const std::vector<analysis::Recording>& measured, const Diagnosis& d,
+                                    const Stacked& st, const std::vector<analysis::Recording>& base_runs,
+                                    const std::vector<std::vector<analysis::Recording>>& sims,
+                                    const DiagnoseOptions& opt,
+                                    std::vector<std::vector<AlignedCurve>>& own_curves) {
+  const auto& candidates = d.candidates;
   std::vector<Stacked> own(candidates.size());
-  std::vector<std::vector<AlignedCurve>> own_curves(candidates.size());
+  own_curves.assign(candidates.size(), {});
   for (std::size_t k = 0; k < candidates.size() && opt.realign_iterations > 0; ++k) {
     const auto& sk = st.signatures[k];
     const double ss = dot(sk, sk);
@@ -425,9 +476,10 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
       std::vector<AlignedCurve> cur;
       for (std::size_t i = 0; i < measured.size(); ++i) {
         const std::size_t ci = d.curves[i].condition_index;
-        AlignedCurve ac = align_curve(measured[i], combined(runs[ci], sims[k][ci], a), opt.compare);
+        AlignedCurve ac = align_curve(measured[i], combined(base_runs[ci], sims[k][ci], a), opt.compare);
         ac.condition_index = ci;
-        for (auto& ch : ac.channels) ch.base = analysis::resample(runs[ci].series(ch.quantity), ch.t);
+        for (auto& ch : ac.channels) ch.base = analysis::resample(base_runs[ci].series(ch.quantity), ch.t);
+        set_floors(ac, d.spread);
         cur.push_back(std::move(ac));
       }
       own[k] = stack(cur, {sims[k]}, opt.nuisance);
@@ -437,6 +489,45 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
       a = std::clamp(s1s > 0 ? dot(s1, own[k].residual) / s1s : 0.0, a_lo, a_hi);
     }
   }
+  return own;
+}
+
+}  // namespace
+
+Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
+                   const std::vector<Candidate>& candidates, const analysis::CurveModel& sim,
+                   const DiagnoseOptions& opt) {
+  if (measured.empty()) throw InputError("--measured", "no measured curve", "give at least one bench CSV");
+  Diagnosis d;
+  d.conditions = conditions_of(measured);
+  d.candidates = candidates;
+  const std::size_t nc = d.conditions.size();
+  // One batch: the base, the base on every other bed (its spread), every candidate at its probe.
+  std::vector<analysis::CurveJob> req;
+  for (const auto& c : d.conditions) req.push_back(curve_job(base, c));
+  for (const auto seed : opt.spread_seeds) {
+    pull::Variant v = base;
+    v.bed_seed = seed;
+    for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
+  }
+  for (const auto& cand : candidates)
+    for (const auto& c : d.conditions) req.push_back(curve_job(cand.variant, c));
+  d.simulations = req.size();
+  const auto runs = sim.run(req);
+  if (runs.size() != req.size())
+    throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
+                                     std::to_string(req.size()) + " requests");
+  const std::vector<analysis::Recording> base_runs(runs.begin(), runs.begin() + static_cast<std::ptrdiff_t>(nc));
+  const auto realisations = by_variant(runs, 0, 1 + opt.spread_seeds.size(), nc);
+  std::vector<std::uint64_t> seeds = {base.bed_seed};
+  seeds.insert(seeds.end(), opt.spread_seeds.begin(), opt.spread_seeds.end());
+  d.spread = model_spread(realisations, seeds, d.conditions, opt.compare);
+  d.curves = align_all(measured, base_runs, d.conditions, d.spread, opt.compare);
+  const auto sims = by_variant(runs, nc * (1 + opt.spread_seeds.size()), candidates.size(), nc);
+  const Stacked st = stack(d.curves, sims, opt.nuisance);
+
+  std::vector<std::vector<AlignedCurve>> own_curves;
+  const std::vector<Stacked> own = own_alignments(measured, d, st, base_runs, sims, opt, own_curves);
   d.explanation = explain(st, candidates, opt.explain, &own);
   // The joint fit in the best candidate's alignment, so its fractions compare with the ranking's.
   if (!d.explanation.ranking.empty()) {
@@ -449,7 +540,16 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
       d.explanation = explain(st, candidates, opt.explain, &own, &joint);
     }
   }
+  d.screening_verdict = d.explanation.verdict;
   d.residual = describe_residual(d.curves);
+  d.residual_after_model = "the model as it is";
+  if (opt.confirm.enabled) {
+    const std::vector<AlignedCurve> after = confirm(d, measured, base_runs, sims, sim, opt);
+    d.residual_after = describe_residual(after);
+    d.residual_after_model = d.confirmation.verdict_stands_on;
+  } else {
+    d.residual_after = d.residual;
+  }
   return d;
 }
 

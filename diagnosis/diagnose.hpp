@@ -25,12 +25,15 @@
 //   1995); otherwise the best parameter that beats the noise (param:NAME); "none" when nothing does.
 // - Forward selection with non-negative least squares (Lawson & Hanson 1974) adds candidates while
 //   delta BIC improves, to show combinations; the verdict stays the single best explanation.
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "analysis/compare.hpp"
 #include "diagnosis/candidates.hpp"
+#include "diagnosis/confirm.hpp"
 #include "diagnosis/residual.hpp"
+#include "diagnosis/spread.hpp"
 
 namespace plantdem::diagnosis {
 
@@ -42,6 +45,9 @@ struct AlignedChannel {
   std::vector<double> base;      ///< base simulation at t
   double noise = 0.0;            ///< measured noise sigma (channel unit), floored as above
   double scale = 0.0;            ///< max |measured|
+  /// Per sample, channel unit: sqrt(noise^2 + model spread^2) (set_floors); empty: the noise alone.
+  std::vector<double> floor;
+  double weight(std::size_t i) const { return floor.empty() ? noise : floor[i]; }
 };
 
 struct AlignedCurve {
@@ -61,7 +67,16 @@ AlignedCurve align_curve(const analysis::Recording& measured, const analysis::Re
 /// A simulated curve read on an aligned channel's times, minus the base: the candidate's signature there.
 std::vector<double> signature_on(const AlignedChannel& ch, const analysis::Recording& candidate);
 
-/// Residual and signatures stacked over every aligned channel, divided by each channel's noise sigma.
+/// What the alignment and the bench's own artefacts may absorb, projected out of the residual and every
+/// signature per block, so no candidate is credited for it.
+struct Nuisance {
+  bool enabled = true;
+  bool drift = true;                    ///< a zero drifting linearly over the record
+  std::vector<double> hum = {50.0, 60.0};  ///< Hz: mains hum (sine and cosine) where the rate resolves it
+};
+
+/// Residual and signatures stacked over every aligned channel, each sample divided by its floor
+/// (AlignedChannel::weight: the noise sigma, or noise and model spread together).
 struct Stacked {
   std::vector<double> residual;
   std::vector<std::vector<double>> signatures;  ///< one per candidate
@@ -70,13 +85,15 @@ struct Stacked {
     double noise = 1.0;
   };
   std::vector<Block> blocks;
-  std::size_t nuisance = 0;  ///< columns projected out (2 per block when enabled)
+  std::size_t nuisance = 0;  ///< columns projected out (up to 3 + 2 per hum frequency per block)
+  /// Residual chi^2 per degree of freedom: RSS / (samples - nuisance columns).
+  double chi2_per_sample() const;
 };
 
 /// Stacks the residual and the signatures (`sims[k][c]`: candidate k's run at condition c, in the order of
-/// the curves' condition_index) and projects out the nuisance columns when `nuisance`.
+/// the curves' condition_index) and projects out the nuisance columns.
 Stacked stack(const std::vector<AlignedCurve>& curves, const std::vector<std::vector<analysis::Recording>>& sims,
-              bool nuisance);
+              const Nuisance& nuisance);
 
 struct ExplainOptions {
   double min_explained = 0.3;    ///< fraction of the residual a verdict must explain
@@ -131,21 +148,55 @@ std::vector<double> nnls(const std::vector<std::vector<double>>& columns, const 
 struct DiagnoseOptions {
   analysis::CompareOptions compare = loop_compare_options();
   ExplainOptions explain{};
-  bool nuisance = true;
+  Nuisance nuisance{};
   int realign_iterations = 3;  ///< shift re-estimated against base + amplitude x signature (0: base shift only)
+  /// Bed seeds of the base model's extra realisations, for its spread (diagnosis/spread.hpp); empty: the
+  /// floor is the measurement noise alone.
+  std::vector<std::uint64_t> spread_seeds = {2, 3, 4};
+  ConfirmOptions confirm{};
 };
 
 struct Diagnosis {
+  /// The verdict and its ranking: explanation.verdict is the confirmed verdict (confirm.hpp); the
+  /// screening's own, from the scaled signatures alone, is in `screening_verdict`.
   Explanation explanation;
-  ResidualDescription residual;
+  std::string screening_verdict;
+  ModelSpread spread;
+  Confirmation confirmation;
+  ResidualDescription residual;         ///< measured - the model as it is
+  /// What is left after the run the verdict stands on (the confirmed candidate or pair; for
+  /// `unexplained` the best partial explanation; for `none` the model as it is), and its name.
+  ResidualDescription residual_after;
+  std::string residual_after_model;
   std::vector<analysis::PullCondition> conditions;
   std::vector<AlignedCurve> curves;
   std::vector<Candidate> candidates;
-  std::size_t simulations = 0;   ///< requests sent to the simulator (base included)
+  std::size_t simulations = 0;   ///< requests of the screening batch (base, its other beds, probes)
 };
 
-/// Simulates the base and every candidate at each measured condition (one batch), aligns, explains and
-/// describes the residual. The bench clock's shift is a nuisance of every model compared: a large missing
+/// Sets every channel's per-sample floor, sqrt(noise^2 + spread^2), from the model spread at its
+/// condition (AlignedCurve::condition_index) and time.
+void set_floors(AlignedCurve& c, const ModelSpread& spread);
+
+/// Every measured curve aligned against the run of its condition (`runs` in the order of `conditions`),
+/// with its floors set.
+std::vector<AlignedCurve> align_all(const std::vector<analysis::Recording>& measured,
+                                    const std::vector<analysis::Recording>& runs,
+                                    const std::vector<analysis::PullCondition>& conditions,
+                                    const ModelSpread& spread, const analysis::CompareOptions& opt);
+
+/// Confirms the screening of `d` with real runs (confirm.hpp): pulls the leading candidates at their
+/// fitted strengths (refined by secant steps), then pairs, and sets d.confirmation and the verdict in
+/// d.explanation (verdict, reason). `base_runs` per condition, `probe_runs[k][c]` candidate k at its
+/// probe. Returns the measured curves aligned against the run the verdict stands on (the base for
+/// `none`, the best partial explanation for `unexplained`), for describing what is left.
+std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Recording>& measured,
+                                  const std::vector<analysis::Recording>& base_runs,
+                                  const std::vector<std::vector<analysis::Recording>>& probe_runs,
+                                  const analysis::CurveModel& sim, const DiagnoseOptions& opt);
+
+/// Simulates the base (on its own bed and on the spread seeds' beds) and every candidate at each measured
+/// condition (one batch), aligns, screens, confirms with real runs (confirm()) and describes the residual. The bench clock's shift is a nuisance of every model compared: a large missing
 /// effect biases the shift estimated against the base, so each candidate is re-aligned against
 /// base + a x signature with its fitted amplitude a (a few fixed-point rounds), and its RSS read there. Throws InputError when a simulation is missing or has too few samples.
 Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull::Variant& base,

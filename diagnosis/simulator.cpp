@@ -24,7 +24,7 @@ std::vector<analysis::Recording> PullSimulator::run(const std::vector<Job>& req)
   std::vector<pull::SimJob> jobs;
   jobs.reserve(req.size());
   for (const auto& r : req)
-    jobs.push_back({pull::Variant{r.effects, r.params}, spec_for(spec_, r.condition)});
+    jobs.push_back({pull::Variant{r.effects, r.params, r.bed_seed}, spec_for(spec_, r.condition)});
   const auto results = pull::simulate(*plant_, where_, jobs, opt_);
   if (results.size() != jobs.size())
     throw StageError("simulate", "returned " + std::to_string(results.size()) + " pulls for " +

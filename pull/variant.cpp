@@ -28,6 +28,7 @@ void apply_variant(const Variant& v, Model& plant, BinConfig& cfg, const std::st
   check_effect_list(v.effects, where);
   for (const auto& [name, value] : v.params) check_model_param(find_model_param(name, where), value, where);
   for (const auto& [name, value] : v.params) set_model_param(name, value, plant, cfg, where);
+  if (v.bed_seed != 0) cfg.soil.seed = v.bed_seed;
 }
 
 std::string variant_key(const Variant& v) {
@@ -50,7 +51,9 @@ std::string variant_key(const Variant& v) {
     k += (first ? "" : ",") + p + "=" + support::exact(x);
     first = false;
   }
-  return k + "]";
+  k += "]";
+  if (v.bed_seed != 0) k += " bed_seed=" + std::to_string(v.bed_seed);
+  return k;
 }
 
 void add_assignment(Variant& v, const std::string& text, const std::string& where) {

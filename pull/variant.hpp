@@ -8,6 +8,7 @@
 //   parameter not named takes its table default. Model parameters are those of model_params().
 // - A pull runs with the plant's effects and the variant's (merged_effects), one list with every effect
 //   exactly once, so the key of a variant and the pull it runs cannot disagree.
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -22,13 +23,18 @@ struct Variant {
   std::vector<EffectSetting> effects;
   /// Model parameter values by name (see model_params()); a name not given keeps the model's value.
   std::map<std::string, double> params;
+  /// Seed of the soil bed's realisation (radii and lattice jitter, SoilSpec::seed); 0 keeps the
+  /// configuration's own (1). Another seed is the same soil, grain for grain another bed: what a bench's
+  /// trough is to the model's.
+  std::uint64_t bed_seed = 0;
 };
 
 /// Validates the variant (known effect and parameter names, values in range; InputError naming `where`)
 /// and applies its model parameters to copies of the plant and the bin configuration.
 void apply_variant(const Variant& v, Model& plant, BinConfig& cfg, const std::string& where);
 
-/// A stable text key of the variant (sorted names, values to 17 digits): part of the cache key.
+/// A stable text key of the variant (sorted names, values to 17 digits, ` bed_seed=K` when one is set):
+/// part of the cache key.
 std::string variant_key(const Variant& v);
 
 /// One `--set` assignment added to the variant: "X3=7e6" or "soil_soil.static_friction=0.4" (a model

@@ -32,6 +32,8 @@ struct Args {
   std::vector<std::string> measured, effects, params, probes;
   SimFlags sim;
   bool no_params = false;
+  int spread_beds = 3;
+  int confirm = 3;
 };
 
 std::string f(const char* fm, double v) { return support::format_number(fm, v); }
@@ -66,6 +68,48 @@ json residual_json(const diagnosis::ResidualDescription& d) {
           {"text", d.text}};
 }
 
+json run_json(const diagnosis::ConfirmedRun& r) {
+  return {{"amplitude", r.amplitude}, {"estimate", r.estimate}, {"rms_over_floor", r.rms_ratio}, {"rss", r.rss}};
+}
+
+json spread_json(const diagnosis::ModelSpread& s) {
+  json conds = json::array();
+  for (const auto& c : s.conditions) {
+    json chans = json::array();
+    for (const auto& ch : c.channels) {
+      json phases = json::array();
+      for (const auto& p : ch.phases)
+        if (p.found)
+          phases.push_back({{"phase", analysis::phase_name(p.phase)}, {"t_begin_s", p.t_begin}, {"t_end_s", p.t_end},
+                            {"spread_N", p.spread}, {"pair_samples", p.samples}});
+      chans.push_back({{"quantity", ch.quantity}, {"overall_N", ch.overall}, {"by_phase", phases}});
+    }
+    conds.push_back({{"condition", c.condition.label(true)}, {"channels", chans}});
+  }
+  return {{"bed_seeds", s.seeds}, {"conditions", conds}};
+}
+
+json confirmation_json(const diagnosis::Confirmation& c) {
+  json cands = json::array();
+  for (const auto& k : c.candidates) {
+    json runs = json::array();
+    for (const auto& r : k.runs) runs.push_back(run_json(r));
+    cands.push_back({{"effect", k.name},
+                     {"kind", k.kind == diagnosis::CandidateKind::effect ? "effect" : "param"},
+                     {"estimate_param", k.estimate_param},
+                     {"unit", k.unit},
+                     {"within_floor", k.within_floor},
+                     {"best", run_json(k.best_run())},
+                     {"runs", runs}});
+  }
+  json pairs = json::array();
+  for (const auto& p : c.pairs)
+    pairs.push_back({{"first", p.first}, {"second", p.second}, {"first_run", run_json(p.first_run)},
+                     {"second_run", run_json(p.second_run)}, {"rms_over_floor", p.first_run.rms_ratio},
+                     {"within_floor", p.within_floor}});
+  return {{"candidates", cands}, {"pairs", pairs}, {"simulations", c.simulations}};
+}
+
 json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
   json ranking = json::array();
   for (const auto& e : d.explanation.ranking) {
@@ -97,9 +141,21 @@ json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
   for (const auto& c : d.curves) curves.push_back({{"measured", c.source}, {"condition", c.condition.label(true)}, {"shift_s", c.shift}});
   return {{"verdict", d.explanation.verdict},
           {"reason", d.explanation.reason},
+          {"verdict_effects", d.confirmation.verdict_effects},
+          {"best_partial", d.confirmation.best_partial},
+          {"screening_verdict", d.screening_verdict},
+          {"floor_N", d.confirmation.floor_N},
+          {"noise_N", d.confirmation.noise_N},
+          {"base_rms_N", d.confirmation.base_rms_N},
+          {"base_rms_over_floor", d.confirmation.base_rms_ratio},
+          {"floor_ratio", diagnosis::ConfirmOptions{}.floor_ratio},
+          {"spread", spread_json(d.spread)},
+          {"confirmed", confirmation_json(d.confirmation)},
           {"ranking", ranking},
           {"selection", sel},
           {"residual", residual_json(d.residual)},
+          {"residual_after", residual_json(d.residual_after)},
+          {"residual_after_model", d.residual_after_model},
           {"samples", d.explanation.samples},
           {"residual_chi2_per_sample", d.explanation.residual_chi2_per_sample},
           {"conditions", conds},
@@ -108,13 +164,31 @@ json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
           {"configuration", a.sim.quick ? "quick" : "paper"},
           {"simulations", d.simulations},
           {"wall_s", wall},
-          {"score", "delta BIC against no change, noise-whitened: (RSS0 - RSS)/sigma^2 - k ln n"}};
+          {"score", "screening: delta BIC against no change, floor-whitened: (RSS0 - RSS)/floor^2 - k ln n"}};
 }
 
 void print(const diagnosis::Diagnosis& d) {
   const auto& ex = d.explanation;
+  const auto& cf = d.confirmation;
   std::cout << "verdict: " << ex.verdict << "\n  " << ex.reason << "\n";
-  std::cout << "  candidate                          explained  delta BIC  estimate\n";
+  std::cout << "floor " << f("%.2f", cf.floor_N) << " N (noise " << f("%.2f", cf.noise_N) << " N, model spread over "
+            << d.spread.seeds.size() << " beds); the model as it is: RMSE " << f("%.2f", cf.base_rms_N) << " N, "
+            << f("%.2f", cf.base_rms_ratio) << " x the floor\n";
+  if (!cf.candidates.empty()) {
+    std::cout << "  confirmed by real runs              RMSE/floor  estimate\n";
+    for (const auto& c : cf.candidates) {
+      char line[256];
+      const auto& b = c.best_run();
+      std::snprintf(line, sizeof line, "  %-34s %9.2f   %s%s\n", c.name.c_str(), b.rms_ratio,
+                    c.estimate_param.empty() ? "-" : (c.estimate_param + " = " + f("%.4g", b.estimate) + " " + c.unit).c_str(),
+                    c.within_floor ? "  (within the floor)" : "");
+      std::cout << line;
+    }
+    for (const auto& p : cf.pairs)
+      std::cout << "  " << p.first << " + " << p.second << ": " << f("%.2f", p.first_run.rms_ratio) << " x the floor"
+                << (p.within_floor ? " (within)" : "") << "\n";
+  }
+  std::cout << "  screening (scaled signatures)      explained  delta BIC  estimate\n";
   for (const auto& e : ex.ranking) {
     char line[256];
     std::snprintf(line, sizeof line, "  %-34s %7.1f %%  %9.1f  %s%s\n", e.name.c_str(), 100 * e.explained_fraction,
@@ -128,8 +202,12 @@ void print(const diagnosis::Diagnosis& d) {
     for (const auto& s : ex.selection) std::cout << " + " << s.name << " (" << f("%.0f", 100 * s.explained_fraction) << " %)";
     std::cout << "\n";
   }
-  std::cout << "the residual:\n";
+  std::cout << "the residual (measured - the model as it is):\n";
   for (const auto& t : d.residual.text) std::cout << "  " << t << "\n";
+  if (d.residual_after_model != "the model as it is") {
+    std::cout << "what is left after " << d.residual_after_model << ":\n";
+    for (const auto& t : d.residual_after.text) std::cout << "  " << t << "\n";
+  }
 }
 
 /// The model parameters as candidates: --params, or every one of model_params() the model has.
@@ -172,11 +250,17 @@ void run(const Args& a) {
   const pull::SimOptions so = sim_options(a.sim);
   const auto conds = diagnosis::conditions_of(measured);
   std::cerr << "diagnose: " << candidates.size() << " candidates x " << conds.size()
-            << " condition(s) + base = " << (candidates.size() + 1) * conds.size() << " pulls ("
+            << " condition(s) + base = " << (candidates.size() + 1 + static_cast<std::size_t>(a.spread_beds)) * conds.size() << " pulls ("
             << (a.sim.quick ? "quick" : "paper") << " configuration, cache " << so.cache_dir.string()
-            << ")\n";
+            << "), the base on " << a.spread_beds << " more bed(s) for its spread, then up to "
+            << a.confirm << " candidate(s) confirmed by real runs\n";
   const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, so);
-  const auto d = diagnosis::diagnose(measured, base, candidates, sim, {});
+  diagnosis::DiagnoseOptions dopt;
+  dopt.spread_seeds.clear();
+  for (int k = 0; k < a.spread_beds; ++k) dopt.spread_seeds.push_back(static_cast<std::uint64_t>(k + 2));
+  dopt.confirm.enabled = a.confirm > 0;
+  dopt.confirm.candidates = static_cast<std::size_t>(std::max(a.confirm, 0));
+  const auto d = diagnosis::diagnose(measured, base, candidates, sim, dopt);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   print(d);
   std::cout << "wall time " << f("%.1f", wall) << " s for " << d.simulations << " pulls (cached ones read back)\n";
@@ -197,6 +281,13 @@ void register_diagnose(CLI::App& app) {
   c->add_option("--params", args->params, "Candidate model parameters (default: all of model_params)")->delimiter(',');
   c->add_flag("--no-params", args->no_params, "Do not consider model parameter changes");
   c->add_option("--probe", args->probes, "Probe value of an effect's signature, EFFECT.PARAM=VALUE (repeatable)");
+  c->add_option("--spread-beds", args->spread_beds,
+                 "Other bed realisations (seeds 2, 3, ...) the base is pulled on for the model's spread (0: noise only)")
+      ->default_val(3)
+      ->check(CLI::Range(0, 16));
+  c->add_option("--confirm", args->confirm, "Leading candidates re-simulated at their estimates (0: screening only)")
+      ->default_val(3)
+      ->check(CLI::Range(0, 16));
   add_cache_option(*c, args->sim, kCacheFitHelp);
   add_bed_cache_option(*c, args->sim, kBedCacheFitHelp);
   add_threads_option(*c, args->sim, kThreadsFitHelp);

@@ -50,6 +50,11 @@ struct Args {
   ClampFlags clamp;
   double noise = 0.0, offset = 0.0, rate = 1000.0, shift = 0.0;
   std::uint64_t seed = 1;
+  std::uint64_t bed_seed = 0;       ///< truth's bed realisation (0: the model's own)
+  double drift = 0.0;               ///< N, each sensor's zero moves linearly by this over the file
+  double hum = 0.0, hum_hz = 50.0;  ///< N amplitude and Hz of mains hum on each sensor
+  std::vector<double> stick_slip;   ///< {N, Hz}: an oscillation of F_L while the plant is pulled
+  double rise_force = 0.0;          ///< N/m: a force growing with plate rise, on F_L
 };
 
 /// Nine significant digits: the bench CSV's columns.
@@ -122,6 +127,21 @@ pull::Variant checked_truth(const Args& a) {
     throw InputError("--shift",
                      "shift " + support::format_number("%g", a.shift) + " s is negative or not finite",
                      "give how long the bench recorded before the pull started, s (>= 0)");
+  if (!std::isfinite(a.drift)) throw InputError("--drift", "drift is not finite", "e.g. --drift 0.5 (N over the file)");
+  if (!(a.hum >= 0.0) || !std::isfinite(a.hum))
+    throw InputError("--hum", "hum amplitude " + support::format_number("%g", a.hum) + " N is negative or not finite",
+                     "e.g. --hum 0.5");
+  if (!(a.hum_hz > 0.0) || !std::isfinite(a.hum_hz) || !(a.hum_hz < 0.5 * a.rate))
+    throw InputError("--hum-frequency",
+                     "hum frequency " + support::format_number("%g", a.hum_hz) + " Hz is not in (0, rate / 2)",
+                     "e.g. --hum-frequency 50 (a bench sampled at 1000 Hz resolves up to 500 Hz)");
+  if (!a.stick_slip.empty() &&
+      (a.stick_slip.size() != 2 || !(a.stick_slip[0] >= 0.0) || !std::isfinite(a.stick_slip[0]) ||
+       !(a.stick_slip[1] > 0.0) || !(a.stick_slip[1] < 0.5 * a.rate)))
+    throw InputError("--stick-slip", "expects AMPLITUDE_N,FREQUENCY_Hz with amplitude >= 0 and 0 < frequency < rate / 2",
+                     "e.g. --stick-slip 3,35");
+  if (!std::isfinite(a.rise_force))
+    throw InputError("--rise-force", "is not finite", "e.g. --rise-force 200 (N per m of plate rise)");
   if (a.clamp.fixed() && !(a.clamp.force > 0.0))
     throw InputError("--clamp-force", "clamp force must be positive", "paper 3.3: 300");
   pull::Variant truth;
@@ -132,6 +152,7 @@ pull::Variant checked_truth(const Args& a) {
     truth.effects.push_back({name, {}});
   }
   for (const std::string& s : a.sets) pull::add_assignment(truth, s, "--set");
+  truth.bed_seed = a.bed_seed == 1 ? 0 : a.bed_seed;  // 1 is the configuration's own seed
   return truth;
 }
 
@@ -178,6 +199,23 @@ std::string truth_header(const Args& a, const std::string& plant_sha, const pull
      << "  (each of F_L1, F_L2, F_C; F_L = F_L1 + F_L2 has sqrt(2) x)\n";
   th << "# offset_N = " << shortest_exact(a.offset) << "  (each of F_L1, F_L2, F_C; F_L has 2 x)\n";
   th << "# shift_s = " << shortest_exact(a.shift) << "  (file time = simulated time + shift)\n";
+  th << "# truth_bed_seed = " << (a.bed_seed == 0 ? std::string("model") : std::to_string(a.bed_seed))
+     << "  (the soil bed's realisation: model = the one the model is pulled on)\n";
+  if (a.drift != 0.0) th << "# drift_N = " << shortest_exact(a.drift) << "  (each sensor's zero, linearly over the file)\n";
+  if (a.hum != 0.0)
+    th << "# hum_N = " << shortest_exact(a.hum) << "\n# hum_Hz = " << shortest_exact(a.hum_hz) << "  (each sensor)\n";
+  std::string outside;
+  if (!a.stick_slip.empty() && a.stick_slip[0] != 0.0) {
+    outside += "stick_slip";
+    th << "# truth_term.stick_slip_N = " << shortest_exact(a.stick_slip[0])
+       << "\n# truth_term.stick_slip_Hz = " << shortest_exact(a.stick_slip[1])
+       << "  (F_L, while the plates rise and the plant is not out)\n";
+  }
+  if (a.rise_force != 0.0) {
+    outside += outside.empty() ? "rise_force" : ",rise_force";
+    th << "# truth_term.rise_force_N_per_m = " << shortest_exact(a.rise_force) << "  (F_L += this x plate rise)\n";
+  }
+  th << "# truth_outside_library = " << (outside.empty() ? "none" : outside) << "\n";
   th << "# seed = " << a.seed << "\n";
   th << "# plantdem_version = " << kVersion << "\n";
   return th.str();
@@ -191,8 +229,13 @@ std::string bench_csv(const Args& a, const pull::PullResult& r, std::size_t k, c
   Channel l1{t, {}}, l2{t, {}}, fc{t, {}}, eta{t, {}};
   for (const pull::Sample& s : r.samples) {
     t.push_back(s.t);
-    l1.v.push_back(s.f_l1);
-    l2.v.push_back(s.f_l2);
+    // Terms outside the library, half on each load cell: a stick-slip while the plates rise and the
+    // plant is not out, and a force growing with the rise.
+    const bool pulling = s.rise > 0.0 && (!r.detached || s.t < r.t_detach);
+    double extra = a.rise_force * std::max(s.rise, 0.0);
+    if (!a.stick_slip.empty() && pulling) extra += a.stick_slip[0] * std::sin(2.0 * M_PI * a.stick_slip[1] * s.t);
+    l1.v.push_back(s.f_l1 + 0.5 * extra);
+    l2.v.push_back(s.f_l2 + 0.5 * extra);
     fc.v.push_back(s.f_c);
     eta.v.push_back(s.eta);
   }
@@ -215,9 +258,11 @@ std::string bench_csv(const Args& a, const pull::PullResult& r, std::size_t k, c
     const double ft = static_cast<double>(i) / a.rate;
     if (ft > t_end + 1e-12) break;
     const double tau = ft - a.shift;
-    const double f1 = l1.at(tau) + a.offset + a.noise * rng.normal();
-    const double f2 = l2.at(tau) + a.offset + a.noise * rng.normal();
-    const double c = fc.at(tau) + a.offset + a.noise * rng.normal();
+    // The zero: offset, drifting linearly over the file, and mains hum (its phase from file time 0).
+    const double zero = a.offset + a.drift * (t_end > 0 ? ft / t_end : 0.0) + a.hum * std::sin(2.0 * M_PI * a.hum_hz * ft);
+    const double f1 = l1.at(tau) + zero + a.noise * rng.normal();
+    const double f2 = l2.at(tau) + zero + a.noise * rng.normal();
+    const double c = fc.at(tau) + zero + a.noise * rng.normal();
     o << g(ft) << ',' << g(f1) << ',' << g(f2) << ',' << g(c) << ',' << g(eta.at(tau)) << '\n';
     ++rows;
   }
@@ -243,6 +288,13 @@ nlohmann::json truth_json(const Args& a, const std::vector<pull::EffectSetting>&
   j["rate_Hz"] = a.rate;
   j["shift_s"] = a.shift;
   j["seed"] = a.seed;
+  j["truth_bed_seed"] = a.bed_seed;
+  j["drift_N"] = a.drift;
+  j["hum_N"] = a.hum;
+  j["hum_Hz"] = a.hum_hz;
+  j["truth_terms"] = {{"stick_slip_N", a.stick_slip.empty() ? 0.0 : a.stick_slip[0]},
+                      {"stick_slip_Hz", a.stick_slip.empty() ? 0.0 : a.stick_slip[1]},
+                      {"rise_force_N_per_m", a.rise_force}};
   j["files"] = files;
   return j;
 }
@@ -311,6 +363,19 @@ void register_synth_bench(CLI::App& app) {
   cmd->add_option("--rate", args->rate, "Bench sample rate, Hz")->default_val(1000.0);
   cmd->add_option("--shift", args->shift, "Bench recording starts this long before the pull, s (>= 0)")->default_val(0.0);
   cmd->add_option("--seed", args->seed, "Seed of the noise")->default_val(1);
+  cmd->add_option("--bed-seed", args->bed_seed,
+                  "Pull the truth on another realisation of the soil bed (seed K >= 2; 0 or 1: the model's own)")
+      ->default_val(0);
+  cmd->add_option("--drift", args->drift, "Each sensor's zero drifts linearly by this over the file, N")->default_val(0.0);
+  cmd->add_option("--hum", args->hum, "Mains hum amplitude on each sensor, N")->default_val(0.0);
+  cmd->add_option("--hum-frequency", args->hum_hz, "Mains hum frequency, Hz")->default_val(50.0);
+  cmd->add_option("--stick-slip", args->stick_slip,
+                  "A term outside the effects library: AMPLITUDE_N,FREQUENCY_Hz of an F_L oscillation while pulling")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--rise-force", args->rise_force,
+                  "A term outside the effects library: F_L grows by this per m of plate rise, N/m")
+      ->default_val(0.0);
   cmd->add_option("-o,--output", args->out, "Folder of the bench CSVs (bench_<speed>_m_s.csv)")->required();
   cmd->add_option("--json", args->json_path, "Write the truth and the files as JSON to this file");
   add_cache_option(*cmd, args->sim, "Folder of finished pulls (default: pulls/ in the bed cache)");

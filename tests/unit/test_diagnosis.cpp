@@ -86,7 +86,8 @@ TEST(Diagnosis, HiddenDragRanksFirstWithItsCoefficient) {
   // hundreds of samples) against 0.3 N noise leaves more than 95 % explained and c within 3 %.
   EXPECT_GT(e.explained_fraction, 0.95);
   EXPECT_NEAR(e.estimate, 20.0, 0.6);
-  EXPECT_EQ(d.simulations, 3u * 9u);  // base + 8 candidates at 3 speeds, one batch
+  // base, the base on 3 more beds (its spread) and 8 candidates at 3 speeds, one batch
+  EXPECT_EQ(d.simulations, 3u * 12u);
   // The joint fit runs in the winner's alignment: its first step is the winner, explaining what the
   // ranking says it explains (to 2 %: the nuisance and the shift are shared).
   ASSERT_FALSE(d.explanation.selection.empty());

@@ -1,0 +1,324 @@
+// The screening confirmed with real runs, and the verdict read off them (see confirm.hpp).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "diagnosis/diagnose.hpp"
+#include "solver/error.hpp"
+#include "support/format.hpp"
+
+namespace plantdem::diagnosis {
+
+using support::format_number;
+
+namespace {
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+/// Measured curves against one run per condition: aligned, whitened by their floors, nuisance removed.
+struct Fit {
+  std::vector<AlignedCurve> curves;
+  Stacked st;
+  double rss = 0.0, ratio = 0.0;
+};
+
+Fit fit_runs(const std::vector<analysis::Recording>& measured, const std::vector<analysis::Recording>& runs,
+             const Diagnosis& d, const DiagnoseOptions& opt) {
+  Fit f;
+  f.curves = align_all(measured, runs, d.conditions, d.spread, opt.compare);
+  f.st = stack(f.curves, {}, opt.nuisance);
+  f.rss = dot(f.st.residual, f.st.residual);
+  f.ratio = std::sqrt(f.st.chi2_per_sample());
+  return f;
+}
+
+/// `run` plus what `probe` changes from `base`, on run's times: a second candidate's scaled signature
+/// added to a first candidate's real run.
+analysis::Recording plus_change(const analysis::Recording& run, const analysis::Recording& base,
+                                const analysis::Recording& probe) {
+  analysis::Recording r = run;
+  for (auto& [q, y] : r.channels) {
+    if (!base.has(q) || !probe.has(q)) continue;
+    const auto b = analysis::resample(base.series(q), run.t), p = analysis::resample(probe.series(q), run.t);
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += p[i] - b[i];
+  }
+  return r;
+}
+
+/// Runs `variants` at every condition in one batch: out[k][c].
+std::vector<std::vector<analysis::Recording>> run_batch(const std::vector<pull::Variant>& variants,
+                                                        const Diagnosis& d, const analysis::CurveModel& sim,
+                                                        std::size_t& count) {
+  std::vector<analysis::CurveJob> req;
+  for (const auto& v : variants)
+    for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
+  count += req.size();
+  if (req.empty()) return {};
+  const auto runs = sim.run(req);
+  if (runs.size() != req.size())
+    throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
+                                     std::to_string(req.size()) + " requests");
+  const std::size_t nc = d.conditions.size();
+  std::vector<std::vector<analysis::Recording>> out(variants.size());
+  for (std::size_t k = 0; k < variants.size(); ++k)
+    out[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * k),
+                  runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)));
+  return out;
+}
+
+/// A candidate being confirmed: the points of its response known from real runs (amplitude 0 is the
+/// base, 1 the probe) and the fits of the runs pulled for it.
+struct Track {
+  std::size_t k = 0;                ///< into the candidates
+  double next = 0.0;                ///< amplitude to pull next
+  bool done = false;
+  std::vector<std::pair<double, const std::vector<analysis::Recording>*>> known;
+  std::vector<std::vector<analysis::Recording>> pulled;  ///< this candidate's own runs (stable storage)
+  std::vector<Fit> fits;            ///< one per pulled run
+  ConfirmedCandidate out;
+};
+
+/// The secant step from the candidate's best run: the chord to the nearest other known point, fitted to
+/// what the best run leaves.
+double secant_step(const Track& t, const Candidate& c, const DiagnoseOptions& opt) {
+  const Fit& f = t.fits[t.out.best];
+  const double u = t.out.runs[t.out.best].amplitude;
+  const std::vector<analysis::Recording>* other = nullptr;
+  double u_other = 0.0, best = std::numeric_limits<double>::infinity();
+  for (const auto& [a, runs] : t.known)
+    if (std::abs(a - u) > 1e-9 && std::abs(a - u) < best) best = std::abs(a - u), u_other = a, other = runs;
+  if (!other) return u;
+  const Stacked s = stack(f.curves, {*other}, opt.nuisance);
+  const auto& g = s.signatures.front();  // run at u_other - run at u
+  const double gg = dot(g, g);
+  if (!(gg > 0)) return u;
+  const double alpha = dot(g, s.residual) / gg;
+  const auto [lo, hi] = c.amplitude_range();
+  return std::clamp(u + alpha * (u_other - u), lo, hi);
+}
+
+/// The leading candidates of the screening, pulled at their amplitudes and refined by secant steps.
+std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::Recording>& measured,
+                                      const std::vector<analysis::Recording>& base_runs,
+                                      const std::vector<std::vector<analysis::Recording>>& probe_runs,
+                                      const analysis::CurveModel& sim, const DiagnoseOptions& opt) {
+  std::vector<Track> tracks;
+  for (const auto& e : d.explanation.ranking) {
+    if (tracks.size() >= opt.confirm.candidates) break;
+    if (e.amplitude == 0.0 || !(e.delta_chi2 > 0)) continue;  // explains nothing: nothing to confirm
+    const auto k = static_cast<std::size_t>(
+        std::find_if(d.candidates.begin(), d.candidates.end(), [&](const Candidate& c) { return c.name == e.name; }) -
+        d.candidates.begin());
+    if (k >= d.candidates.size()) continue;
+    Track t;
+    t.k = k;
+    t.next = d.candidates[k].estimate_param.empty() ? 1.0 : e.amplitude;
+    t.known = {{0.0, &base_runs}, {1.0, &probe_runs[k]}};
+    t.pulled.reserve(static_cast<std::size_t>(std::max(opt.confirm.rounds, 1)));
+    t.out.name = e.name, t.out.kind = e.kind, t.out.estimate_param = e.estimate_param, t.out.unit = e.unit;
+    tracks.push_back(std::move(t));
+  }
+  for (int round = 0; round < opt.confirm.rounds; ++round) {
+    std::vector<pull::Variant> vs;
+    std::vector<Track*> who;
+    for (auto& t : tracks) {
+      if (t.done) continue;
+      if (round > 0) {
+        const Candidate& c = d.candidates[t.k];
+        if (c.estimate_param.empty()) { t.done = true; continue; }
+        t.next = secant_step(t, c, opt);
+        bool seen = false;  // a point already pulled (or the base, or the probe) is not pulled again
+        for (const auto& [a, _] : t.known) seen = seen || std::abs(a - t.next) <= 0.02 * std::max(std::abs(a), 0.05);
+        if (seen) { t.done = true; continue; }
+      }
+      vs.push_back(d.candidates[t.k].at(t.next));
+      who.push_back(&t);
+    }
+    if (vs.empty()) break;
+    auto runs = run_batch(vs, d, sim, d.confirmation.simulations);
+    for (std::size_t i = 0; i < who.size(); ++i) {
+      Track& t = *who[i];
+      t.pulled.push_back(std::move(runs[i]));
+      t.known.emplace_back(t.next, &t.pulled.back());
+      Fit f = fit_runs(measured, t.pulled.back(), d, opt);
+      ConfirmedRun r{t.next, d.candidates[t.k].estimate(t.next), f.ratio, f.rss};
+      t.out.runs.push_back(r);
+      t.fits.push_back(std::move(f));
+      if (r.rss < t.out.runs[t.out.best].rss) t.out.best = t.out.runs.size() - 1;
+    }
+  }
+  for (auto& t : tracks) t.out.within_floor = !t.out.runs.empty() && t.out.best_run().rms_ratio <= opt.confirm.floor_ratio;
+  tracks.erase(std::remove_if(tracks.begin(), tracks.end(), [](const Track& t) { return t.out.runs.empty(); }),
+               tracks.end());
+  std::stable_sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
+    return a.out.best_run().rss < b.out.best_run().rss;
+  });
+  return tracks;
+}
+
+std::string ratio_text(double ratio) { return format_number("%.2f", ratio) + " x the floor"; }
+
+/// Pairs: the best confirmed candidate with each of the others that its scaled signature fits best on what
+/// the first leaves, pulled together. The pairs in d.confirmation.pairs; their fits in `fits` (same order).
+void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis::Recording>& measured,
+                   const std::vector<analysis::Recording>& base_runs,
+                   const std::vector<std::vector<analysis::Recording>>& probe_runs,
+                   const analysis::CurveModel& sim, const DiagnoseOptions& opt, std::vector<Fit>& fits) {
+  const Fit& fa = first.fits[first.out.best];
+  const auto& runs_a = first.pulled[first.out.best];
+  struct Second {
+    std::size_t k;
+    double amplitude, gain;
+  };
+  std::vector<Second> seconds;
+  for (std::size_t k = 0; k < d.candidates.size(); ++k) {
+    if (k == first.k || d.candidates[k].target == d.candidates[first.k].target) continue;
+    std::vector<analysis::Recording> with;
+    for (std::size_t c = 0; c < runs_a.size(); ++c) with.push_back(plus_change(runs_a[c], base_runs[c], probe_runs[k][c]));
+    const Stacked s = stack(fa.curves, {with}, opt.nuisance);
+    const auto& g = s.signatures.front();
+    const double gg = dot(g, g);
+    if (!(gg > 0)) continue;
+    const auto [lo, hi] = d.candidates[k].amplitude_range();
+    const double a = std::clamp(dot(g, s.residual) / gg, lo, hi);
+    const double gain = 2 * a * dot(g, s.residual) - a * a * gg;
+    if (a != 0.0 && gain > 0) seconds.push_back({k, a, gain});
+  }
+  std::stable_sort(seconds.begin(), seconds.end(), [](const Second& x, const Second& y) { return x.gain > y.gain; });
+  if (seconds.size() > opt.confirm.pair_candidates) seconds.resize(opt.confirm.pair_candidates);
+  std::vector<pull::Variant> vs;
+  const Candidate& ca = d.candidates[first.k];
+  const double ua = first.out.best_run().amplitude;
+  for (const auto& s : seconds) vs.push_back(combine(ca.at(ua), d.candidates[s.k].at(s.amplitude)));
+  const auto runs = run_batch(vs, d, sim, d.confirmation.simulations);
+  for (std::size_t i = 0; i < seconds.size(); ++i) {
+    Fit f = fit_runs(measured, runs[i], d, opt);
+    const Candidate& cb = d.candidates[seconds[i].k];
+    ConfirmedPair p;
+    p.first = ca.name, p.second = cb.name;
+    p.first_run = {ua, ca.estimate(ua), f.ratio, f.rss};
+    p.second_run = {seconds[i].amplitude, cb.estimate(seconds[i].amplitude), f.ratio, f.rss};
+    p.within_floor = f.ratio <= opt.confirm.floor_ratio;
+    d.confirmation.pairs.push_back(p);
+    fits.push_back(std::move(f));
+  }
+}
+
+/// The one candidate the verdict names among those within the floor: the least RSS, except that an
+/// effect gives way to a parameter change within the evidence margin of it (the smaller change to the
+/// model). nullptr when none is within the floor.
+const Track* single_verdict(const std::vector<Track>& tracks, double margin) {
+  const Track* best = nullptr;
+  for (const auto& t : tracks)
+    if (t.out.within_floor && (!best || t.out.best_run().rss < best->out.best_run().rss)) best = &t;
+  if (!best || best->out.kind == CandidateKind::param) return best;
+  for (const auto& t : tracks)
+    if (t.out.within_floor && t.out.kind == CandidateKind::param &&
+        t.out.best_run().rss < best->out.best_run().rss + margin)
+      return &t;
+  return best;
+}
+
+std::string estimate_text(const ConfirmedCandidate& c) {
+  if (c.estimate_param.empty()) return "";
+  return " at " + c.estimate_param + " = " + format_number("%.4g", c.best_run().estimate) +
+         (c.unit.empty() || c.unit == "-" ? "" : " " + c.unit);
+}
+
+}  // namespace
+
+std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Recording>& measured,
+                                  const std::vector<analysis::Recording>& base_runs,
+                                  const std::vector<std::vector<analysis::Recording>>& probe_runs,
+                                  const analysis::CurveModel& sim, const DiagnoseOptions& opt) {
+  Confirmation& cf = d.confirmation;
+  cf = Confirmation{};
+  const Fit base_fit = fit_runs(measured, base_runs, d, opt);
+  double ff = 0, nn = 0, rr = 0;
+  std::size_t n = 0;
+  for (const auto& c : base_fit.curves)
+    for (const auto& ch : c.channels)
+      for (std::size_t i = 0; i < ch.t.size(); ++i, ++n) {
+        ff += ch.weight(i) * ch.weight(i), nn += ch.noise * ch.noise;
+        rr += (ch.measured[i] - ch.base[i]) * (ch.measured[i] - ch.base[i]);
+      }
+  const double dn = static_cast<double>(std::max<std::size_t>(n, 1));
+  cf.floor_N = std::sqrt(ff / dn), cf.noise_N = std::sqrt(nn / dn), cf.base_rms_N = std::sqrt(rr / dn);
+  cf.base_rms_ratio = base_fit.ratio;
+  auto& ex = d.explanation;
+  const std::string floor_words = "a floor of " + format_number("%.2f", cf.floor_N) + " N (noise " +
+                                  format_number("%.2f", cf.noise_N) + " N and the model's spread over " +
+                                  std::to_string(d.spread.seeds.size()) + " beds)";
+  if (base_fit.ratio <= opt.confirm.floor_ratio) {
+    ex.verdict = "none";
+    ex.reason = "the model as it is leaves " + ratio_text(base_fit.ratio) + ", " + floor_words +
+                ": nothing to explain";
+    cf.verdict_stands_on = "the model as it is";
+    return base_fit.curves;
+  }
+  const std::vector<Track> tracks = confirm_candidates(d, measured, base_runs, probe_runs, sim, opt);
+  for (const auto& t : tracks) cf.candidates.push_back(t.out);
+  if (const Track* v = single_verdict(tracks, opt.explain.evidence_margin)) {
+    ex.verdict = v->out.name;
+    if (v->out.kind == CandidateKind::effect) cf.verdict_effects = {v->out.name};
+    ex.reason = v->out.name + estimate_text(v->out) + ", pulled, leaves " + ratio_text(v->out.best_run().rms_ratio) +
+                " (the model as it is: " + ratio_text(base_fit.ratio) + "; " + floor_words + ")";
+    cf.verdict_stands_on = v->out.name + estimate_text(v->out);
+    return v->fits[v->out.best].curves;
+  }
+  if (tracks.empty()) {
+    ex.verdict = "unexplained";
+    ex.reason = "the model leaves " + ratio_text(base_fit.ratio) + " (" + floor_words +
+                ") and no candidate's signature fits the residual";
+    cf.verdict_stands_on = "the model as it is";
+    return base_fit.curves;
+  }
+  const Track& first = tracks.front();
+  std::vector<Fit> pair_fits;
+  confirm_pairs(d, first, measured, base_runs, probe_runs, sim, opt, pair_fits);
+  std::size_t best_pair = cf.pairs.size();
+  for (std::size_t i = 0; i < cf.pairs.size(); ++i)
+    if (best_pair == cf.pairs.size() || cf.pairs[i].first_run.rss < cf.pairs[best_pair].first_run.rss) best_pair = i;
+  const double first_rss = first.out.best_run().rss;
+  if (best_pair < cf.pairs.size() && cf.pairs[best_pair].within_floor &&
+      cf.pairs[best_pair].first_run.rss + opt.explain.evidence_margin < first_rss) {
+    const ConfirmedPair& p = cf.pairs[best_pair];
+    ex.verdict = p.first + "+" + p.second;
+    for (const auto& nm : {p.first, p.second})
+      if (nm.rfind("param:", 0) != 0) cf.verdict_effects.push_back(nm);
+    ex.reason = p.first + " and " + p.second + ", pulled together, leave " + ratio_text(p.first_run.rms_ratio) +
+                " (" + p.first + " alone: " + ratio_text(first.out.best_run().rms_ratio) + "; " + floor_words + ")";
+    cf.verdict_stands_on = ex.verdict;
+    std::vector<AlignedCurve> out = pair_fits[best_pair].curves;
+    std::stable_sort(cf.pairs.begin(), cf.pairs.end(),
+                     [](const ConfirmedPair& a, const ConfirmedPair& b) { return a.first_run.rss < b.first_run.rss; });
+    return out;
+  }
+  // Not explained: the best partial explanation beside the verdict, and the residual after it.
+  const bool pair_better = best_pair < cf.pairs.size() && cf.pairs[best_pair].first_run.rss < first_rss;
+  ex.verdict = "unexplained";
+  std::vector<AlignedCurve> out;
+  if (pair_better) {
+    const ConfirmedPair& p = cf.pairs[best_pair];
+    cf.best_partial = p.first + "+" + p.second;
+    ex.reason = "no candidate, alone or in pairs, brings the model within the floor: the best, " + cf.best_partial +
+                ", leaves " + ratio_text(p.first_run.rms_ratio);
+    out = pair_fits[best_pair].curves;
+  } else {
+    cf.best_partial = first.out.name;
+    ex.reason = "no candidate, alone or in pairs, brings the model within the floor: the best, " + first.out.name +
+                estimate_text(first.out) + ", leaves " + ratio_text(first.out.best_run().rms_ratio);
+    out = first.fits[first.out.best].curves;
+  }
+  ex.reason += " (the model as it is: " + ratio_text(base_fit.ratio) + "; " + floor_words + ")";
+  cf.verdict_stands_on = cf.best_partial;
+  std::stable_sort(cf.pairs.begin(), cf.pairs.end(),
+                   [](const ConfirmedPair& a, const ConfirmedPair& b) { return a.first_run.rss < b.first_run.rss; });
+  return out;
+}
+
+}  // namespace plantdem::diagnosis

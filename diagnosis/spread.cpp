@@ -1,0 +1,110 @@
+// The model's spread over bed realisations (see spread.hpp for the rationale).
+#include "diagnosis/spread.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "analysis/metrics.hpp"
+
+namespace plantdem::diagnosis {
+
+double ChannelSpread::at(double t) const {
+  const PhaseSpread* nearest = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& p : phases) {
+    if (!p.found || p.samples == 0) continue;
+    if (t >= p.t_begin && t < p.t_end) return p.spread;
+    const double d = t < p.t_begin ? p.t_begin - t : t - p.t_end;
+    if (d < best) best = d, nearest = &p;
+  }
+  return nearest ? nearest->spread : overall;
+}
+
+const ChannelSpread* ConditionSpread::channel(const std::string& q) const {
+  for (const auto& c : channels)
+    if (c.quantity == q) return &c;
+  return nullptr;
+}
+
+double ModelSpread::at(std::size_t ci, const std::string& quantity, double t) const {
+  if (ci >= conditions.size()) return 0.0;
+  const ChannelSpread* c = conditions[ci].channel(quantity);
+  return c ? c->at(t) : 0.0;
+}
+
+namespace {
+
+/// The phases of a simulated run (the first realisation's), from its own F_L, F_C and eta.
+analysis::PhaseSegmentation run_phases(const analysis::Recording& r) {
+  const analysis::Series fl = r.series("F_L");
+  const analysis::Series fc = r.has("F_C") ? r.series("F_C") : analysis::Series{};
+  const analysis::Series eta = r.has("eta") ? r.series("eta") : analysis::Series{};
+  return analysis::find_phases(fl, r.has("F_C") ? &fc : nullptr, r.has("eta") ? &eta : nullptr,
+                               analysis::PhaseOptions{}, r.source);
+}
+
+/// Sums of squared aligned differences per phase (and overall) of one channel, over every pair.
+struct Accumulator {
+  std::array<double, analysis::kPhases.size()> ss{};
+  std::array<std::size_t, analysis::kPhases.size()> n{};
+  double ss_all = 0.0;
+  std::size_t n_all = 0;
+};
+
+}  // namespace
+
+ModelSpread model_spread(const std::vector<std::vector<analysis::Recording>>& runs,
+                         const std::vector<std::uint64_t>& seeds,
+                         const std::vector<analysis::PullCondition>& conditions,
+                         const analysis::CompareOptions& opt) {
+  ModelSpread ms;
+  ms.seeds = seeds;
+  for (std::size_t ci = 0; ci < conditions.size(); ++ci) {
+    ConditionSpread cs;
+    cs.condition = conditions[ci];
+    if (runs.empty() || ci >= runs.front().size()) {
+      ms.conditions.push_back(cs);
+      continue;
+    }
+    const analysis::PhaseSegmentation seg = run_phases(runs.front()[ci]);
+    std::map<std::string, Accumulator> acc;
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      for (std::size_t k = j + 1; k < runs.size(); ++k) {
+        if (ci >= runs[j].size() || ci >= runs[k].size()) continue;
+        // Realisation k read as a bench curve against realisation j as the model.
+        const analysis::CurveComparison cc = analysis::compare_curve(runs[k][ci], runs[j][ci], opt);
+        for (const auto& ch : cc.channels) {
+          Accumulator& a = acc[ch.quantity];
+          for (std::size_t i = 0; i < ch.measured.t.size(); ++i) {
+            const double d = ch.measured.y[i] - ch.simulated.y[i];
+            a.ss_all += d * d, ++a.n_all;
+            if (const auto p = analysis::phase_at(seg, ch.measured.t[i])) {
+              const auto pi = static_cast<std::size_t>(*p);
+              a.ss[pi] += d * d, ++a.n[pi];
+            }
+          }
+        }
+      }
+    for (const auto& [q, a] : acc) {
+      ChannelSpread chs;
+      chs.quantity = q;
+      chs.overall = a.n_all ? std::sqrt(a.ss_all / static_cast<double>(a.n_all)) : 0.0;
+      for (std::size_t pi = 0; pi < analysis::kPhases.size(); ++pi) {
+        PhaseSpread p;
+        p.phase = analysis::kPhases[pi];
+        p.t_begin = seg.windows[pi].t_begin, p.t_end = seg.windows[pi].t_end;
+        p.found = seg.windows[pi].found;
+        p.samples = a.n[pi];
+        p.spread = a.n[pi] ? std::sqrt(a.ss[pi] / static_cast<double>(a.n[pi])) : chs.overall;
+        chs.phases.push_back(p);
+      }
+      cs.channels.push_back(std::move(chs));
+    }
+    ms.conditions.push_back(std::move(cs));
+  }
+  return ms;
+}
+
+}  // namespace plantdem::diagnosis
