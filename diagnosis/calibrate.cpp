@@ -17,7 +17,9 @@ using support::format_number;
 namespace {
 
 struct Coord {
-  std::string name;
+  std::string name;        ///< key in CalibrationResult::params: PARAM, or EFFECT.PARAM with several effects
+  std::size_t effect = 0;  ///< into the settings
+  std::string param;       ///< the effect's parameter
   double min, max;
   bool log;
   bool whole;  ///< a count: values round to whole numbers
@@ -59,15 +61,30 @@ std::string stop_reason(const support::BobyqaResult& r) {
   throw StageError("add-effect", "NLopt failed: " + r.stop_text);
 }
 
+/// `key` of a --params or --start entry for effect `entry`: "PARAM", or "EFFECT.PARAM" (required when
+/// several effects are calibrated). Returns the parameter's name, or "" when the key is another effect's.
+std::string own_param(const std::string& key, const effects::EffectEntry& entry, bool several, const char* where) {
+  const auto dot = key.find('.');
+  if (dot == std::string::npos) {
+    if (several)
+      throw InputError(where, "'" + key + "' does not say which effect it belongs to",
+                       "write EFFECT.PARAM, e.g. viscous_drag.coefficient, when several effects are added");
+    return key;
+  }
+  return key.substr(0, dot) == entry.name ? key.substr(dot + 1) : std::string();
+}
+
 /// The effect's setting at the start: every parameter at its table default, then the probe's values,
 /// then the given start values (each checked), so the model records every one.
 EffectSetting start_setting(const effects::EffectEntry& entry, const EffectProbe& probe,
-                            const CalibrationOptions& opt) {
+                            const CalibrationOptions& opt, bool several) {
   EffectSetting setting;
   setting.name = std::string(entry.name);
   for (const auto& p : entry.params) setting.params[std::string(p.name)] = p.default_value;
   for (const auto& [k, v] : probe.probe) setting.params[k] = v;
-  for (const auto& [k, v] : opt.start) {
+  for (const auto& [key, v] : opt.start) {
+    const std::string k = own_param(key, entry, several, "--start");
+    if (k.empty()) continue;
     const auto& p = effects::find_param(entry, k, "--start");
     effects::check_param_value(entry, p, v, "--start");
     setting.params[k] = v;
@@ -75,19 +92,34 @@ EffectSetting start_setting(const effects::EffectEntry& entry, const EffectProbe
   return setting;
 }
 
-/// The coordinates of the parameters to fit (the probe's calibrate list by default); a parameter
+/// The coordinates of the parameters to fit (each probe's calibrate list by default); a parameter
 /// without a range is left at its start.
-std::vector<Coord> fit_coords(const effects::EffectEntry& entry, const EffectProbe& probe,
-                              const CalibrationOptions& opt) {
-  const std::vector<std::string> names = opt.params.empty() ? probe.calibrate : opt.params;
+std::vector<Coord> fit_coords(const std::vector<const effects::EffectEntry*>& entries,
+                              const std::vector<EffectProbe>& probes, const CalibrationOptions& opt) {
+  const bool several = entries.size() > 1;
   std::vector<Coord> coords;
-  for (const auto& n : names) {
-    const auto& p = effects::find_param(entry, n, "--params");
-    if (!(p.max > p.min)) continue;
-    coords.push_back({n, p.min, p.max, spans_decades(p.min, p.max), p.whole});
+  for (const auto& key : opt.params) {
+    bool owned = false;
+    for (const auto* entry : entries) owned = owned || !own_param(key, *entry, several, "--params").empty();
+    if (!owned)
+      throw InputError("--params", "'" + key + "' names none of the effects being added",
+                       "write EFFECT.PARAM for one of them (plantdem effects lists the parameters)");
+  }
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const auto& entry = *entries[k];
+    std::vector<std::string> names;
+    if (opt.params.empty()) names = probes[k].calibrate;
+    for (const auto& key : opt.params)
+      if (const std::string p = own_param(key, entry, several, "--params"); !p.empty()) names.push_back(p);
+    for (const auto& n : names) {
+      const auto& p = effects::find_param(entry, n, "--params");
+      if (!(p.max > p.min)) continue;
+      coords.push_back({several ? std::string(entry.name) + "." + n : n, k, n, p.min, p.max,
+                        spans_decades(p.min, p.max), p.whole});
+    }
   }
   if (coords.empty())
-    throw InputError("--params", std::string(entry.name) + " has no parameter with a range to calibrate",
+    throw InputError("--params", "no parameter with a range to calibrate",
                      "name parameters of the effect (plantdem effects lists them)");
   return coords;
 }
@@ -140,8 +172,9 @@ void fit_effect(const std::vector<analysis::Recording>& measured, const pull::Va
                 const std::vector<Coord>& coords, const analysis::CurveModel& sim,
                 const CalibrationOptions& opt, CalibrationResult& res) {
   pull::Variant v = base;
-  v.effects.push_back(res.setting);
-  auto& setting = v.effects.back();
+  const std::size_t first = v.effects.size();
+  for (const auto& st : res.settings) v.effects.push_back(st);
+  auto param = [&](const Coord& c) -> double& { return v.effects[first + c.effect].params[c.param]; };
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_u;
   ErrorSummary best_err;
@@ -154,14 +187,14 @@ void fit_effect(const std::vector<analysis::Recording>& measured, const pull::Va
   s.initial_step.resize(n);
   std::vector<double> u(n);
   for (std::size_t i = 0; i < n; ++i) {
-    u[i] = std::clamp(coords[i].to_unit(setting.params.at(coords[i].name)), 0.0, 1.0);
+    u[i] = std::clamp(coords[i].to_unit(param(coords[i])), 0.0, 1.0);
     // The first step must stay inside [0, 1] on the side BOBYQA steps to.
     s.initial_step[i] = std::min(opt.initial_step, std::max(u[i], 1.0 - u[i]));
   }
   s.xtol_abs = opt.xtol;
   s.max_evaluations = opt.max_evaluations;
   auto objective = [&](const std::vector<double>& x) -> double {
-    for (std::size_t i = 0; i < n; ++i) setting.params[coords[i].name] = coords[i].from_unit(x[i]);
+    for (std::size_t i = 0; i < n; ++i) param(coords[i]) = coords[i].from_unit(x[i]);
     const ErrorSummary e = evaluate(measured, v, sim, opt.compare);
     ++evals;
     if (e.rmse < best) best = e.rmse, best_u = x, best_err = e;
@@ -169,7 +202,7 @@ void fit_effect(const std::vector<analysis::Recording>& measured, const pull::Va
       std::string line =
           "evaluation " + std::to_string(evals) + "/" + std::to_string(opt.max_evaluations) + ":";
       for (std::size_t i = 0; i < n; ++i)
-        line += " " + coords[i].name + " = " + format_number("%.4g", setting.params[coords[i].name]);
+        line += " " + coords[i].name + " = " + format_number("%.4g", param(coords[i]));
       opt.progress(line + ", RMSE " + format_number("%.4g", e.rmse) + " N (best " +
                    format_number("%.4g", best) + ")");
     }
@@ -179,7 +212,7 @@ void fit_effect(const std::vector<analysis::Recording>& measured, const pull::Va
   if (best_u.empty()) throw StageError("add-effect", "the optimiser evaluated no point");
   for (std::size_t i = 0; i < n; ++i) {
     const double val = coords[i].from_unit(best_u[i]);
-    res.setting.params[coords[i].name] = val;
+    res.settings[coords[i].effect].params[coords[i].param] = val;
     res.params[coords[i].name] = val;
   }
   res.after = best_err;
@@ -188,25 +221,47 @@ void fit_effect(const std::vector<analysis::Recording>& measured, const pull::Va
 
 }  // namespace
 
-CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured,
-                                   const pull::Variant& base, const std::string& effect,
-                                   const analysis::CurveModel& sim, const CalibrationOptions& opt) {
-  const auto& entry = effects::find_effect(effect, "add-effect NAME");
-  for (const auto& e : base.effects)
-    if (e.name == effect)
-      throw InputError("--model", "the model already has " + effect + " switched on",
-                       "add another effect, or start from the model's parent");
+CalibrationResult calibrate_effects(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
+                                    const std::vector<std::string>& effects, const analysis::CurveModel& sim,
+                                    const CalibrationOptions& opt) {
+  if (effects.empty()) throw InputError("add-effect NAME", "no effect named", "name the effect to add, e.g. viscous_drag");
+  std::vector<const effects::EffectEntry*> entries;
+  std::vector<EffectProbe> probes;
+  for (const auto& effect : effects) {
+    entries.push_back(&effects::find_effect(effect, "add-effect NAME"));
+    for (const auto& e : base.effects)
+      if (e.name == effect)
+        throw InputError("--model", "the model already has " + effect + " switched on",
+                         "add another effect, or start from the model's parent");
+    if (std::count(effects.begin(), effects.end(), effect) > 1)
+      throw InputError("add-effect NAME", "effect '" + effect + "' is named twice", "name each effect once");
+    probes.push_back(effect_probe(effect));
+  }
   if (opt.max_evaluations < 1) throw InputError("--max-evaluations", "must be at least 1", "give e.g. 40");
-  const EffectProbe probe = effect_probe(effect);
+  for (const auto& [key, _] : opt.start) {
+    bool owned = false;
+    for (const auto* entry : entries) owned = owned || !own_param(key, *entry, effects.size() > 1, "--start").empty();
+    if (!owned)
+      throw InputError("--start", "'" + key + "' names none of the effects being added",
+                       "write PARAM=VALUE (EFFECT.PARAM=VALUE with several effects)");
+  }
   CalibrationResult res;
-  res.effect = effect;
-  res.setting = start_setting(entry, probe, opt);
-  const std::vector<Coord> coords = fit_coords(entry, probe, opt);
+  for (std::size_t k = 0; k < effects.size(); ++k) {
+    res.effect += (k ? "," : "") + effects[k];
+    res.settings.push_back(start_setting(*entries[k], probes[k], opt, effects.size() > 1));
+  }
+  const std::vector<Coord> coords = fit_coords(entries, probes, opt);
 
   res.before = evaluate(measured, base, sim, opt.compare);
   if (opt.progress) opt.progress("model as it is: RMSE " + format_number("%.4g", res.before.rmse) + " N");
   fit_effect(measured, base, coords, sim, opt, res);
   return res;
+}
+
+CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured,
+                                   const pull::Variant& base, const std::string& effect,
+                                   const analysis::CurveModel& sim, const CalibrationOptions& opt) {
+  return calibrate_effects(measured, base, {effect}, sim, opt);
 }
 
 }  // namespace plantdem::diagnosis

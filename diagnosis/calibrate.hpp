@@ -1,5 +1,5 @@
 #pragma once
-// add-effect's calibration: the parameters of one effect fitted to the measured curves by a
+// add-effect's calibration: the parameters of one effect (or of two named together) fitted to the measured curves by a
 // derivative-free optimiser, through the project's curve model (analysis/curve_model.hpp).
 //
 // Rationale.
@@ -52,16 +52,24 @@ struct CalibrationOptions {
 };
 
 struct CalibrationResult {
-  std::string effect;
-  std::map<std::string, double> params;  ///< calibrated values (SI); the others at their start values
-  pull::EffectSetting setting;           ///< effect and every parameter set, as written into the model
+  std::string effect;                    ///< the effect's name (several: joined by ",")
+  /// Calibrated values (SI) by PARAM (one effect) or EFFECT.PARAM (several); the others at their starts.
+  std::map<std::string, double> params;
+  std::vector<pull::EffectSetting> settings;  ///< each effect with every parameter set, as written into the model
   ErrorSummary before, after;
   int evaluations = 0;
   std::string stop_reason;
 };
 
-/// Fits `effect`'s parameters; `base` is the model as it is (the effect must not be in it yet).
-/// InputError for an unknown effect or parameter, a start outside the range, or an effect already on.
+/// Fits the parameters of `effects` together (two effects a diagnosis named at once); `base` is the model
+/// as it is (no effect of the list in it yet). With several effects, --params and --start keys are
+/// EFFECT.PARAM. InputError for an unknown effect or parameter, a start outside the range, or an effect
+/// already on or named twice.
+CalibrationResult calibrate_effects(const std::vector<analysis::Recording>& measured, const pull::Variant& base,
+                                    const std::vector<std::string>& effects, const analysis::CurveModel& sim,
+                                    const CalibrationOptions& opt);
+
+/// calibrate_effects() of one effect.
 CalibrationResult calibrate_effect(const std::vector<analysis::Recording>& measured,
                                    const pull::Variant& base, const std::string& effect,
                                    const analysis::CurveModel& sim, const CalibrationOptions& opt);

@@ -110,10 +110,15 @@ std::pair<double, double> Candidate::amplitude_range() const {
   return {std::max(a, floor), b};
 }
 
+double Candidate::value_at(double amplitude) const {
+  const double v = estimate(amplitude);
+  return whole ? std::clamp(std::round(v), std::ceil(min), std::floor(max)) : v;
+}
+
 pull::Variant Candidate::at(double amplitude) const {
   pull::Variant v = variant;
   if (estimate_param.empty()) return v;
-  const double value = estimate(amplitude);
+  const double value = value_at(amplitude);
   if (kind == CandidateKind::param) {
     v.params[target] = value;
     return v;
@@ -172,6 +177,7 @@ std::vector<Candidate> effect_candidates(const pull::Variant& base, const std::v
       // upper bound); a strength that vanishes at 0 (fibre count, drag coefficient) scales linearly.
       c.log_scale = spans_decades(prm.min, prm.max) && c.null_value > 0;
       c.inverse = probe.inverse;
+      c.whole = prm.whole;
     }
     out.push_back(std::move(c));
   }

@@ -62,6 +62,7 @@ struct Candidate {
   double min = 0.0, max = 0.0;   ///< range of estimate_param
   bool log_scale = false;        ///< estimate in log coordinates
   bool inverse = false;          ///< estimate in 1 / value (EffectProbe::inverse); before log_scale
+  bool whole = false;            ///< a count (fibres): the value pulled is the estimate rounded
   /// null + a (probe - null) (in 1 / value where inverse, else log coordinates where log_scale),
   /// clamped to [min, max].
   double estimate(double amplitude) const;
@@ -69,7 +70,10 @@ struct Candidate {
   /// max): a candidate explains a residual only as far as its physical range lets it. Unbounded
   /// without a range.
   std::pair<double, double> amplitude_range() const;
-  /// The variant with this candidate's strength at estimate(amplitude): what a fitted amplitude proposes,
+  /// The value a run at `amplitude` pulls with: estimate(amplitude), rounded to a whole number in range
+  /// for a count.
+  double value_at(double amplitude) const;
+  /// The variant with this candidate's strength at value_at(amplitude): what a fitted amplitude proposes,
   /// simulated to confirm it. Without an estimate_param, the probe's variant.
   pull::Variant at(double amplitude) const;
 };

@@ -145,7 +145,7 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
       t.pulled.push_back(std::move(runs[i]));
       t.known.emplace_back(t.next, &t.pulled.back());
       Fit f = fit_runs(measured, t.pulled.back(), d, opt);
-      ConfirmedRun r{t.next, d.candidates[t.k].estimate(t.next), f.ratio, f.rss};
+      ConfirmedRun r{t.next, d.candidates[t.k].value_at(t.next), f.ratio, f.rss};
       t.out.runs.push_back(r);
       t.fits.push_back(std::move(f));
       if (r.rss < t.out.runs[t.out.best].rss) t.out.best = t.out.runs.size() - 1;
@@ -190,21 +190,55 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
   }
   std::stable_sort(seconds.begin(), seconds.end(), [](const Second& x, const Second& y) { return x.gain > y.gain; });
   if (seconds.size() > opt.confirm.pair_candidates) seconds.resize(opt.confirm.pair_candidates);
-  std::vector<pull::Variant> vs;
   const Candidate& ca = d.candidates[first.k];
-  const double ua = first.out.best_run().amplitude;
-  for (const auto& s : seconds) vs.push_back(combine(ca.at(ua), d.candidates[s.k].at(s.amplitude)));
-  const auto runs = run_batch(vs, d, sim, d.confirmation.simulations);
-  for (std::size_t i = 0; i < seconds.size(); ++i) {
-    Fit f = fit_runs(measured, runs[i], d, opt);
-    const Candidate& cb = d.candidates[seconds[i].k];
-    ConfirmedPair p;
-    p.first = ca.name, p.second = cb.name;
-    p.first_run = {ua, ca.estimate(ua), f.ratio, f.rss};
-    p.second_run = {seconds[i].amplitude, cb.estimate(seconds[i].amplitude), f.ratio, f.rss};
-    p.within_floor = f.ratio <= opt.confirm.floor_ratio;
-    d.confirmation.pairs.push_back(p);
-    fits.push_back(std::move(f));
+  struct Pair {
+    std::size_t k;
+    double ua, ub;
+    Fit fit;
+    bool pulled = false;
+  };
+  std::vector<Pair> pairs;
+  for (const auto& s : seconds) pairs.push_back({s.k, first.out.best_run().amplitude, s.amplitude, {}});
+  // Rounds: the pairs pulled at their amplitudes, then both amplitudes refitted together on what the pair
+  // leaves (Gauss-Newton with the probes' signatures as the directions) and pulled again; the best kept.
+  std::vector<Pair> best = pairs;
+  for (int round = 0; round < std::max(opt.confirm.rounds, 1) && !pairs.empty(); ++round) {
+    std::vector<pull::Variant> vs;
+    for (const auto& p : pairs) vs.push_back(combine(ca.at(p.ua), d.candidates[p.k].at(p.ub)));
+    const auto runs = run_batch(vs, d, sim, d.confirmation.simulations);
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      Pair& p = pairs[i];
+      p.fit = fit_runs(measured, runs[i], d, opt);
+      p.pulled = true;
+      if (!best[i].pulled || p.fit.rss < best[i].fit.rss) best[i] = p;
+      // The next amplitudes: the 2 x 2 normal equations on the probes' signatures at this run's times.
+      std::vector<analysis::Recording> sa, sb;
+      for (std::size_t c = 0; c < runs[i].size(); ++c) {
+        sa.push_back(plus_change(runs[i][c], base_runs[c], probe_runs[first.k][c]));
+        sb.push_back(plus_change(runs[i][c], base_runs[c], probe_runs[p.k][c]));
+      }
+      const Stacked st = stack(p.fit.curves, {sa, sb}, opt.nuisance);
+      const auto& ga = st.signatures[0];
+      const auto& gb = st.signatures[1];
+      const double aa = dot(ga, ga), ab = dot(ga, gb), bb = dot(gb, gb);
+      const double ra = dot(ga, st.residual), rb = dot(gb, st.residual), det = aa * bb - ab * ab;
+      if (!(det > 1e-12 * aa * bb)) continue;
+      const auto [alo, ahi] = ca.amplitude_range();
+      const auto [blo, bhi] = d.candidates[p.k].amplitude_range();
+      p.ua = std::clamp(p.ua + (bb * ra - ab * rb) / det, alo, ahi);
+      p.ub = std::clamp(p.ub + (aa * rb - ab * ra) / det, blo, bhi);
+    }
+  }
+  for (auto& p : best) {
+    if (!p.pulled) continue;
+    const Candidate& cb = d.candidates[p.k];
+    ConfirmedPair cp;
+    cp.first = ca.name, cp.second = cb.name;
+    cp.first_run = {p.ua, ca.value_at(p.ua), p.fit.ratio, p.fit.rss};
+    cp.second_run = {p.ub, cb.value_at(p.ub), p.fit.ratio, p.fit.rss};
+    cp.within_floor = p.fit.ratio <= opt.confirm.floor_ratio;
+    d.confirmation.pairs.push_back(cp);
+    fits.push_back(std::move(p.fit));
   }
 }
 

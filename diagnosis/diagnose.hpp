@@ -6,11 +6,13 @@
 //   offset per channel, estimated against the base simulation; every candidate's simulated curve is
 //   read on the same shifted measured times, so signature = candidate - base and residual =
 //   measured - base share one time base and the offsets cancel.
-// - Every channel block is divided by its noise sigma (analysis::noise_sigma of the measured channel,
-//   from second differences), so F_L and F_C add up as chi-square and "beats the noise" has a scale.
-//   A noise-free curve gets a floor of 1e-4 of its scale (a 16-bit load cell's resolution).
+// - Every sample is divided by its floor: the noise sigma of its channel (analysis::noise_sigma of the
+//   measured channel, from second differences; a noise-free curve gets 1e-4 of its scale, a 16-bit load
+//   cell's resolution) and the model's spread over bed realisations at its phase (diagnosis/spread.hpp),
+//   in quadrature, so F_L and F_C add up as chi-square and "beats the floor" has a scale.
 // - Nuisance first: per block a constant (what is left of the zero offset) and the base curve's time
-//   derivative (what is left of the time shift) are projected out of the residual and of every
+//   derivative (what is left of the time shift), a linear drift of the zero and mains hum (Nuisance)
+//   are projected out of the residual and of every
 //   signature, so no candidate is credited for what the alignment itself can absorb (a low-pass looks
 //   like a delay to first order). The shift itself is estimated for each candidate against the base plus
 //   the candidate's fitted signature (diagnose()), since a missing effect pulls the base's best shift away.
@@ -20,9 +22,11 @@
 //   Gaussian log-likelihood difference is the chi-square difference / 2). delta AIC = ... - 2k is
 //   reported beside it. A candidate beats the noise when its delta BIC > 0 and it explains at least
 //   `min_explained` of the residual.
-// - Verdict: the best candidate that beats the noise. An effect is named only where its score exceeds
-//   every parameter's by `evidence_margin` (6: "strong" evidence on the BIC scale of Kass & Raftery
-//   1995); otherwise the best parameter that beats the noise (param:NAME); "none" when nothing does.
+// - Screening verdict (explain()): the best candidate that beats the noise. An effect is named only where
+//   its score exceeds every parameter's by `evidence_margin` (6: "strong" evidence on the BIC scale of
+//   Kass & Raftery 1995); otherwise the best parameter that beats the noise (param:NAME); "none" when
+//   nothing does. diagnose() then confirms it with real runs and reads the verdict off them
+//   (confirm.hpp): `none`, an effect, a parameter, a pair `A+B`, or `unexplained`.
 // - Forward selection with non-negative least squares (Lawson & Hanson 1974) adds candidates while
 //   delta BIC improves, to show combinations; the verdict stays the single best explanation.
 #include <cstdint>

@@ -65,9 +65,29 @@ diagnosis::LedgerEntry entry_of(const std::string& model, const std::vector<Effe
   return l;
 }
 
-/// The optimiser's options: --params (checked against the effect's table entry), --start PARAM=VALUE
-/// and --max-evaluations.
-diagnosis::CalibrationOptions calibration_options(const Args& a, const effects::EffectEntry& entry) {
+/// The effects named: "viscous_drag", or two at once as diagnose names them ("a+b") or as a list ("a,b").
+std::vector<std::string> effect_names(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto end = text.find_first_of(",+", start);
+    out.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  for (const auto& n : out) {
+    if (n.empty()) throw InputError("add-effect NAME", "'" + text + "' has an empty effect name", "write e.g. viscous_drag or viscous_drag+root_anchorage");
+    if (n.rfind("param:", 0) == 0)
+      throw InputError("add-effect NAME", "'" + n + "' is a model parameter, not an effect",
+                       "calibrate a parameter with plantdem calibrate; add-effect adds effects");
+    effects::find_effect(n, "add-effect NAME");
+  }
+  return out;
+}
+
+/// The optimiser's options: --params, --start PARAM=VALUE (checked against the effects' table entries by
+/// the calibration) and --max-evaluations.
+diagnosis::CalibrationOptions calibration_options(const Args& a) {
   diagnosis::CalibrationOptions opt;
   opt.params = a.params;
   opt.max_evaluations = a.max_evaluations;
@@ -79,16 +99,14 @@ diagnosis::CalibrationOptions calibration_options(const Args& a, const effects::
       throw InputError("--start", "'" + s + "' is not PARAM=VALUE", "write e.g. coefficient=40");
     opt.start[s.substr(0, eq)] = v;
   }
-  for (const auto& p : a.params) effects::find_param(entry, p, "--params");
   opt.progress = [](const std::string& s) { std::cerr << "add-effect: " << s << "\n"; };
   return opt;
 }
 
 /// The new version: the parent with the calibrated effect, its provenance pointing at the parent.
-Model new_version(const Args& a, const Model& plant, const effects::EffectEntry& entry,
-                  const diagnosis::CalibrationResult& r) {
+Model new_version(const Args& a, const Model& plant, const diagnosis::CalibrationResult& r) {
   Model out = plant;
-  out.effects.push_back(r.setting);
+  for (const auto& st : r.settings) out.effects.push_back(st);
   out.provenance.parameters["parent.source_file"] = plant.provenance.source_file;
   out.provenance.parameters["parent.command"] = plant.provenance.command;
   out.provenance.source_file = a.model;
@@ -96,9 +114,10 @@ Model new_version(const Args& a, const Model& plant, const effects::EffectEntry&
   out.provenance.command = "add-effect " + a.effect;
   out.provenance.plantdem_version = kVersion;
   out.provenance.created_utc = diagnosis::utc_now();
-  for (const auto& p : entry.params)
-    out.provenance.parameters[a.effect + "." + std::string(p.name) + " [" + std::string(p.unit) + "]"] =
-        support::exact(r.setting.params.at(std::string(p.name)));
+  for (const auto& st : r.settings)
+    for (const auto& p : effects::find_effect(st.name).params)
+      out.provenance.parameters[st.name + "." + std::string(p.name) + " [" + std::string(p.unit) + "]"] =
+          support::exact(st.params.at(std::string(p.name)));
   return out;
 }
 
@@ -111,11 +130,25 @@ void print_result(const Args& a, const diagnosis::CalibrationResult& r,
             << f("%.3g", r.after.noise) << " N, " << r.evaluations << " evaluations (" << r.stop_reason
             << ")\n";
   for (const auto& [k, v] : r.params)
-    std::cout << "  " << a.effect << "." << k << " = " << support::num(v) << "\n";
+    std::cout << "  " << (r.settings.size() > 1 ? "" : a.effect + ".") << k << " = " << support::num(v) << "\n";
   for (std::size_t i = 0; i < conds.size(); ++i)
     std::cout << "  " << r.before.labels[i] << ": " << f("%.4g", r.before.rmse_by_condition[i]) << " N -> "
               << f("%.4g", r.after.rmse_by_condition[i]) << " N\n";
   std::cout << "model: " << a.output << "\nledger: " << ledger.string() << " (" << versions << " versions)\n";
+}
+
+json effects_of(const diagnosis::CalibrationResult& r) {
+  json e = json::array();
+  for (const auto& st : r.settings) e.push_back(st.name);
+  return e;
+}
+
+/// Every parameter as written: of the effect, or by effect when several were added.
+json effect_params(const diagnosis::CalibrationResult& r) {
+  if (r.settings.size() == 1) return r.settings.front().params;
+  json j = json::object();
+  for (const auto& st : r.settings) j[st.name] = st.params;
+  return j;
 }
 
 json result_json(const Args& a, const diagnosis::CalibrationResult& r,
@@ -132,7 +165,8 @@ json result_json(const Args& a, const diagnosis::CalibrationResult& r,
           {"rmse_after", r.after.rmse},
           {"noise", r.after.noise},
           {"params", r.params},
-          {"effect_params", r.setting.params},
+          {"effects", effects_of(r)},
+          {"effect_params", effect_params(r)},
           {"conditions", by},
           {"evaluations", r.evaluations},
           {"stop_reason", r.stop_reason},
@@ -146,7 +180,7 @@ json result_json(const Args& a, const diagnosis::CalibrationResult& r,
 
 void run(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto& entry = effects::find_effect(a.effect, "add-effect NAME");
+  const std::vector<std::string> names = effect_names(a.effect);
   std::error_code ec;
   if (fs::exists(a.output, ec) && fs::equivalent(a.output, a.model, ec))
     throw InputError("-o", "is the model itself (" + a.model + ")",
@@ -155,11 +189,11 @@ void run(const Args& a) {
   const Model plant = io::read_model(a.model);
   pull::Variant base;
   base.effects = plant.effects;
-  const diagnosis::CalibrationOptions opt = calibration_options(a, entry);
+  const diagnosis::CalibrationOptions opt = calibration_options(a);
   const auto sim = diagnosis::make_simulator(plant, a.model, pull::PullSpec{}, sim_options(a.sim));
-  const auto r = diagnosis::calibrate_effect(measured, base, a.effect, sim, opt);
+  const auto r = diagnosis::calibrate_effects(measured, base, names, sim, opt);
 
-  const Model out = new_version(a, plant, entry, r);
+  const Model out = new_version(a, plant, r);
   io::write_model(a.output, out);
 
   const auto conds = diagnosis::conditions_of(measured);
@@ -183,7 +217,9 @@ void register_add_effect(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand(
       "add-effect", "Switch an effect on, calibrate it against bench curves, write the new model and its ledger entry");
-  c->add_option("name", args->effect, "Effect to add (plantdem effects lists them)")->required();
+  c->add_option("name", args->effect,
+                "Effect to add (plantdem effects lists them); two at once as a+b or a,b (as diagnose names them)")
+      ->required();
   c->add_option("--model", args->model, "Plant model (HDF5) the effect is added to")->required()->check(CLI::ExistingFile);
   c->add_option("--measured", args->measured, "Measured bench CSVs (time_s, F_L_N, ...; conditions in the header)")
       ->required();

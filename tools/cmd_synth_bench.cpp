@@ -14,6 +14,9 @@
 //   samples, then every force sensor (F_L1, F_L2, F_C) reads its value + `offset` + Gaussian noise of sd
 //   `noise`. F_L is not written: the reader sums the two load cells (F_L = F_L1 + F_L2, so its offset is
 //   2 x offset and its noise sd sqrt(2) x noise). eta is written without noise (derived, not a load cell).
+// - The truth may be pulled on another realisation of the soil bed (--bed-seed), as a real bench's trough
+//   is never the model's grains, and may carry terms no library effect has (--stick-slip, --rise-force);
+//   the zero may drift and carry mains hum (--drift, --hum). The header names all of it.
 // - Noise is reproducible on every machine: a splitmix64 stream per file (seed, file index) and
 //   Box-Muller, not std::normal_distribution (whose algorithm the standard leaves to the library).
 // - Everything is checked before anything runs; files are written atomically, and only once every

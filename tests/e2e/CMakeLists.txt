@@ -64,6 +64,13 @@ plantdem_add_test(NAME test_hidden_effect LABELS e2e slow SOURCES test_hidden_ef
 target_compile_definitions(test_hidden_effect PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds"
   PLANTDEM_TEST_PULL_CACHE="${CMAKE_BINARY_DIR}/test-pulls")
 add_dependencies(test_hidden_effect plantdem)
+# The same loop against a bench that is not the model: truths on other bed realisations, strengths far
+# from the probes, two effects, terms outside the library, drift and hum (docs/diagnose.md).
+plantdem_add_test(NAME test_hidden_effect_other_bed LABELS e2e slow SOURCES test_hidden_effect_other_bed.cpp
+  LIBS plantdem_pull plantdem_io nlohmann_json::nlohmann_json TIMEOUT 14400)
+target_compile_definitions(test_hidden_effect_other_bed PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds"
+  PLANTDEM_TEST_PULL_CACHE="${CMAKE_BINARY_DIR}/test-pulls")
+add_dependencies(test_hidden_effect_other_bed plantdem)
 # Damaged scans from ../shared/data/bad-inputs: one line and exit 2 or 3 each, never a signal or a hang.
 plantdem_add_test(NAME test_bad_inputs LABELS e2e SOURCES test_bad_inputs.cpp)
 add_dependencies(test_bad_inputs plantdem)

@@ -11,6 +11,7 @@
 //   measurement_chain: a first-order low-pass at its cut-off. F_C: 300 N reached over 0.1 s.
 // Linear in X1, X3, c, N and S, so the probe amplitude maps exactly onto those parameters.
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 
@@ -40,7 +41,20 @@ inline double effect_value(const pull::Variant& v, const std::string& eff, const
   return 0.0;
 }
 
-inline analysis::Recording fake_run(const pull::Variant& v, const analysis::PullCondition& c) {
+/// Two bumps of the breakout (at 30 and 70 mm of rise) whose sizes, within +-2 N, depend on the bed's
+/// realisation: what another bed does to a pull, in the closed form (seed 0 is the model's own bed, 1).
+inline double bed_term(std::uint64_t seed, double u) {
+  std::uint64_t z = (seed == 0 ? 1 : seed) * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  const double b1 = 4.0 * (static_cast<double>(z & 0xFFFF) / 65535.0 - 0.5);
+  const double b2 = 4.0 * (static_cast<double>((z >> 16) & 0xFFFF) / 65535.0 - 0.5);
+  return b1 * std::exp(-std::pow((u - 0.03) / 0.01, 2)) + b2 * std::exp(-std::pow((u - 0.07) / 0.015, 2));
+}
+
+/// The closed form; `beds`: with the bed's realisation term (bed_term) of v.bed_seed.
+inline analysis::Recording fake_run(const pull::Variant& v, const analysis::PullCondition& c, bool beds = false) {
   const auto vals = fake_values();
   auto param = [&](const char* n) { return v.params.count(n) ? v.params.at(n) : vals.at(n); };
   const double x1 = param("X1") / 8.15e9, x3 = param("X3") / 6.65e6;
@@ -75,6 +89,7 @@ inline analysis::Recording fake_run(const pull::Variant& v, const analysis::Pull
     }
     if (cap) f += 100.0 * sat * on * std::exp(-u / 0.01);
     if (fric) f -= (0.6135 - mu_k) * 20.0 * on;
+    if (beds) f += bed_term(v.bed_seed, u);
     if (chain) {
       y += (1 - std::exp(-2 * std::numbers::pi * cutoff * dt)) * (f - y);
       f = y;
@@ -92,26 +107,30 @@ inline analysis::Recording fake_run(const pull::Variant& v, const analysis::Pull
 /// The closed form as the loop's curve model; counts the simulations in `calls` where given.
 class FakeSimulator : public analysis::CurveModel {
  public:
-  explicit FakeSimulator(int* calls) : calls_(calls) {}
+  explicit FakeSimulator(int* calls, bool beds = false) : calls_(calls), beds_(beds) {}
   std::vector<analysis::Recording> run(const std::vector<Job>& req) const override {
     std::vector<analysis::Recording> out;
-    for (const auto& q : req) out.push_back(fake_run(pull::Variant{q.effects, q.params}, q.condition));
+    for (const auto& q : req)
+      out.push_back(fake_run(pull::Variant{q.effects, q.params, q.bed_seed}, q.condition, beds_));
     if (calls_) *calls_ += static_cast<int>(req.size());
     return out;
   }
 
  private:
   int* calls_;
+  bool beds_;
 };
 
 inline FakeSimulator fake_simulator(int* calls = nullptr) { return FakeSimulator(calls); }
+/// The closed form with a bed term: every bed realisation pulls a little differently (bed_term).
+inline FakeSimulator fake_simulator_with_beds(int* calls = nullptr) { return FakeSimulator(calls, true); }
 
 /// A bench curve of the truth: 1 kHz, time shift, zero offset and Gaussian noise (seeded).
 inline analysis::Recording bench_curve(const pull::Variant& truth, double speed, double noise, unsigned seed,
-                                       double shift = 0.0123, double offset = 0.7) {
+                                       double shift = 0.0123, double offset = 0.7, bool beds = false) {
   analysis::PullCondition c;
   c.pull_speed = speed;
-  const auto sim = fake_run(truth, c);
+  const auto sim = fake_run(truth, c, beds);
   analysis::Recording m;
   m.source = "bench_" + std::to_string(speed) + "_" + std::to_string(seed) + ".csv";
   m.condition = c;

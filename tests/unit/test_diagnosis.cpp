@@ -3,7 +3,9 @@
 // add-effect's calibration finds a known answer, and the ledger keeps every version.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -36,7 +38,8 @@ std::vector<Candidate> all_candidates() {
 }
 
 Diagnosis run(const std::vector<analysis::Recording>& measured) {
-  return diagnose(measured, {}, all_candidates(), fake_simulator(), {});
+  const DiagnoseOptions opt;
+  return diagnose(measured, {}, all_candidates(), fake_simulator(), opt);
 }
 
 const RankEntry& entry(const Diagnosis& d, const std::string& name) {
@@ -292,6 +295,98 @@ TEST(Diagnosis, SpectrumFindsAPeriodicResidual) {
   EXPECT_GT(d.mid_fraction, 0.5);  // the sine holds 0.5 N^2 of ~0.59 N^2
 }
 
+// ---- Another bed: the model's spread, confirmation by real runs, pairs, unexplained ----
+
+/// Bench curves of `truth` at 0.1, 0.3 and 0.5 m/s with the closed form's bed term (truth.bed_seed: the
+/// bench's bed), optionally with `extra` (N, at time t) added to F_L.
+std::vector<analysis::Recording> bench_on_bed(const pull::Variant& truth, unsigned seed,
+                                              const std::function<double(double)>& extra = {}) {
+  std::vector<analysis::Recording> m;
+  for (double s : {0.1, 0.3, 0.5}) {
+    auto r = testing::bench_curve(truth, s, kNoise, seed++, 0.0123, 0.7, true);
+    if (extra)
+      for (std::size_t i = 0; i < r.t.size(); ++i) r.channels["F_L"][i] += extra(r.t[i]);
+    m.push_back(std::move(r));
+  }
+  return m;
+}
+
+Diagnosis run_with_beds(const std::vector<analysis::Recording>& measured, int* calls = nullptr) {
+  const DiagnoseOptions opt;
+  return diagnose(measured, {}, all_candidates(), testing::fake_simulator_with_beds(calls), opt);
+}
+
+TEST(DiagnosisOnAnotherBed, TheSpreadOfBedsIsTheFloorAndNothingHiddenGivesNone) {
+  pull::Variant truth;
+  truth.bed_seed = 11;
+  const auto d = run_with_beds(bench_on_bed(truth, 41));
+  // The bed term (two bumps of up to 2 N at breakout) is far above the 0.3 N noise: the screening alone
+  // finds candidates that "explain" it, the floor does not.
+  EXPECT_EQ(d.explanation.verdict, "none") << d.explanation.reason;
+  EXPECT_TRUE(d.confirmation.verdict_effects.empty());
+  // The spread is where the bumps are: while the plates close (rise 0, no bed term) only the alignment's
+  // rounding is left, a fifth of the spread over the whole curve at most.
+  const auto* fl = d.spread.conditions.front().channel("F_L");
+  ASSERT_NE(fl, nullptr);
+  EXPECT_GT(fl->overall, 0.3);
+  EXPECT_LT(d.spread.at(0, "F_L", 0.05), 0.2 * fl->overall);
+  EXPECT_GT(d.confirmation.floor_N, 1.5 * d.confirmation.noise_N);
+  EXPECT_LE(d.confirmation.base_rms_ratio, 1.2);
+}
+
+TEST(DiagnosisOnAnotherBed, AnEffectFarFromItsProbeIsConfirmedAndEstimated) {
+  // A 7 Hz load cell against the 20 Hz probe: the lag is nonlinear in 1 / f_c at that size (the curve is
+  // no longer smooth on the filter's scale), so the screening's estimate is off and the confirmation
+  // (real runs and a secant step) must bring it within 10 %.
+  pull::Variant truth;
+  truth.bed_seed = 12;
+  truth.effects.push_back({"measurement_chain", {{"cutoff", 7.0}}});
+  int calls = 0;
+  const auto d = run_with_beds(bench_on_bed(truth, 43), &calls);
+  EXPECT_EQ(d.explanation.verdict, "measurement_chain") << d.explanation.reason;
+  ASSERT_FALSE(d.confirmation.candidates.empty());
+  const auto& c = d.confirmation.candidates.front();
+  EXPECT_EQ(c.name, "measurement_chain");
+  EXPECT_TRUE(c.within_floor);
+  EXPECT_NEAR(c.best_run().estimate / 7.0, 1.0, 0.10);
+  // Every real run was asked of the simulator: screening + confirmation.
+  EXPECT_EQ(static_cast<std::size_t>(calls), d.simulations + d.confirmation.simulations);
+}
+
+TEST(DiagnosisOnAnotherBed, TwoEffectsAreNamedTogether) {
+  pull::Variant truth;
+  truth.bed_seed = 11;
+  truth.effects.push_back({"viscous_drag", {{"coefficient", 60.0}}});
+  truth.effects.push_back({"root_anchorage", {{"fibres", 30.0}}});
+  const auto d = run_with_beds(bench_on_bed(truth, 45));
+  auto names = d.confirmation.verdict_effects;
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"root_anchorage", "viscous_drag"})) << d.explanation.reason;
+}
+
+TEST(DiagnosisOnAnotherBed, AResidualOutsideTheLibraryIsUnexplained) {
+  // 6 N at 35 Hz on F_L over the whole record: no candidate of the closed form oscillates.
+  pull::Variant truth;
+  truth.bed_seed = 11;
+  const auto d = run_with_beds(bench_on_bed(truth, 47, [](double t) { return 6.0 * std::sin(2 * std::numbers::pi * 35.0 * t); }));
+  EXPECT_EQ(d.explanation.verdict, "unexplained") << d.explanation.reason;
+  EXPECT_TRUE(d.confirmation.verdict_effects.empty());
+  EXPECT_FALSE(d.confirmation.best_partial.empty());
+  // What is left after the best partial candidate is the oscillation: its peak within 1 Hz.
+  ASSERT_FALSE(d.residual_after.peaks.empty());
+  EXPECT_NEAR(d.residual_after.peaks.front().frequency, 35.0, 1.0);
+}
+
+TEST(DiagnosisOnAnotherBed, DriftAndHumAreNuisanceNotEffects) {
+  // A 2 N zero drift over the record and 1 N of 50 Hz hum, nothing hidden: none.
+  pull::Variant truth;
+  truth.bed_seed = 12;
+  const auto d = run_with_beds(bench_on_bed(truth, 49, [](double t) {
+    return 2.0 * t / 1.2 + std::sin(2 * std::numbers::pi * 50.0 * t);
+  }));
+  EXPECT_EQ(d.explanation.verdict, "none") << d.explanation.reason;
+}
+
 TEST(Calibration, FindsTheHiddenDragCoefficient) {
   pull::Variant truth;
   truth.effects.push_back({"viscous_drag", {{"coefficient", 25.0}}});
@@ -307,8 +402,8 @@ TEST(Calibration, FindsTheHiddenDragCoefficient) {
   EXPECT_GT(r.before.rmse, 3.0 * r.after.rmse);
   EXPECT_LE(r.evaluations, opt.max_evaluations);
   EXPECT_EQ(calls, 3 * (r.evaluations + 1));  // every evaluation runs the 3 speeds, plus the model as it is
-  EXPECT_EQ(r.setting.params.at("coefficient"), r.params.at("coefficient"));
-  EXPECT_EQ(r.setting.params.size(), 2u);  // every parameter written, the exponent at its default
+  EXPECT_EQ(r.settings.front().params.at("coefficient"), r.params.at("coefficient"));
+  EXPECT_EQ(r.settings.front().params.size(), 2u);  // every parameter written, the exponent at its default
 }
 
 TEST(Calibration, LogCoordinatesForACutOff) {
