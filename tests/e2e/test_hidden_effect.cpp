@@ -5,85 +5,21 @@
 // 50 % and to within 1.5 times the noise, with the recovered parameter within 25 % of the truth.
 // All cases share one pull cache and one bed cache: the base and the candidates' probes are simulated
 // once, each case adds only its truth pulls and its calibration.
-#include <gtest/gtest.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
-
-#include "cli_runner.hpp"
-#include "pull/compact_plant.hpp"
-#include "solver/io/model_file.hpp"
-
-namespace fs = std::filesystem;
-using nlohmann::json;
+#include "hidden_effect_fixture.hpp"
 
 namespace {
 
-// N, bench noise sigma given to synth-bench (under 1 % of the breakout peak). Above the quick pull's own
-// floor: two pulls whose parameters differ by a fraction of a percent diverge by ~0.7 N RMS (a
-// calibrated drag coefficient within 3 % of the truth left 0.97 N against a 0.5 N noise), so at 0.5 N
-// the 1.5 x noise bar would measure that divergence, not the calibration.
-constexpr double kNoise = 0.8;
-const std::string kCaches = std::string(" --cache ") + PLANTDEM_TEST_PULL_CACHE + " --bed-cache " +
-                            PLANTDEM_TEST_BED_CACHE;
-// Model parameters as candidates: ones that act from the pull on (no new bed to settle per probe).
-const std::string kParams = " --params X3,X4,petiole_steel.static_friction";
+using namespace plantdem::e2e::hidden;
 
-using plantdem::e2e::slurp;
-
-int plantdem(const std::string& args, const fs::path& log) {
-  return plantdem::e2e::run_plantdem_logged(args, log);
+const Suite& suite() {
+  static const Suite s{work("hidden")};
+  return s;
 }
 
-fs::path work() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("plantdem_hidden_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    plantdem::io::write_model(p / "plant.h5", plantdem::pull::compact_plant());
-    return p;
-  }();
-  return d;
-}
-
-/// synth-bench at 0.3 and 0.5 m/s with `truth` ("--effect E --set E.P=V" or "--set X3=V" or ""); returns
-/// the measured-file arguments.
-std::string bench(const std::string& tag, const std::string& truth, int seed) {
-  const fs::path dir = work() / ("bench_" + tag);
-  const int rc = plantdem("synth-bench --model " + (work() / "plant.h5").string() +
-                              " --quick --speed 0.3,0.5 " + truth + " --noise " + std::to_string(kNoise) +
-                              " --offset 0.3 --rate 1000 --shift 0.05 --seed " + std::to_string(seed) + " -o " +
-                              dir.string() + kCaches,
-                          work() / (tag + "_synth.log"));
-  EXPECT_EQ(rc, 0) << slurp(work() / (tag + "_synth.log"));
-  std::string files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".csv") files += " " + e.path().string();
-  return files;
-}
-
-json diagnose(const std::string& tag, const std::string& measured) {
-  const fs::path out = work() / (tag + "_diagnose.json");
-  const int rc = plantdem("diagnose --model " + (work() / "plant.h5").string() + " --quick --measured" + measured +
-                              kParams + kCaches + " --json " + out.string(),
-                          work() / (tag + "_diagnose.log"));
-  EXPECT_EQ(rc, 0) << slurp(work() / (tag + "_diagnose.log"));
-  return json::parse(slurp(out));
-}
-
+std::string bench(const std::string& tag, const std::string& truth, int seed) { return suite().bench(tag, truth, seed); }
+json diagnose(const std::string& tag, const std::string& measured) { return suite().diagnose(tag, measured); }
 json add_effect(const std::string& tag, const std::string& effect, const std::string& measured) {
-  const fs::path out = work() / (tag + "_add.json");
-  const int rc = plantdem("add-effect " + effect + " --model " + (work() / "plant.h5").string() +
-                              " --quick --measured" + measured + " --max-evaluations 16 -o " +
-                              (work() / (tag + "_plant2.h5")).string() + " --ledger " +
-                              (work() / (tag + "_ledger.json")).string() + kCaches + " --json " + out.string(),
-                          work() / (tag + "_add.log"));
-  EXPECT_EQ(rc, 0) << slurp(work() / (tag + "_add.log"));
-  return json::parse(slurp(out));
+  return suite().add_effect(tag, effect, measured);
 }
 
 struct EffectCase {
@@ -111,7 +47,7 @@ TEST_P(HiddenEffect, IsRankedFirstAndCalibrated) {
   // Recovered within 25 % of the truth.
   EXPECT_NEAR(a.at("effect_params").at(c.param).get<double>() / c.truth, 1.0, 0.25);
   // The new model carries the effect.
-  const auto m2 = plantdem::io::read_model(work() / (c.effect + "_plant2.h5"));
+  const auto m2 = plantdem::io::read_model(suite().dir / (c.effect + "_plant2.h5"));
   ASSERT_EQ(m2.effects.size(), 1u);
   EXPECT_EQ(m2.effects[0].name, c.effect);
 }

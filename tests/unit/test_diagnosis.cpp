@@ -387,6 +387,36 @@ TEST(DiagnosisOnAnotherBed, DriftAndHumAreNuisanceNotEffects) {
   EXPECT_EQ(d.explanation.verdict, "none") << d.explanation.reason;
 }
 
+TEST(DiagnosisOnAnotherBed, BenchRealitiesDoNotChangeTheAnswer) {
+  // A bench as benches are: two repeats at 0.3 m/s (the second stopped at 70 % of its record), one curve
+  // at 0.5 m/s sampled at 200 Hz, drag 60 N s/m hidden on another bed. Expected as on a clean bench:
+  // viscous drag, its coefficient within 10 % (the clean closed-form cases: 3 %).
+  pull::Variant truth;
+  truth.bed_seed = 12;
+  truth.effects.push_back({"viscous_drag", {{"coefficient", 60.0}}});
+  std::vector<analysis::Recording> m;
+  m.push_back(testing::bench_curve(truth, 0.3, kNoise, 51, 0.0123, 0.7, true));
+  auto repeat = testing::bench_curve(truth, 0.3, kNoise, 52, 0.02, 0.4, true);
+  const std::size_t keep = repeat.t.size() * 7 / 10;
+  repeat.t.resize(keep);
+  for (auto& [q, y] : repeat.channels) y.resize(keep);
+  m.push_back(repeat);
+  auto slow = testing::bench_curve(truth, 0.5, kNoise, 53, 0.0123, 0.7, true);
+  analysis::Recording dec = slow;
+  dec.t.clear();
+  for (auto& [q, y] : dec.channels) y.clear();
+  for (std::size_t i = 0; i < slow.t.size(); i += 5) {
+    dec.t.push_back(slow.t[i]);
+    for (auto& [q, y] : dec.channels) y.push_back(slow.channels.at(q)[i]);
+  }
+  m.push_back(dec);
+  const auto d = run_with_beds(m);
+  EXPECT_EQ(d.explanation.verdict, "viscous_drag") << d.explanation.reason;
+  ASSERT_FALSE(d.confirmation.candidates.empty());
+  EXPECT_NEAR(d.confirmation.candidates.front().best_run().estimate / 60.0, 1.0, 0.10);
+  EXPECT_EQ(d.conditions.size(), 2u);  // the repeats share one condition: one simulation each
+}
+
 TEST(Calibration, FindsTheHiddenDragCoefficient) {
   pull::Variant truth;
   truth.effects.push_back({"viscous_drag", {{"coefficient", 25.0}}});
