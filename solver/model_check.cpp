@@ -27,6 +27,13 @@ class Checker {
     finite(field, v);
     if (v < 0.0) fail(field, "is " + support::num(v) + ", must not be negative");
   }
+  /// Finite and inside the interval from `lo` (open: excluded) to `hi` (closed: included), as the
+  /// message writes it: "(lo, hi]".
+  void within(const std::string& field, double v, double lo, double hi) const {
+    finite(field, v);
+    if (!(v > lo && v <= hi))
+      fail(field, "is " + support::num(v) + ", outside (" + support::num(lo) + ", " + support::num(hi) + "]");
+  }
   void vector(const std::string& field, const Eigen::Vector3d& v) const {
     if (!v.allFinite()) fail(field, "holds a number that is not finite");
   }
@@ -49,9 +56,7 @@ void check_materials_and_templates(const Model& m, const Checker& c) {
     const std::string f = "/materials/" + mat.name + "/";
     c.positive(f + "density_kg_m3", mat.density);
     c.positive(f + "youngs_modulus_pa", mat.youngs_modulus);
-    c.finite(f + "poisson_ratio", mat.poisson_ratio);
-    if (!(mat.poisson_ratio > -1.0 && mat.poisson_ratio <= 0.5))
-      c.fail(f + "poisson_ratio", "is " + support::num(mat.poisson_ratio) + ", outside (-1, 0.5]");
+    c.within(f + "poisson_ratio", mat.poisson_ratio, -1.0, 0.5);
   }
   for (const auto& t : m.templates) {
     const std::string f = "/templates/" + t.name + "/";
@@ -71,10 +76,7 @@ void check_plant(const Model& m, const Checker& c) {
   const PlantData& p = m.plant;
   for (std::size_t i = 0; i < p.interactions.size(); ++i) {
     const auto& q = p.interactions[i];
-    const double e = q.restitution;
-    c.finite(row("/plant/interactions", i, "restitution"), e);
-    if (!(e > 0.0 && e <= 1.0))
-      c.fail(row("/plant/interactions", i, "restitution"), "is " + support::num(e) + ", outside (0, 1]");
+    c.within(row("/plant/interactions", i, "restitution"), q.restitution, 0.0, 1.0);
     c.non_negative(row("/plant/interactions", i, "static_friction"), q.static_friction);
     c.non_negative(row("/plant/interactions", i, "rolling_friction"), q.rolling_friction);
   }
