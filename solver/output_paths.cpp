@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <system_error>
 
@@ -93,10 +94,52 @@ void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<Named
       throw InputError(o.path.string(), o.option + " names a file, where a run folder is written",
                        "give a folder path for " + o.option);
     }
-    if (fs::is_directory(o.path, ec))
+    if (fs::is_directory(o.path, ec)) {
       check_folder_writable(o, o.path);
-    else
-      check_folder_writable(o, normal_form(o.path).parent_path());
+      continue;
+    }
+    // A run folder is made with its missing parents: the nearest folder that exists must take them.
+    fs::path up = normal_form(o.path).parent_path();
+    while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+    check_folder_writable(o, up);
+  }
+}
+
+void check_not_inputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& files) {
+  for (const auto& f : files) {
+    if (f.path.empty()) continue;
+    for (const auto& in : inputs)
+      if (!in.path.empty() && same_file(f.path, in.path)) refuse_same(f, in, "the input");
+  }
+}
+
+std::vector<NamedPath> files_in(const NamedPath& folder, const std::vector<std::string>& names) {
+  std::vector<NamedPath> out;
+  if (folder.path.empty()) return out;
+  for (const auto& n : names) out.push_back({folder.option + " (" + n + " in it)", folder.path / n});
+  return out;
+}
+
+void check_inputs_outside(const std::vector<NamedPath>& inputs, const NamedPath& replaced) {
+  if (replaced.path.empty()) return;
+  std::error_code ec;
+  const fs::path folder = fs::weakly_canonical(fs::absolute(replaced.path, ec), ec);
+  if (ec) return;
+  for (const auto& in : inputs) {
+    if (in.path.empty()) continue;
+    std::error_code ic;
+    const fs::path p = fs::weakly_canonical(fs::absolute(in.path, ic), ic);
+    if (ic) continue;
+    // Inside: the folder's components are a prefix of the input's.
+    auto f = folder.begin(), q = p.begin();
+    for (; f != folder.end() && q != p.end() && *f == *q; ++f, ++q) {
+    }
+    if (f == folder.end() || (std::next(f) == folder.end() && f->empty())) {
+      throw InputError(replaced.path.string(),
+                       "the folder of " + replaced.option + " is written anew as a whole, and it holds the input " +
+                           shown(in),
+                       "choose a folder for " + replaced.option + " that holds none of the inputs");
+    }
   }
 }
 

@@ -28,9 +28,22 @@ struct NamedPath {
 /// Throws InputError (naming the option and the path) when an output is one of the inputs, when two
 /// outputs are one file, when an output names an existing folder, or when an output's folder is missing,
 /// not a folder or not writable. `dir_outputs` are run folders (`-o RUN_DIR`): they may exist, must
-/// not be an input file, and their parent must be writable. Nothing is created or left behind.
+/// not be an input file, and the nearest folder on their path that exists must be writable (the run
+/// folder is made with its missing parents). Nothing is created or left behind.
 void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& file_outputs,
                    const std::vector<NamedPath>& dir_outputs = {});
+
+/// Throws InputError when one of `files` is one of the inputs (by identity, as check_outputs compares):
+/// the files a run folder will hold, which check_outputs does not probe one by one because the folder
+/// may not exist yet.
+void check_not_inputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& files);
+
+/// The files `names` a folder output will hold, each named "OPTION (NAME in it)", for check_not_inputs.
+std::vector<NamedPath> files_in(const NamedPath& folder, const std::vector<std::string>& names);
+
+/// Throws InputError when an input is the folder `replaced` or lies inside it: a folder that is written
+/// anew as a whole (an HTML report) would take those inputs with it.
+void check_inputs_outside(const std::vector<NamedPath>& inputs, const NamedPath& replaced);
 
 /// Removes temporaries that an earlier, killed write of `target` left beside it
 /// (".NAME.tmp.PID.N" whose process no longer runs, and the older ".NAME.tmpN" form). Returns how many.

@@ -20,6 +20,7 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "tools/commands.hpp"
 #include "tools/sim_options.hpp"
@@ -63,6 +64,11 @@ diagnosis::LedgerEntry entry_of(const std::string& model, const std::vector<Effe
   l.date = diagnosis::utc_now();
   l.command = command_line(a);
   return l;
+}
+
+/// The ledger: --ledger, or ledger.json beside the new model.
+fs::path ledger_path(const Args& a) {
+  return a.ledger.empty() ? fs::path(a.output).parent_path() / "ledger.json" : fs::path(a.ledger);
 }
 
 /// The optimiser's options: --params (checked against the effect's table entry), --start PARAM=VALUE
@@ -147,10 +153,13 @@ json result_json(const Args& a, const diagnosis::CalibrationResult& r,
 void run(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& entry = effects::find_effect(a.effect, "add-effect NAME");
-  std::error_code ec;
-  if (fs::exists(a.output, ec) && fs::equivalent(a.output, a.model, ec))
-    throw InputError("-o", "is the model itself (" + a.model + ")",
-                     "write the new version to a new file, e.g. PLANT2.h5");
+  // The ledger is appended to, so it is read and written by design; the new model and the JSON must be
+  // neither it, the model nor a measured file, and every output must be writable, before any pull.
+  const fs::path ledger = ledger_path(a);
+  std::vector<NamedPath> inputs = {{"--model", a.model}};
+  for (const auto& m : a.measured) inputs.push_back({"--measured", m});
+  check_outputs(inputs, {{"-o", a.output}, {"--json", a.json_path},
+                         {a.ledger.empty() ? "the ledger (default, beside -o)" : "--ledger", ledger}});
   const auto measured = diagnosis::load_measured(a.measured);
   const Model plant = io::read_model(a.model);
   pull::Variant base;
@@ -163,7 +172,6 @@ void run(const Args& a) {
   io::write_model(a.output, out);
 
   const auto conds = diagnosis::conditions_of(measured);
-  const fs::path ledger = a.ledger.empty() ? fs::path(a.output).parent_path() / "ledger.json" : fs::path(a.ledger);
   auto parent = entry_of(a.model, plant.effects, r.before, conds, a);
   auto child = entry_of(a.output, out.effects, r.after, conds, a);
   parent.command = "(parent of) " + parent.command;

@@ -5,15 +5,18 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "builder/bend_test.hpp"
 #include "builder/recipe.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "tools/bend_report.hpp"
 #include "tools/commands.hpp"
+#include "tools/plant_job.hpp"
 
 namespace plantdem::tools {
 
@@ -148,8 +151,17 @@ void run_bend(const BendArgs& a) {
     throw InputError(a.input, "unknown file type '" + ext + "'",
                      "give a plant model (.h5, from plantdem build) or a plant recipe (.toml)");
   if (!fs::exists(in)) throw InputError(a.input, "no such file", "check the path");
-  builder::BendSetup s = ext == ".h5" ? builder::bend_setup_from_model(io::read_model(in), a.input, a.petiole)
-                                      : builder::bend_setup_from_recipe(builder::parse_recipe(in), a.petiole);
+  // Neither output may be the input (or a corm file its recipe reads) or the other, and both must be
+  // writable, before the test runs.
+  std::vector<NamedPath> inputs = {{"INPUT", in}};
+  std::optional<builder::PlantRecipe> recipe;
+  if (ext == ".toml") {
+    recipe = builder::parse_recipe(in);
+    for (auto& r : recipe_inputs(*recipe)) inputs.push_back(std::move(r));
+  }
+  check_outputs(inputs, {{"--curve", a.curve_path}, {"--json", a.json_path}});
+  builder::BendSetup s = recipe ? builder::bend_setup_from_recipe(*recipe, a.petiole)
+                                : builder::bend_setup_from_model(io::read_model(in), a.input, a.petiole);
   if (a.has_target) set_target_modulus(s, a.target);
   builder::BendOptions o;
   o.span = a.span_mm * 1e-3;

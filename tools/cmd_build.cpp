@@ -79,6 +79,13 @@ void run_build(const BuildArgs& a) {
   job.json = a.json_path;
   job.source_file = a.recipe;
   job.exports = !a.no_exports;
+  if (job.output.extension() != ".h5")
+    throw InputError("-o", "model file '" + a.output + "' must end in .h5", "e.g. -o plant.h5");
+  // Neither the model, its exports nor the report may be the recipe or a corm file the recipe reads,
+  // or one another; all must be writable: checked before the calibration or the build.
+  std::vector<NamedPath> inputs = {{"RECIPE", a.recipe}};
+  for (auto& in : recipe_inputs(job.recipe)) inputs.push_back(std::move(in));
+  check_outputs(inputs, job_outputs(job));
   auto progress = [&](const std::string& line) {
     if (!a.quiet) std::cerr << "build: " << line << "\n";
   };

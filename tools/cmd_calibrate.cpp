@@ -30,6 +30,7 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "tools/commands.hpp"
 #include "tools/plant_job.hpp"
@@ -66,6 +67,7 @@ void run_evaluations(const Args& a) {
   else if (a.fit == "cubic") degree = analysis::FitDegree::cubic;
   else throw InputError("--fit", "'" + a.fit + "' is not a fit", "use quadratic or cubic");
 
+  check_outputs({{"--evaluations", a.evaluations}}, {{"--json", a.json_path}});
   const auto table = analysis::read_csv_table(a.evaluations);
   const std::size_t step_col = table.column("step");
   std::vector<std::size_t> pcols, icols;
@@ -137,6 +139,25 @@ fs::path built_plant(const calibration::Plan& plan, const calibration::Farm& far
   return model;
 }
 
+/// The plan's inputs (the plan, its model or recipe with the corm files a recipe reads, the measured
+/// curves) are none of its outputs (--json, the output folder and the files the run writes there), and
+/// the outputs can be written: checked once the plan has been read, before a plant is built or a
+/// simulation runs.
+void check_plan_outputs(const calibration::Plan& plan, const Args& a) {
+  std::vector<NamedPath> inputs = {{"PLAN", plan.source}, {"the plan's [model]", plan.model}};
+  for (const auto& m : plan.measured_files) inputs.push_back({"the plan's [measured] file", m});
+  if (plan.model_kind == calibration::ModelKind::recipe)
+    for (auto& in : recipe_inputs(builder::parse_recipe(plan.model))) inputs.push_back(std::move(in));
+  const NamedPath folder{"the plan's [output] folder", plan.output};
+  check_outputs(inputs, {{"--json", a.json_path}}, {folder});
+  std::vector<std::string> files = {"results.json", "results.csv", "evaluations.json", "table5.csv"};
+  if (plan.model_kind == calibration::ModelKind::recipe) {
+    files.push_back("model/plant.h5");
+    files.push_back("model/recipe.hash");
+  }
+  check_not_inputs(inputs, files_in(folder, files));
+}
+
 /// Four significant digits: the console summary.
 std::string g(double v) { return support::format_number("%.4g", v); }
 
@@ -147,11 +168,13 @@ std::string g(double v) { return support::format_number("%.4g", v); }
 std::unique_ptr<calibration::CurveModel> load_sim_plan(const fs::path& plan_file, calibration::ModelKind kind,
                                                        const calibration::Farm& farm,
                                                        const std::function<void(const std::string&)>& say,
-                                                       calibration::Plan& plan, std::optional<Model>& plant) {
+                                                       const Args& a, calibration::Plan& plan,
+                                                       std::optional<Model>& plant) {
   std::vector<calibration::ParamInfo> names;
   for (const auto& p : pull::model_params())
     names.push_back({p.name, p.unit, p.min, p.max, 0.5 * (p.min + p.max)});
   plan = calibration::load_plan(plan_file, names);
+  check_plan_outputs(plan, a);
   const fs::path file = kind == calibration::ModelKind::recipe ? built_plant(plan, farm, say) : plan.model;
   plant = io::read_model(file);
   plan =
@@ -224,9 +247,10 @@ void run_plan(const Args& a) {
   calibration::Plan plan;
   if (kind == calibration::ModelKind::analytic) {
     plan = calibration::load_plan(plan_file, calibration::surrogate_params());
+    check_plan_outputs(plan, a);
     model = std::make_unique<calibration::SurrogateModel>();
   } else {
-    model = load_sim_plan(plan_file, kind, farm, say, plan, plant);
+    model = load_sim_plan(plan_file, kind, farm, say, a, plan, plant);
   }
   if (farm.rank() == 0) fs::create_directories(plan.output);
   farm.barrier();

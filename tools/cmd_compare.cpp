@@ -3,6 +3,8 @@
 // paired with its run, before anything is written: bad input leaves no report and no JSON behind.
 // The comparison itself is analysis/compare; this file is the command line, the console summary and
 // the JSON; analysis/report_html draws the HTML report.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -12,6 +14,7 @@
 #include "analysis/report_html.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "tools/commands.hpp"
 
@@ -26,6 +29,7 @@ struct Args {
   std::vector<std::string> runs, measured;
   std::string report, json_path;
   double max_shift = 0.5;
+  bool max_shift_given = false;
 };
 
 const char* mode_name(analysis::ClampMode m) {
@@ -181,11 +185,40 @@ fs::path sensors_file(const std::string& run) {
   throw InputError(run, "run folder not found", "check the path (a run folder holds sensors.csv)");
 }
 
+/// A given --max-shift beyond the longest curve's duration searches shifts at which the curves no
+/// longer overlap (and a huge one takes hours): refused, with the duration in the message.
+void check_max_shift(const Args& a, const std::vector<const analysis::Recording*>& all) {
+  if (!a.max_shift_given) return;
+  double longest = 0.0;
+  for (const auto* r : all)
+    if (!r->t.empty()) longest = std::max(longest, r->t.back() - r->t.front());
+  if (a.max_shift > longest)
+    throw InputError("--max-shift",
+                     "is " + support::format_number("%g", a.max_shift) + " s, longer than the longest curve (" +
+                         support::format_number("%.4g", longest) + " s); allowed range [0, " +
+                         support::format_number("%.4g", longest) + "] s (beyond it the curves no longer overlap)",
+                     "give a shift up to the curves' duration, e.g. --max-shift " +
+                         support::format_number("%.2g", std::min(0.5, longest)));
+}
+
 void run(const Args& a) {
+  if (!(a.max_shift >= 0.0) || !std::isfinite(a.max_shift))
+    throw InputError("--max-shift", "is " + support::format_number("%g", a.max_shift) + " s; it must be 0 or positive",
+                     "give a time in s, e.g. 0.5 (0: no alignment)");
+
+  // No output may be an input: the report folder is written anew as a whole, so it must hold none of
+  // the runs or measured files, and --json must be none of them.
+  std::vector<NamedPath> inputs;
+  for (const auto& r : a.runs) {
+    inputs.push_back({"RUN_DIR", r});
+    inputs.push_back({"RUN_DIR (its sensors.csv)", fs::path(r) / "sensors.csv"});
+  }
+  for (const auto& m : a.measured) inputs.push_back({"--measured", m});
+  check_outputs(inputs, {{"--json", a.json_path}}, {{"--report", a.report}});
+  check_inputs_outside(inputs, {"--report", a.report});
   // Refuse early: a missing plotting tool should not cost a whole comparison first.
   fs::path gnuplot;
   if (!a.report.empty()) gnuplot = analysis::find_gnuplot();
-  if (a.max_shift < 0) throw InputError("--max-shift", "must not be negative", "give a time in s, e.g. 0.5");
 
   std::vector<analysis::Recording> sims, meas;
   for (const auto& r : a.runs) sims.push_back(analysis::load_recording(sensors_file(r), "simulated"));
@@ -194,6 +227,7 @@ void run(const Args& a) {
   for (const auto& r : meas) all.push_back(&r);
   for (const auto& r : sims) all.push_back(&r);
   analysis::check_consistent_units(all);
+  check_max_shift(a, all);
 
   analysis::CompareOptions opt;
   opt.align.max_shift = a.max_shift;
@@ -219,8 +253,12 @@ void register_compare(CLI::App& app) {
       ->required();
   c->add_option("--report", args->report, "Write an HTML report with plots (gnuplot) to this folder");
   c->add_option("--json", args->json_path, "Write the comparison as JSON");
-  c->add_option("--max-shift", args->max_shift, "Largest start-of-pull time shift searched either way (s)");
-  c->callback([args] { run(*args); });
+  c->add_option("--max-shift", args->max_shift,
+                "Largest start-of-pull time shift searched either way (s, default 0.5; at most the curves' duration)");
+  c->callback([args, c] {
+    args->max_shift_given = c->count("--max-shift") > 0;
+    run(*args);
+  });
 }
 
 }  // namespace plantdem::tools

@@ -16,6 +16,7 @@
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "tools/commands.hpp"
 #include "tools/sim_options.hpp"
@@ -155,6 +156,10 @@ std::vector<diagnosis::Candidate> parameter_candidates(const Args& a, const Mode
 
 void run(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
+  // --json is neither the model nor a measured file, and can be written: before any pull.
+  std::vector<NamedPath> inputs = {{"--model", a.model}};
+  for (const auto& m : a.measured) inputs.push_back({"--measured", m});
+  check_outputs(inputs, {{"--json", a.json_path}});
   const auto measured = diagnosis::load_measured(a.measured);
   const Model plant = io::read_model(a.model);
   const auto probes = diagnosis::parse_effect_assignments(a.probes, "--probe");

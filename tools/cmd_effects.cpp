@@ -9,6 +9,7 @@
 #include "effects/effect_table.hpp"
 #include "effects/effects_json.hpp"
 #include "solver/atomic_file.hpp"
+#include "solver/output_paths.hpp"
 #include "tools/commands.hpp"
 
 namespace plantdem::tools {
@@ -20,6 +21,7 @@ struct Args {
 };
 
 void run(const Args& a) {
+  check_outputs({}, {{"--json", a.json_path}});
   for (const auto& e : effects::effect_table()) {
     std::cout << e.name << ": " << e.summary << "\n  source: " << e.reference << "\n";
     std::cout << "  parameter            unit          default        min            max\n";

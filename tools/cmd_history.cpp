@@ -14,6 +14,7 @@
 #include "diagnosis/ledger.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "support/gnuplot.hpp"
 #include "tools/commands.hpp"
@@ -101,6 +102,8 @@ void write_plot(const diagnosis::Ledger& l, const fs::path& png, const fs::path&
 }
 
 void run(const Args& a) {
+  // Neither the JSON nor the plot may replace the ledger (or each other), and both must be writable.
+  check_outputs({{"LEDGER", a.ledger}}, {{"--json", a.json_path}, {"--plot", a.plot}});
   fs::path gnuplot;
   if (!a.plot.empty()) gnuplot = analysis::find_gnuplot();
   const auto l = diagnosis::read_ledger(a.ledger);

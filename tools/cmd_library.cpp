@@ -30,6 +30,7 @@
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/sha256.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "support/job_pool.hpp"
 #include "support/task_farm.hpp"
@@ -239,10 +240,33 @@ void build_catalog(Catalog& c, const builder::LibraryPlan& plan, const fs::path&
   }
 }
 
+/// No file the library writes (models, their exports and reports, the catalog) may be the library file
+/// or a scan or model a recipe reads, and the folder must be writable: before any model is built.
+void check_library_outputs(const builder::LibraryPlan& plan, const LibraryArgs& a) {
+  std::vector<NamedPath> inputs = {{"LIBRARY", a.library}};
+  for (const auto& e : plan.entries)
+    for (auto& in : recipe_inputs(e.recipe)) {
+      bool seen = false;
+      for (const auto& have : inputs) seen = seen || have.path == in.path;
+      if (!seen) inputs.push_back(std::move(in));
+    }
+  const NamedPath folder{"-o", a.output};
+  check_outputs(inputs, {}, {folder});
+  check_not_inputs(inputs, files_in(folder, {"catalog.json", "catalog.csv"}));
+  for (const auto& e : plan.entries) {
+    PlantJob job;
+    job.output = folder.path / (e.id + ".h5");
+    job.json = folder.path / (e.id + ".json");
+    job.exports = !a.no_exports;
+    check_not_inputs(inputs, job_outputs(job, "-o (model " + e.id + ")", "-o (report " + e.id + ")"));
+  }
+}
+
 void run_library(const LibraryArgs& a) {
   support::TaskFarm world(true, "builds the whole library");
   const builder::LibraryPlan plan = builder::parse_library(a.library);
   const fs::path dir(a.output);
+  check_library_outputs(plan, a);
   if (world.rank() == 0) {
     std::error_code ec;
     fs::create_directories(dir, ec);

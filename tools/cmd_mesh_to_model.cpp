@@ -13,6 +13,7 @@
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
 #include "solver/io/sphere_export.hpp"
+#include "solver/output_paths.hpp"
 #include "tools/commands.hpp"
 
 namespace plantdem::tools {
@@ -26,8 +27,9 @@ struct Args {
   std::string scan, output, units = "mm", clean_mesh, json_path;
   bool units_given = false;
   int spheres = 58;
-  double min_radius_mm = 0.0, density = 1540.0, overshoot = -1.0, voxel_mm = 0.0, island_fraction = 0.05,
+  double min_radius_mm = 0.0, density = 1540.0, overshoot = 0.0, voxel_mm = 0.0, island_fraction = 0.05,
          target_edge_mm = 0.0;
+  bool overshoot_given = false;  ///< --overshoot given (else the fill's default)
   bool quiet = false;
 };
 
@@ -96,7 +98,7 @@ void run(const Args& a) {
   opt.density = a.density;
   opt.fill.max_spheres = a.spheres;
   opt.fill.min_radius = a.min_radius_mm * 1e-3;
-  if (a.overshoot >= 0.0) opt.fill.overshoot = a.overshoot;
+  if (a.overshoot_given) opt.fill.overshoot = a.overshoot;
   opt.fill.voxel_size = a.voxel_mm * 1e-3;
   opt.clean.island_fraction = a.island_fraction;
   opt.clean.target_edge = a.target_edge_mm * 1e-3;
@@ -110,6 +112,15 @@ void run(const Args& a) {
     if (ext != ".stl" && ext != ".ply")
       throw InputError("--clean-mesh", "'" + a.clean_mesh + "' must end in .stl or .ply", "e.g. --clean-mesh corm.stl");
   }
+  // No output may be the scan or another output, and each must be writable, before the scan is read.
+  const fs::path stem = out.parent_path() / out.stem();
+  const fs::path multisphere(stem.string() + ".multisphere.txt"), spheres_csv(stem.string() + ".spheres.csv");
+  check_outputs({{"SCAN", a.scan}},
+                {{"-o", out},
+                 {"-o (export beside it)", multisphere},
+                 {"-o (export beside it)", spheres_csv},
+                 {"--clean-mesh", a.clean_mesh},
+                 {"--json", a.json_path}});
 
   auto progress = [&](const std::string& stage) {
     if (!a.quiet) std::cerr << "mesh-to-model: " << stage << "...\n";
@@ -140,10 +151,9 @@ void run(const Args& a) {
   const ClumpTemplate& t = res.model.templates.front();
   const json report = report_json(res.report, t, a);
   // Exports sit beside the model: <stem>.multisphere.txt (LIGGGHTS) and <stem>.spheres.csv (EDEM).
-  const fs::path stem = out.parent_path() / out.stem();
   io::write_model(out, res.model);
-  io::write_liggghts_multisphere(fs::path(stem.string() + ".multisphere.txt"), t);
-  io::write_sphere_csv(fs::path(stem.string() + ".spheres.csv"), t);
+  io::write_liggghts_multisphere(multisphere, t);
+  io::write_sphere_csv(spheres_csv, t);
   if (!a.clean_mesh.empty()) builder::write_mesh(a.clean_mesh, res.clean_mesh);
   if (!a.json_path.empty()) write_text_atomically(a.json_path, report.dump(2) + "\n");
 
@@ -167,7 +177,9 @@ void register_mesh_to_model(CLI::App& app) {
       ->each([args](const std::string&) { args->units_given = true; });
   c->add_option("--spheres", args->spheres, "Maximum number of filling spheres (paper: 58)");
   c->add_option("--min-radius", args->min_radius_mm, "Smallest filling sphere radius, mm (0: 4 voxels)");
-  c->add_option("--overshoot", args->overshoot, "How far a sphere may reach outside the surface, fraction of its radius");
+  c->add_option("--overshoot", args->overshoot,
+                "How far a sphere may reach outside the surface, fraction of its radius, 0 to 0.5 (default 0)")
+      ->each([args](const std::string&) { args->overshoot_given = true; });
   c->add_option("--voxel", args->voxel_mm, "Voxel size of the distance field, mm (0: largest extent / 120)");
   c->add_option("--density", args->density, "Bulk density of the corm, kg/m^3 (paper Table 1: 1540)");
   c->add_option("--island-fraction", args->island_fraction,

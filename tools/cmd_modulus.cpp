@@ -10,6 +10,7 @@
 #include "analysis/modulus.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "tools/commands.hpp"
 
 namespace plantdem::tools {
@@ -44,6 +45,7 @@ void run(const Args& a) {
     if (!(v > 0)) throw InputError(opt, "must be a positive length in mm", "e.g. --span 40 --diameter 12 --wall 2");
   if (2 * a.wall_mm > a.diameter_mm)
     throw InputError("--wall", "wall thickness exceeds the radius", "give h <= d/2 (h = d/2 is a solid rod)");
+  check_outputs({{"CSV", a.csv}}, {{"--json", a.json_path}});
   const auto t = analysis::read_csv_table(a.csv);
   const auto [dcol, dscale] = unit_column(t, {"deflection", "displacement"}, {{"mm", 1e-3}, {"m", 1.0}}, "deflection");
   const auto [fcol, fscale] = unit_column(t, {"force", "load"}, {{"N", 1.0}, {"kN", 1e3}}, "force");

@@ -17,6 +17,7 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "solver/output_paths.hpp"
 #include "support/job_pool.hpp"
 #include "tools/commands.hpp"
 #include "tools/sim_options.hpp"
@@ -30,7 +31,8 @@ struct Args {
   SimFlags sim;
   ClampFlags clamp;
   double plate_height = 0.05;
-  double gap = -1.0;
+  double gap = 0.0;
+  CLI::Option* gap_option = nullptr;  ///< --gap (absent: the configuration's gap)
   double sample_rate = 1000.0;
   double snapshot_interval = 0.005;
   double checkpoint_interval = 0.0;
@@ -49,7 +51,7 @@ std::vector<pull::PullSpec> pull_specs(const Args& a, const std::vector<double>&
     apply_clamp(a.clamp, s);
     if (a.sim.quick) pull::apply_quick(s);
     s.plates.bottom = a.plate_height;
-    if (a.gap >= 0.0) s.plates.gap = a.gap;
+    if (a.gap_option && a.gap_option->count() > 0) s.plates.gap = a.gap;
     if (!(a.sample_rate > 0.0)) throw InputError("--sample-rate", "must be positive", "e.g. 1000");
     s.sample_interval = 1.0 / a.sample_rate;
     s.snapshot_interval = a.snapshot_interval;
@@ -109,11 +111,20 @@ void write_results(const Args& a, const std::vector<pull::PullSpec>& specs,
   }
 }
 
+/// The files each run folder holds (pull/pull_output.hpp, run.h5 and its sidecar, the checkpoint).
+const std::vector<std::string> kRunFiles = {"sensors.csv", "summary.json", "pull.png", "run.h5", "run.xdmf",
+                                            "checkpoint.bin"};
+
 void run(const Args& a) {
   const std::vector<double> speeds = parse_speeds(a.speeds);
   pull::BinConfig cfg = bin_config(a.sim.quick);
   cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
   const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
+  // The plant is neither the summary nor a file of a run folder, and both can be written: before the
+  // plant is read, and long before a bed is settled.
+  const std::vector<NamedPath> inputs = {{"PLANT", a.plant}};
+  check_outputs(inputs, {{"--json", a.json_path}}, {{"-o", a.out}});
+  for (const auto& s : specs) check_not_inputs(inputs, files_in({"-o", s.run_dir}, kRunFiles));
   const Model plant = io::read_model(a.plant);
   // Everything is checked before anything runs.
   for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
@@ -159,7 +170,8 @@ void register_pull(CLI::App& app) {
   cmd->add_option("--json", args->json_path, "Write the summary as JSON to this file");
   add_bed_cache_option(*cmd, args->sim, kBedCacheHelp);
   cmd->add_option("--plate-height", args->plate_height, "Plate bottom edge above the soil, m (paper: 0.05)")->default_val(0.05);
-  cmd->add_option("--gap", args->gap, "Initial plate clearance to the petiole on each side, m (default 0.005; quick 0.001)");
+  args->gap_option =
+      cmd->add_option("--gap", args->gap, "Initial plate clearance to the petiole on each side, m (default 0.005; quick 0.0005)");
   cmd->add_option("--sample-rate", args->sample_rate, "Rows of sensors.csv per second, Hz")->default_val(1000.0);
   cmd->add_option("--snapshot-interval", args->snapshot_interval,
                   "Simulated time between particle snapshots in run.h5 (run.xdmf for ParaView), s; 0: none")

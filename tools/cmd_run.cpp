@@ -6,12 +6,13 @@
 // for standard output). --checkpoint-interval writes RUN_DIR/checkpoint.bin; --resume continues from it.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
 
+#include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "solver/scenario/scenario.hpp"
 #include "tools/commands.hpp"
 
@@ -33,13 +34,28 @@ void write_text(const std::string& path, const std::string& text) {
     std::cout << text;
     return;
   }
-  std::ofstream out(path);
-  if (!out) throw InputError("--json", "cannot write '" + path + "'", "check the folder exists");
-  out << text;
+  write_text_atomically(path, text);
+}
+
+/// The files a run folder holds (see the header).
+const std::vector<std::string> kRunFiles = {"sensors.csv", "summary.json", "run.h5", "run.xdmf", "checkpoint.bin"};
+
+/// No output may be the scenario or a file it reads (model files, particle files, meshes), and the
+/// run folder and --json must be writable: checked once the scenario is read, before the world is built.
+void check_run_outputs(const scenario::ScenarioSpec& spec, const RunArgs& args) {
+  std::vector<NamedPath> inputs = {{"SCENARIO", args.scenario}};
+  for (const auto& m : spec.model_files) inputs.push_back({"the scenario's model_files", m});
+  for (const auto& f : spec.particle_files) inputs.push_back({"the scenario's particle_file", f.path});
+  for (const auto& g : spec.geometries)
+    if (g.mesh && !g.mesh->file.empty()) inputs.push_back({"the scenario's mesh file", g.mesh->file});
+  const NamedPath folder{"-o", args.run_dir};
+  check_outputs(inputs, {{"--json", args.json == "-" ? std::string() : args.json}}, {folder});
+  check_not_inputs(inputs, files_in(folder, kRunFiles));
 }
 
 void run(const RunArgs& args) {
   scenario::ScenarioSpec spec = scenario::parse_scenario_file(args.scenario);
+  check_run_outputs(spec, args);
   if (args.threads > 0) spec.simulation.threads = args.threads;
   scenario::RunOptions options;
   options.checkpoint_interval = args.checkpoint_interval;

@@ -35,6 +35,7 @@
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
 #include "solver/io/sha256.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "tools/commands.hpp"
 #include "tools/sim_options.hpp"
@@ -251,6 +252,12 @@ void run(const Args& a) {
   // ---- everything checked before anything runs ----
   const std::vector<double> speeds = parse_speeds(a.speeds);
   const pull::Variant truth = checked_truth(a);
+  // The model is neither the JSON nor a bench file, and both can be written, before any pull runs.
+  const std::vector<NamedPath> inputs = {{"--model", a.model}};
+  check_outputs(inputs, {{"--json", a.json_path}}, {{"-o", a.out}});
+  std::vector<std::string> names;
+  for (double v : speeds) names.push_back("bench_" + speed_label(v) + "_m_s.csv");
+  check_not_inputs(inputs, files_in({"-o", a.out}, names));
   const Model plant = io::read_model(a.model);
   const std::string plant_sha = io::sha256_file(a.model);
   // Validates the variant and every spec (InputError) before any pull runs.

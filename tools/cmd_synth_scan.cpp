@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "synthetic/synth_scan.hpp"
 #include "tools/commands.hpp"
 
@@ -57,6 +58,8 @@ void run(const SynthScanArgs& args) {
   } else {
     opt.dims_mm = synthetic::corm_preset_dims_mm(args.preset.empty() ? "mother" : args.preset);
   }
+  // Both files (the scan and its truth beside it) must be writable before the scan is made.
+  check_outputs({}, {{"-o", args.output}, {"-o (its truth file)", args.output + ".truth.json"}});
   const SynthScan scan = synthetic::make_synthetic_corm(opt);
   synthetic::write_synthetic_scan(args.output, scan, opt);
   const bool points = std::filesystem::path(args.output).extension() == ".xyz";

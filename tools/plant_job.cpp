@@ -114,6 +114,30 @@ void write_model_files(const PlantJob& job, const Model& model) {
 
 }  // namespace
 
+std::vector<NamedPath> recipe_inputs(const builder::PlantRecipe& recipe) {
+  std::vector<NamedPath> in;
+  auto add = [&](const std::string& organ, const builder::CormSource& c) {
+    const std::string place = c.where.empty() ? organ : organ + " (" + c.where + ")";
+    if (!c.scan.empty()) in.push_back({place, c.scan});
+    if (!c.model.empty()) in.push_back({place, c.model});
+  };
+  add("the mother corm", recipe.mother);
+  for (const auto& s : recipe.sisters) add(s.name, s.source);
+  return in;
+}
+
+std::vector<NamedPath> job_outputs(const PlantJob& job, const std::string& model_option,
+                                   const std::string& json_option) {
+  std::vector<NamedPath> out = {{model_option, job.output}};
+  if (job.exports) {
+    const std::string beside_option = model_option + " (export beside it)";
+    for (const char* suffix : {".xdmf", ".particles.csv", ".bonds.csv", ".corm.multisphere.txt", ".liggghts.data"})
+      out.push_back({beside_option, beside(job.output, suffix)});
+  }
+  out.push_back({json_option, job.json});
+  return out;
+}
+
 std::string text_hash(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "builder/recipe.hpp"
+#include "solver/output_paths.hpp"
 
 namespace plantdem::tools {
 
@@ -25,6 +26,15 @@ struct PlantJob {
 
 /// Builds and writes the plant; returns the report (also written to job.json when set).
 nlohmann::json run_plant_job(const PlantJob& job, const std::function<void(const std::string&)>& progress);
+
+/// The files a recipe reads: its corms' scans and model files, each named by the recipe's place of it
+/// ("corm (recipe.toml:12)"), for check_outputs.
+std::vector<NamedPath> recipe_inputs(const builder::PlantRecipe& recipe);
+
+/// The files run_plant_job writes for `job`: the model (named `model_option`), its exports beside it
+/// (when job.exports) and the report (job.json, named `json_option`), for check_outputs.
+std::vector<NamedPath> job_outputs(const PlantJob& job, const std::string& model_option = "-o",
+                                   const std::string& json_option = "--json");
 
 /// Hex FNV-1a 64 of a text (input hashes of the library: not cryptographic, only change detection).
 std::string text_hash(const std::string& text);

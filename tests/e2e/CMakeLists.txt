@@ -70,3 +70,8 @@ add_dependencies(test_bad_inputs plantdem)
 # Command-line failures as one line and exit 2; unknown verbs named with the list of verbs.
 plantdem_add_test(NAME test_cli_errors LABELS e2e SOURCES test_cli_errors.cpp)
 add_dependencies(test_cli_errors plantdem)
+# Every verb refuses, before any work, an output that is one of its inputs (or another output, or
+# unwritable), leaving the input byte for byte; no simulation runs.
+plantdem_add_test(NAME test_outputs_cli LABELS e2e SOURCES test_outputs_cli.cpp
+  LIBS plantdem_diagnosis plantdem_pull plantdem_io)
+add_dependencies(test_outputs_cli plantdem)
