@@ -58,6 +58,8 @@ CsvTable read_csv_table(const std::filesystem::path& file) {
   int lineno = 0;
   while (std::getline(in, line)) {
     ++lineno;
+    // A UTF-8 byte order mark (spreadsheets write one) is not part of the first line's text.
+    if (lineno == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);
     const std::string s = trim(line);
     if (s.empty()) continue;
     if (s[0] == '#') {

@@ -230,6 +230,9 @@ double bundle_bending_stiffness(const PetioleSegment& seg, const BondKind& k, in
 
 namespace {
 
+/// Fewest first bending periods a loading may last: below, inertia shows in the curve.
+constexpr double kMinLoadingPeriods = 5.0;
+
 void check_bend_options(const BendSetup& s, const PetioleSegment& seg, const BendOptions& o) {
   if (!(o.rig_speed > 0.0) || !std::isfinite(o.rig_speed))
     throw InputError("--speed", "is " + num(o.rig_speed * 6e4) + " mm/min; the loading speed must be positive",
@@ -243,7 +246,7 @@ void check_bend_options(const BendSetup& s, const PetioleSegment& seg, const Ben
                      "give a span up to " + num(seg.length * 1e3) + " mm or a longer --length");
   if (o.max_deflection < 0.0 || !std::isfinite(o.max_deflection))
     throw InputError("--deflection", "must not be negative", "e.g. --deflection 0.08");
-  if (!(o.loading_periods >= 5.0))
+  if (!(o.loading_periods >= kMinLoadingPeriods) || !std::isfinite(o.loading_periods))
     throw InputError("loading_periods", "is " + num(o.loading_periods) + "; below 5 first periods inertia shows",
                      "give 5 or more");
 }
@@ -527,6 +530,16 @@ BendResult run_bend_test(const BendSetup& s, const PetioleSegment& seg, const Be
   set_time_scales(res, s, seg, o);
   res.time_step = stable_time_step(s, seg);
   const double planned = plan_loading(res, s, seg, o);
+  // A rig faster than the quasi-static speed is simulated as it is: below kMinLoadingPeriods first
+  // periods of loading, inertia shows in the curve and the modulus means nothing.
+  if (planned < kMinLoadingPeriods * res.first_period) {
+    const double fastest = res.simulated_speed * planned / (kMinLoadingPeriods * res.first_period);
+    throw InputError("--speed",
+                     "is " + num(o.rig_speed * 6e4) + " mm/min; allowed range (0, " + num(fastest * 6e4) +
+                         "] mm/min for this segment: faster, the loading lasts fewer than " +
+                         num(kMinLoadingPeriods) + " first bending periods and inertia shows in the curve",
+                     "e.g. --speed 60 (the paper's 60 mm/min)");
+  }
 
   dem::WorldSettings ws;
   ws.gravity = dem::Vec3::Zero();

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "solver/error.hpp"
+#include "support/format.hpp"
 
 namespace plantdem::builder {
 
@@ -57,6 +58,30 @@ class Stages {
   const std::filesystem::path& scan_;
 };
 
+/// The lengths an option may take relative to the scan's largest extent E, so that a typing slip
+/// (1e-6 for 1e-3) is refused before it costs hours or all the memory: a voxel from E / 400 (a box of up
+/// to 400^3 voxels, about 2 GB of distance field and coverage at some 30 bytes a voxel) to E / 20
+/// (coarser, the default smallest sphere of 4 voxels no longer fits a corm); a remeshing edge from
+/// E / 500 (some two million faces) to E / 5 (a couple of hundred faces; coarser keeps no shape).
+constexpr double kFinestVoxel = 400.0, kCoarsestVoxel = 20.0;
+constexpr double kFinestEdge = 500.0, kCoarsestEdge = 5.0;
+
+std::string mm(double metres) { return support::format_number("%.4g", metres * 1e3); }
+
+/// `value` (m; 0: automatic) against [extent / finest, extent / coarsest]; InputError naming `option`.
+void check_against_extent(double value, double extent, double finest, double coarsest, const char* option,
+                          const char* what, const std::filesystem::path& scan) {
+  if (value == 0.0) return;
+  const double lo = extent / finest, hi = extent / coarsest;
+  if (value >= lo && value <= hi) return;
+  throw InputError(option,
+                   mm(value) + " mm is outside the range " + mm(lo) + " to " + mm(hi) + " mm that " +
+                       scan.filename().string() + " allows (its largest extent, " + mm(extent) + " mm, / " +
+                       support::format_number("%g", finest) + " to / " + support::format_number("%g", coarsest) +
+                       ")",
+                   std::string("give a ") + what + " in that range, or 0 for the default");
+}
+
 }  // namespace
 
 void validate(const MeshToModelOptions& opt) {
@@ -76,8 +101,18 @@ void validate(const MeshToModelOptions& opt) {
     throw InputError("--spheres", "must be between 1 and 100000", "the paper's corm uses 58");
   if (opt.fill.min_radius < 0.0 || !std::isfinite(opt.fill.min_radius))
     throw InputError("--min-radius", "must be zero (automatic) or a positive length in mm", "e.g. --min-radius 2");
-  if (opt.fill.overshoot < 0.0 || opt.fill.overshoot > 0.5)
-    throw InputError("--overshoot", "must lie in [0, 0.5] (fraction of a sphere's radius)", "e.g. --overshoot 0.1");
+  if (!(opt.fill.overshoot >= 0.0 && opt.fill.overshoot <= 0.5))
+    throw InputError("--overshoot",
+                     "is " + support::num(opt.fill.overshoot) + "; allowed range [0, 0.5] (fraction of a sphere's radius)",
+                     "e.g. --overshoot 0.1");
+  // Lengths in the messages in mm, as the options take them.
+  if (!(opt.fill.voxel_size >= 0.0) || !std::isfinite(opt.fill.voxel_size))
+    throw InputError("--voxel", "is " + mm(opt.fill.voxel_size) + " mm; allowed range [0, inf) mm (0: automatic)",
+                     "e.g. --voxel 0.5, or leave it out (largest extent / 120)");
+  if (!(opt.clean.target_edge >= 0.0) || !std::isfinite(opt.clean.target_edge))
+    throw InputError("--target-edge",
+                     "is " + mm(opt.clean.target_edge) + " mm; allowed range [0, inf) mm (0: automatic)",
+                     "e.g. --target-edge 1, or leave it out (largest extent / 60)");
   if (!(opt.clean.island_fraction >= 0.0 && opt.clean.island_fraction < 1.0))
     throw InputError("--island-fraction", "must lie in [0, 1)", "e.g. 0.05");
 }
@@ -92,6 +127,13 @@ MeshToModelResult mesh_to_model(const std::filesystem::path& scan, const MeshToM
   std::string warning;
   ImportedScan in = stages.run("import", [&] { return import_scan(scan, opt.unit, opt.unit_given, &warning); });
   if (!warning.empty()) rep.warnings.push_back(warning);
+  // Lengths that only make sense against the scan's size, checked before the costly stages.
+  if (in.mesh.V.rows() > 0 && in.mesh.V.allFinite()) {
+    const double extent = (in.mesh.V.colwise().maxCoeff() - in.mesh.V.colwise().minCoeff()).maxCoeff();
+    check_against_extent(opt.fill.voxel_size, extent, kFinestVoxel, kCoarsestVoxel, "--voxel", "voxel size", scan);
+    check_against_extent(opt.clean.target_edge, extent, kFinestEdge, kCoarsestEdge, "--target-edge",
+                         "remeshing edge length", scan);
+  }
   rep.format = in.format;
   rep.raw_vertices = in.raw_vertex_count;
   rep.raw_faces = in.raw_face_count;

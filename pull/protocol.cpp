@@ -3,6 +3,7 @@
 #include "pull/protocol.hpp"
 
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -30,8 +31,11 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s,
                    const std::string& model_where) {
   validate_effects(plant.effects, s.sample_interval, model_where + " (effects)");
   validate_effects(pull_effects(plant, s.effects), s.sample_interval, "effects");
-  if (!(s.speed > 0.0) || !std::isfinite(s.speed))
-    throw InputError("--speed", "pull speed " + num(s.speed) + " m/s; it must be positive",
+  if (!(s.speed > 0.0 && s.speed <= kMaxPullSpeed))
+    throw InputError("--speed",
+                     "pull speed " + num(s.speed) + " m/s; it must be positive and at most " + num(kMaxPullSpeed) +
+                         " m/s, allowed range (0, " + num(kMaxPullSpeed) +
+                         "] m/s (faster, the plant is out before the clamp's slip ratio settles)",
                      "give the platform's rise speed in m/s, e.g. --speed 0.3 (paper: 0.1-0.5)");
   if (!(s.clamp_speed > 0.0)) throw InputError("clamp_speed", "must be positive", "paper: 0.012 m/s");
   if (s.mode == ClampMode::fixed_force && !(s.clamp_force > 0.0 && std::isfinite(s.clamp_force)))
@@ -53,14 +57,30 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s,
                      "snapshot interval " + num(s.snapshot_interval) + " s; it must be 0 or positive",
                      "give the simulated time between particle snapshots in s, e.g. 0.005, or 0 for none");
   const PlateSpec& p = s.plates;
-  if (!(p.width > 0 && p.height > 0 && p.thickness > 0 && p.gap >= 0 && p.bottom > 0))
-    throw InputError(
-        "plates",
-        "width, height and thickness must be positive, the gap not negative, the bottom above the soil",
-        "paper: 100 x 50 mm plates 5 cm above the soil");
+  if (!(p.width > 0 && p.height > 0 && p.thickness > 0) || !std::isfinite(p.width + p.height + p.thickness))
+    throw InputError("plates", "width, height and thickness must be positive",
+                     "paper: 100 x 50 mm plates 5 cm above the soil");
+  if (!(p.bottom > 0) || !std::isfinite(p.bottom))
+    throw InputError("--plate-height",
+                     "plate bottom " + num(p.bottom) + " m above the soil; it must be positive and finite",
+                     "paper: 0.05 (the plates 5 cm above the soil)");
+  if (!(p.gap >= 0) || !std::isfinite(p.gap))
+    throw InputError("--gap", "plate clearance " + num(p.gap) + " m; it must be 0 or positive",
+                     "e.g. --gap 0.005 (5 mm on each side)");
   check_plant_model(plant, model_where);
   check_plant_fits(plant, cfg, model_where);
   const ClampSite site = clamp_site(plant, p);
+  if (!site.band.empty()) {
+    // The plates start `gap` clear of the petiole section and must start inside the trough's walls
+    // (the plant stands at the trough's centre).
+    const double half = 0.5 * cfg.trough.length;
+    const double widest = std::min(half + site.xmin, half - site.xmax) - p.thickness;
+    if (p.gap > widest)
+      throw InputError("--gap",
+                       "plate clearance " + num(p.gap) + " m; allowed range [0, " + num(std::max(0.0, widest)) +
+                           "] m: wider, the plates would start outside the " + cfg.name + " trough's walls",
+                       "e.g. --gap 0.005 (5 mm on each side)");
+  }
   if (site.band.empty())
     throw InputError("--plate-height",
                      "the plates (" + num(p.bottom * 1e2) + "-" + num((p.bottom + p.height) * 1e2) +

@@ -57,8 +57,15 @@ struct PlateSpec {
   double gap = 0.005;        ///< m, initial clearance to the petiole on each side (assumption)
 };
 
+/// m/s, the fastest pull accepted: ten times the bench's fastest (paper 0.1-0.5 m/s). A corm 7 cm deep
+/// comes out at 5 m/s in some 15 ms, three windows of the slip ratio (eta_window, 5 ms) and 15 rows at
+/// the default 1 kHz; faster, the clamp's slip ratio cannot settle before the plant is out and the
+/// curves hold too few rows to compare with a bench. (The solver itself would go on: at 10^6 m/s the
+/// plates cross hundreds of soil radii in one time step, and every contact is missed.)
+inline constexpr double kMaxPullSpeed = 5.0;
+
 struct PullSpec {
-  double speed = 0.3;             ///< m/s, pull speed (paper 0.1-0.5)
+  double speed = 0.3;             ///< m/s, pull speed (paper 0.1-0.5; at most kMaxPullSpeed)
   ClampMode mode = ClampMode::until_no_slip;
   double clamp_force = 300.0;     ///< N, fixed_force mode (paper 3.3: 300 N)
   double clamp_speed = 0.012;     ///< m/s, plate closing speed (paper 2.3.1: 12 mm/s)

@@ -69,6 +69,12 @@ std::vector<double> parse_speeds(const std::string& text) {
     if (!(s > 0.0) || !std::isfinite(s))
       throw InputError("--speed", "pull speed " + item + " m/s is not positive",
                        "give speeds above 0 m/s, e.g. 0.3");
+    if (s > pull::kMaxPullSpeed)
+      throw InputError("--speed",
+                       "pull speed " + item + " m/s is above " + support::format_number("%g", pull::kMaxPullSpeed) +
+                           " m/s, the fastest the simulated bench resolves (allowed range (0, " +
+                           support::format_number("%g", pull::kMaxPullSpeed) + "] m/s)",
+                       "give the platform's rise speed in m/s, e.g. 0.3 (paper: 0.1-0.5)");
     for (double w : v)
       if (w == s) throw InputError("--speed", "speed " + item + " m/s given twice", "give each speed once");
     v.push_back(s);

@@ -68,7 +68,7 @@ void add_clamp_force_option(CLI::App& cmd, ClampFlags& c);
 void apply_clamp(const ClampFlags& c, pull::PullSpec& s);
 
 /// "0.1,0.3,0.5" -> speeds in m/s. InputError("--speed") naming the token for one that is not a number,
-/// not positive and finite, or repeated; and for an empty list.
+/// not positive and finite, above pull::kMaxPullSpeed, or repeated; and for an empty list.
 std::vector<double> parse_speeds(const std::string& text);
 
 /// A speed as folder and file names and messages show it ("%g": 0.3, 0.05).

@@ -261,12 +261,51 @@ void add_block_fill(World& w, const BlockFillSpec& b) {
       }
 }
 
+/// Random sequential addition of equal spheres saturates at a solid fraction of 0.383 (Torquato, Uche
+/// and Stillinger, Phys. Rev. E 74, 061308, 2006; less in a walled box): no sequence of random
+/// placements gets past it, so a fill whose spheres would need more, even all at radius_min, is refused
+/// at once instead of after 1000 tries a sphere.
+constexpr double kRandomFillJamming = 0.383;
+/// Cells of the placement hash (one list each) beyond which the box is far too large for its spheres.
+constexpr double kRandomFillMaxCells = 5e7;
+
+/// The requests a random fill cannot meet, refused before any placement is tried: radii and box that
+/// are not finite or leave no room, a cell hash too large to hold, or spheres whose volume alone
+/// exceeds what random placement can reach in the box.
+void check_random_fill(const RandomFillSpec& rf) {
+  check(std::isfinite(rf.radius_min) && std::isfinite(rf.radius_max) && rf.radius_min > 0.0 &&
+            rf.radius_max >= rf.radius_min,
+        rf.where + ".radius_min",
+        "is " + num(rf.radius_min) + " m with radius_max " + num(rf.radius_max) +
+            " m; the radii must be finite with 0 < radius_min <= radius_max");
+  check(rf.count >= 0, rf.where + ".count", "is negative");
+  check(rf.min.allFinite() && rf.max.allFinite(), rf.where + ".min", "the box holds a number that is not finite");
+  const Vec3 ext = rf.max - rf.min;
+  check((ext.array() >= 2.0 * rf.radius_max).all(), rf.where + ".max",
+        "the box (" + num(ext.x()) + " x " + num(ext.y()) + " x " + num(ext.z()) +
+            " m) is narrower than a sphere of radius_max = " + num(rf.radius_max) + " m",
+        "make max - min at least 2 radius_max along each axis");
+  const Vec3 cells = ext / (2.0 * rf.radius_max) + Vec3::Ones();
+  check(cells.prod() <= kRandomFillMaxCells, rf.where + ".max",
+        "the box is " + num(cells.prod()) + " cells of 2 radius_max, too large for its spheres",
+        "shrink the box or use larger spheres");
+  // The least volume the spheres can take: every one at radius_min.
+  const double fraction = rf.count * 4.0 / 3.0 * M_PI * std::pow(rf.radius_min, 3) / ext.prod();
+  if (fraction > kRandomFillJamming)
+    throw InputError(rf.where + ".count",
+                     std::to_string(rf.count) + " spheres of radius_min " + num(rf.radius_min) +
+                         " m alone would fill " + num(100.0 * fraction) +
+                         " % of the box; random non-overlapping placement stops at " +
+                         num(100.0 * kRandomFillJamming) + " %",
+                     "enlarge the box, lower the count to well below " +
+                         std::to_string(static_cast<long>(std::floor(rf.count * kRandomFillJamming / fraction))) +
+                         ", or use a block_fill (a lattice, up to 52 %)");
+}
+
 /// Random non-overlapping spheres by rejection sampling against a cell hash of those already placed.
 void add_random_fill(World& w, const RandomFillSpec& rf) {
   const int m = material_id(w, rf.material, rf.where + ".material");
-  check(rf.radius_min > 0.0 && rf.radius_max >= rf.radius_min, rf.where + ".radius_min",
-        "radii must satisfy 0 < radius_min <= radius_max");
-  check(rf.count >= 0, rf.where + ".count", "is negative");
+  check_random_fill(rf);
   Rng rng{rf.seed};
   std::vector<Vec3> placed;
   std::vector<double> radii;

@@ -2,11 +2,13 @@
 // the format. Unknown keys are errors: a misspelt key silently ignored is a wrong simulation.
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "solver/error.hpp"
 #include "solver/scenario/scenario.hpp"
 #include "solver/timestep.hpp"
+#include "support/format.hpp"
 #include "support/toml_strict.hpp"
 
 namespace plantdem::scenario {
@@ -175,13 +177,31 @@ struct Paths {
   }
 };
 
+/// A number of [simulation] in `range` and finite: an infinite duration runs forever, and a NaN would
+/// surface later as the fault of a value derived from it (the default intervals, the time step).
+double finite_in(Reader& r, const std::string& key, double v, const support::Range& range, const std::string& unit,
+                 const std::string& fix) {
+  if (!std::isfinite(v))
+    r.fail(key, "is " + support::num(v) + " " + unit + ", not a finite number; allowed range " + range.text(), fix);
+  if (!range.contains(v)) r.fail(key, range.problem(v, unit), fix);
+  return v;
+}
+
 void read_simulation(Reader& top, SimulationSpec& s) {
   auto sim = top.table("simulation");
   if (!sim) top.fail("simulation", "missing", "add a [simulation] table with at least duration");
-  s.duration = number(*sim, "duration");
-  s.save_interval = number(*sim, "save_interval", s.duration / 100.0);
-  s.snapshot_interval = number(*sim, "snapshot_interval", s.duration / 20.0);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const support::Range positive{0.0, inf, true, true}, non_negative{0.0, inf, false, true};
+  s.duration = finite_in(*sim, "duration", number(*sim, "duration"), positive, "s",
+                         "give the simulated time in s, e.g. duration = 0.5");
+  s.save_interval = finite_in(*sim, "save_interval", number(*sim, "save_interval", s.duration / 100.0), positive,
+                              "s", "give the time between CSV rows in s (default: duration / 100)");
+  s.snapshot_interval =
+      finite_in(*sim, "snapshot_interval", number(*sim, "snapshot_interval", s.duration / 20.0), non_negative, "s",
+                "give the time between snapshots in s, or 0 for none (default: duration / 20)");
   s.world.gravity = vec3(*sim, "gravity", Vec3(0.0, 0.0, -9.81));
+  if (!s.world.gravity.allFinite())
+    sim->fail("gravity", "holds a number that is not finite", "give the acceleration in m/s^2, e.g. [0, 0, -9.81]");
   s.world.skin = number(*sim, "skin", 0.0);
   s.world.time_step = number(*sim, "time_step", 0.0);
   s.world.rayleigh_fraction = number(*sim, "rayleigh_fraction", dem::kDefaultRayleighFraction);

@@ -75,3 +75,6 @@ add_dependencies(test_cli_errors plantdem)
 plantdem_add_test(NAME test_outputs_cli LABELS e2e SOURCES test_outputs_cli.cpp
   LIBS plantdem_diagnosis plantdem_pull plantdem_io)
 add_dependencies(test_outputs_cli plantdem)
+# Numeric options out of range or not finite: one line naming the option, the value and the range.
+plantdem_add_test(NAME test_numeric_options_cli LABELS e2e SOURCES test_numeric_options_cli.cpp LIBS plantdem_pull plantdem_io)
+add_dependencies(test_numeric_options_cli plantdem)

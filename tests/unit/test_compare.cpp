@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "analysis/compare.hpp"
+#include "analysis/csv_table.hpp"
 #include "pull_fixtures.hpp"
 #include "solver/error.hpp"
 
@@ -114,6 +115,28 @@ TEST(CompareRead, TwoLoadCellsSumToThePullForce) {
   const Recording r = load_recording(d / "c.csv", "measured");
   EXPECT_EQ(r.channels.at("F_L"), (std::vector<double>{3, 7, 11}));
   EXPECT_EQ(r.condition.clamp_mode, ClampMode::until_no_slip);
+}
+
+// Spreadsheets save CSVs with a UTF-8 byte order mark: it is not part of the first line, whether that
+// line is a condition or the column names.
+TEST(CompareRead, AUtf8ByteOrderMarkIsReadPast) {
+  const fs::path d = fresh_dir("bom");
+  const std::string bom = "\xEF\xBB\xBF";
+  const std::string body = "# pull_speed_m_s = 0.2\ntime_s,F_L_N\n0,1\n0.1,3\n0.2,5\n";
+  write_file(d / "plain.csv", body);
+  write_file(d / "bom.csv", bom + body);
+  const Recording plain = load_recording(d / "plain.csv", "measured");
+  const Recording with_bom = load_recording(d / "bom.csv", "measured");
+  EXPECT_DOUBLE_EQ(with_bom.condition.pull_speed, 0.2);
+  EXPECT_EQ(with_bom.t, plain.t);
+  EXPECT_EQ(with_bom.channels.at("F_L"), plain.channels.at("F_L"));
+  EXPECT_EQ(with_bom.header_line, plain.header_line);
+  // The mark before the column names: the first column is still time_s.
+  write_file(d / "bom_header.csv", bom + "time_s,F_L_N\n0,1\n0.1,3\n");
+  const CsvTable t = read_csv_table(d / "bom_header.csv");
+  ASSERT_EQ(t.columns.size(), 2u);
+  EXPECT_EQ(t.columns[0], "time_s");
+  EXPECT_EQ(t.values("F_L_N"), (std::vector<double>{1, 3}));
 }
 
 TEST(CompareRead, BadFilesNameFileLineAndFix) {

@@ -91,6 +91,19 @@ TEST(ModelCheck, NonFiniteAndNegativeValuesAreRefusedNamingTheField) {
   EXPECT_NE(nu.find("poisson_ratio"), std::string::npos) << nu;
 }
 
+// A value with an interval: not finite, or outside it, each in its own words and with the interval.
+TEST(ModelCheck, IntervalValuesNameTheFieldAndTheInterval) {
+  const std::string nu = refusal([](Model& m) { m.materials[0].poisson_ratio = 0.7; });
+  EXPECT_NE(nu.find("/materials/petiole/poisson_ratio: is 0.7, outside (-1, 0.5]"), std::string::npos) << nu;
+  const std::string nu_nan = refusal([](Model& m) { m.materials[0].poisson_ratio = kNaN; });
+  EXPECT_NE(nu_nan.find("poisson_ratio: is nan, not a finite number"), std::string::npos) << nu_nan;
+  const std::string e = refusal([](Model& m) { m.plant.interactions[0].restitution = 0.0; });
+  EXPECT_NE(e.find("/plant/interactions row 0: restitution: is 0, outside (0, 1]"), std::string::npos) << e;
+  const std::string e_inf =
+      refusal([](Model& m) { m.plant.interactions[0].restitution = std::numeric_limits<double>::infinity(); });
+  EXPECT_NE(e_inf.find("restitution: is inf, not a finite number"), std::string::npos) << e_inf;
+}
+
 TEST(ModelCheck, BondsToMissingParticlesOrToThemselvesAreRefused) {
   // The file reader refuses an index out of range itself; the check covers models made in memory too.
   Model far = two_sphere_plant();

@@ -92,6 +92,43 @@ TEST_F(OutputPaths, AValidSetPassesAndLeavesNothingBehind) {
   EXPECT_EQ(entries, 1u);  // the folder sub/ made by SetUp, nothing else
 }
 
+TEST_F(OutputPaths, ARunFolderMayBeMadeWithItsParentsButNotUnderAFile) {
+  EXPECT_EQ(refusal({}, {}, {{"-o", dir_ / "a" / "b" / "run"}}), "");
+  EXPECT_FALSE(fs::exists(dir_ / "a"));  // checked, not made
+  const std::string under_file = refusal({}, {}, {{"-o", input_ / "b" / "run"}});
+  EXPECT_NE(under_file.find("is not a folder"), std::string::npos) << under_file;
+}
+
+TEST_F(OutputPaths, TheFilesARunFolderWillHoldAreComparedWithTheInputs) {
+  const auto files = plantdem::files_in({"-o", dir_}, {"run.h5", "scan.stl"});
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[1].option, "-o (scan.stl in it)");
+  std::string msg;
+  try {
+    plantdem::check_not_inputs({{"SCAN", input_}}, files);
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("-o (scan.stl in it)"), std::string::npos) << msg;
+  EXPECT_NO_THROW(plantdem::check_not_inputs({{"SCAN", input_}}, plantdem::files_in({"-o", dir_}, {"run.h5"})));
+}
+
+TEST_F(OutputPaths, AFolderWrittenAnewMustHoldNoInput) {
+  auto outside = [&](const fs::path& replaced) {
+    try {
+      plantdem::check_inputs_outside({{"--measured", input_}}, {"--report", replaced});
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(outside(dir_).find("--report"), std::string::npos);
+  EXPECT_NE(outside(dir_ / "sub" / "..").find("--measured"), std::string::npos);
+  EXPECT_NE(outside(fs::path(dir_.string() + "/")), "");
+  EXPECT_EQ(outside(dir_ / "sub"), "");
+  EXPECT_EQ(outside(fs::path(dir_.string() + "_other")), "");  // a prefix of the name is not the folder
+}
+
 TEST_F(OutputPaths, StaleTemporariesAreRemovedALiveWritersAreKept) {
   const pid_t child = ::fork();
   if (child == 0) ::_exit(0);

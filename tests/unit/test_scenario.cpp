@@ -110,6 +110,51 @@ TEST(Scenario, RefusesStepAboveRayleighUnlessForced) {
   EXPECT_EQ(error_of(with("duration = 0.001", "duration = 0.001\ntime_step = 1e-3\nforce_time_step = true")), "");
 }
 
+// The reader names the true cause: a duration that is infinite (it would run forever) or NaN is the
+// duration's fault, not that of the snapshot interval derived from it; a NaN gravity is the gravity's,
+// not a time step too large.
+TEST(Scenario, RefusesANonFiniteDurationNamingTheDuration) {
+  for (const char* bad : {"duration = inf", "duration = nan", "duration = -inf"}) {
+    const std::string e = error_of(with("duration = 0.001", bad));
+    EXPECT_NE(e.find("simulation.duration"), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find("not a finite number"), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find("(0, inf)"), std::string::npos) << bad << ": " << e;
+    EXPECT_EQ(e.find("snapshot_interval"), std::string::npos) << bad << ": " << e;
+    EXPECT_EQ(e.find("save_interval"), std::string::npos) << bad << ": " << e;
+  }
+  const std::string e = error_of(with("duration = 0.001", "duration = 0.001\nsnapshot_interval = nan"));
+  EXPECT_NE(e.find("simulation.snapshot_interval"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, inf)"), std::string::npos) << e;
+}
+
+TEST(Scenario, RefusesANonFiniteGravityNamingTheGravity) {
+  for (const char* bad : {"gravity = [0.0, 0.0, nan]", "gravity = [inf, 0.0, -9.81]"}) {
+    const std::string e = error_of(with("duration = 0.001", std::string("duration = 0.001\n") + bad));
+    EXPECT_NE(e.find("simulation.gravity"), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find("not finite"), std::string::npos) << bad << ": " << e;
+    EXPECT_EQ(e.find("time step"), std::string::npos) << bad << ": " << e;
+  }
+}
+
+// A random fill whose spheres, even all at radius_min, would take more of the box than random placement
+// can reach is refused at once, naming its count and the limit, before a single placement is tried.
+TEST(Scenario, RefusesAnImpossibleRandomFillUpFront) {
+  const std::string fill = "[[random_fill]]\nmaterial = \"soil\"\ncount = 100000\nradius_min = 0.004\n"
+                           "min = [-0.05, -0.05, 0.03]\nmax = [0.05, 0.05, 0.13]\n";
+  const std::string e = error_of(std::string(kBase) + fill);
+  EXPECT_NE(e.find("random_fill[0].count"), std::string::npos) << e;
+  EXPECT_NE(e.find("38.3 %"), std::string::npos) << e;
+  EXPECT_NE(e.find("lower the count"), std::string::npos) << e;
+  // A box narrower than a sphere, and a possible fill, which builds.
+  std::string narrow = fill;
+  narrow.replace(narrow.find("count = 100000"), 14, "count = 10");
+  narrow.replace(narrow.find("max = [0.05, 0.05, 0.13]"), 24, "max = [0.05, -0.049, 0.13]");
+  EXPECT_NE(error_of(std::string(kBase) + narrow).find("narrower than a sphere"), std::string::npos);
+  std::string fine = fill;
+  fine.replace(fine.find("count = 100000"), 14, "count = 20");
+  EXPECT_EQ(error_of(std::string(kBase) + fine), "");
+}
+
 TEST(Scenario, RefusesUnknownKeysAndLaws) {
   EXPECT_NE(error_of(with("static_friction = 0.3", "static_friction = 0.3\nstatic_fricton = 0.3")).find("static_fricton"), std::string::npos);
   const std::string e = error_of(with("restitution = 0.5", "restitution = 0.5\nlaw = \"linear\""));
