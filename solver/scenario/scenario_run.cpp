@@ -262,16 +262,18 @@ void add_block_fill(World& w, const BlockFillSpec& b) {
 }
 
 /// Random sequential addition of equal spheres saturates at a solid fraction of 0.383 (Torquato, Uche
-/// and Stillinger, Phys. Rev. E 74, 061308, 2006; less in a walled box): no sequence of random
-/// placements gets past it, so a fill whose spheres would need more, even all at radius_min, is refused
-/// at once instead of after 1000 tries a sphere.
-constexpr double kRandomFillJamming = 0.383;
+/// and Stillinger, Phys. Rev. E 74, 061308, 2006), and approaches it slowly (the gap falls as the cube
+/// root of the tries): with the fill's budget of 1000 tries a sphere, the fills we tried reached 0.33 in
+/// a box 12 diameters wide and 0.34 to 0.35 in one 37 wide, whatever the count. A fill whose spheres,
+/// even all at radius_min, would take more than kRandomFillReach of the box is refused at once; one just
+/// below it (0.345 to 0.36) may still spend its budget before it is refused.
+constexpr double kRandomFillReach = 0.36;
 /// Cells of the placement hash (one list each) beyond which the box is far too large for its spheres.
 constexpr double kRandomFillMaxCells = 5e7;
 
 /// The requests a random fill cannot meet, refused before any placement is tried: radii and box that
 /// are not finite or leave no room, a cell hash too large to hold, or spheres whose volume alone
-/// exceeds what random placement can reach in the box.
+/// exceeds what random placement reaches in the box.
 void check_random_fill(const RandomFillSpec& rf) {
   check(std::isfinite(rf.radius_min) && std::isfinite(rf.radius_max) && rf.radius_min > 0.0 &&
             rf.radius_max >= rf.radius_min,
@@ -291,14 +293,14 @@ void check_random_fill(const RandomFillSpec& rf) {
         "shrink the box or use larger spheres");
   // The least volume the spheres can take: every one at radius_min.
   const double fraction = rf.count * 4.0 / 3.0 * M_PI * std::pow(rf.radius_min, 3) / ext.prod();
-  if (fraction > kRandomFillJamming)
+  if (fraction > kRandomFillReach)
     throw InputError(rf.where + ".count",
                      std::to_string(rf.count) + " spheres of radius_min " + num(rf.radius_min) +
                          " m alone would fill " + num(100.0 * fraction) +
-                         " % of the box; random non-overlapping placement stops at " +
-                         num(100.0 * kRandomFillJamming) + " %",
-                     "enlarge the box, lower the count to well below " +
-                         std::to_string(static_cast<long>(std::floor(rf.count * kRandomFillJamming / fraction))) +
+                         " % of the box; random non-overlapping placement reaches at most about " +
+                         num(100.0 * kRandomFillReach) + " % (38.3 % after endless tries)",
+                     "enlarge the box, lower the count below " +
+                         std::to_string(static_cast<long>(std::floor(rf.count * kRandomFillReach / fraction))) +
                          ", or use a block_fill (a lattice, up to 52 %)");
 }
 

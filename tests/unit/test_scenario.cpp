@@ -143,7 +143,7 @@ TEST(Scenario, RefusesAnImpossibleRandomFillUpFront) {
                            "min = [-0.05, -0.05, 0.03]\nmax = [0.05, 0.05, 0.13]\n";
   const std::string e = error_of(std::string(kBase) + fill);
   EXPECT_NE(e.find("random_fill[0].count"), std::string::npos) << e;
-  EXPECT_NE(e.find("38.3 %"), std::string::npos) << e;
+  EXPECT_NE(e.find("about 36 %"), std::string::npos) << e;
   EXPECT_NE(e.find("lower the count"), std::string::npos) << e;
   // A box narrower than a sphere, and a possible fill, which builds.
   std::string narrow = fill;
