@@ -1,7 +1,8 @@
 #pragma once
 // Numeric CSV tables in the project's measured-data format: `# key = value` header lines carry
 // conditions, other `#` lines are comments, then one header row of column names (units in the names)
-// and one row of numbers per sample. The only place that knows this format.
+// and one row of numbers per sample. The only place that knows this format. A UTF-8 byte order mark at
+// the start of the file (spreadsheets write one) is read past, not taken for part of the first line.
 #include <filesystem>
 #include <map>
 #include <string>
