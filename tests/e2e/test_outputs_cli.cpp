@@ -286,11 +286,21 @@ TEST(OutputsCli, RunKeepsItsScenarioAndTheFilesItReads) {
   fs::remove_all(d);
 }
 
-TEST(OutputsCli, SynthScanAndEffectsRefuseAnOutputTheyCannotWrite) {
-  const fs::path d = fresh_dir("no_inputs");
+TEST(OutputsCli, SynthScanRefusesAnOutputItCannotWrite) {
+  const fs::path d = fresh_dir("synth_scan");
   write_file(d / "file.txt", "a regular file, not a folder\n");
   expect_refused("synth-scan --preset sister2 --resolution 8 -o " + q(d / "file.txt" / "scan.stl"), d, "-o",
                  "not a folder");
+  expect_refused("synth-scan --preset sister2 --resolution 8 -o " + q(d / "nowhere" / "scan.stl"), d, "-o",
+                 "does not exist");
+  fs::remove_all(d);
+}
+
+TEST(OutputsCli, EffectsRefusesAnOutputItCannotWrite) {
+  const fs::path d = fresh_dir("effects");
+  write_file(d / "file.txt", "a regular file, not a folder\n");
   expect_refused("effects --json " + q(d / "file.txt" / "effects.json"), d, "--json", "not a folder");
+  fs::create_directories(d / "folder");
+  expect_refused("effects --json " + q(d / "folder"), d, "--json", "names a folder");
   fs::remove_all(d);
 }
