@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "diagnosis/diagnose.hpp"
 #include "solver/error.hpp"
@@ -19,11 +20,46 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
-/// Measured curves against one run per condition: aligned, whitened by their floors, nuisance removed.
+/// The band of the F_L residual (measured - run) that holds most power above the floor's there (the model's
+/// spread and the white noise), as a ratio and the band's lower edge; bands at the nuisance's hum are left
+/// out (the hum is projected out of every fit).
+std::pair<double, double> band_excess(const std::vector<AlignedCurve>& curves, const ModelSpread& spread,
+                                      const Nuisance& nu) {
+  BandSpectrum res;
+  double noise_psd = 0;
+  std::size_t n = 0;
+  for (const auto& c : curves)
+    for (const auto& ch : c.channels) {
+      if (ch.quantity != "F_L" || ch.t.size() < 16) continue;
+      std::vector<double> r(ch.t.size());
+      for (std::size_t i = 0; i < r.size(); ++i) r[i] = ch.measured[i] - ch.base[i];
+      const double dt = (ch.t.back() - ch.t.front()) / static_cast<double>(r.size() - 1);
+      res.add(r, dt);
+      noise_psd += 2.0 * ch.noise * ch.noise * dt, ++n;  // white noise: one-sided density 2 sigma^2 dt
+    }
+  if (n == 0) return {0.0, 0.0};
+  noise_psd /= static_cast<double>(n);
+  double best = 0.0, at = 0.0;
+  for (std::size_t b = 0; b < res.power.size(); ++b) {
+    const double lo = res.lo(b), hi = lo + BandSpectrum::kWidth;
+    bool hum = false;
+    for (double f : nu.hum) hum = hum || (nu.enabled && f + 2.5 > lo && f - 2.5 < hi);
+    if (hum) continue;
+    const double floor = (b < spread.f_l_bands.power.size() ? spread.f_l_bands.power[b] : 0.0) + noise_psd;
+    if (floor > 0 && res.power[b] / floor > best) best = res.power[b] / floor, at = lo;
+  }
+  return {best, at};
+}
+
+/// Measured curves against one run per condition: aligned, whitened by their floors, nuisance removed;
+/// within the floor when its RMSE is within floor_ratio of the floor and no band of its spectrum holds more
+/// than band_ratio times the floor's power there.
 struct Fit {
   std::vector<AlignedCurve> curves;
   Stacked st;
   double rss = 0.0, ratio = 0.0;
+  double band_ratio = 0.0, band_hz = 0.0;
+  bool within(const ConfirmOptions& o) const { return ratio <= o.floor_ratio && band_ratio <= o.band_ratio; }
 };
 
 Fit fit_runs(const std::vector<analysis::Recording>& measured, const std::vector<analysis::Recording>& runs,
@@ -33,7 +69,12 @@ Fit fit_runs(const std::vector<analysis::Recording>& measured, const std::vector
   f.st = stack(f.curves, {}, opt.nuisance);
   f.rss = dot(f.st.residual, f.st.residual);
   f.ratio = std::sqrt(f.st.chi2_per_sample());
+  std::tie(f.band_ratio, f.band_hz) = band_excess(f.curves, d.spread, opt.nuisance);
   return f;
+}
+
+ConfirmedRun confirmed_run(double amplitude, double value, const Fit& f, const ConfirmOptions& o) {
+  return {amplitude, value, f.ratio, f.rss, f.band_ratio, f.band_hz, f.within(o)};
 }
 
 /// `run` plus what `probe` changes from `base`, on run's times: a second candidate's scaled signature
@@ -49,24 +90,45 @@ analysis::Recording plus_change(const analysis::Recording& run, const analysis::
   return r;
 }
 
-/// Runs `variants` at every condition in one batch: out[k][c].
+/// Runs `variants` at every condition in one batch: out[k][c]. A variant whose pull fails (a plate that
+/// cannot grip the petiole at a candidate's friction, say) is no explanation of the bench: its entry is
+/// left empty and the failure goes to `failures`, and the others still run.
 std::vector<std::vector<analysis::Recording>> run_batch(const std::vector<pull::Variant>& variants,
                                                         const Diagnosis& d, const analysis::CurveModel& sim,
-                                                        std::size_t& count) {
+                                                        std::size_t& count, std::vector<std::string>& failures) {
+  const std::size_t nc = d.conditions.size();
+  auto jobs_of = [&](const pull::Variant& v) {
+    std::vector<analysis::CurveJob> req;
+    for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
+    return req;
+  };
+  auto checked = [&](std::vector<analysis::Recording> runs, std::size_t want) {
+    if (runs.size() != want)
+      throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
+                                       std::to_string(want) + " requests");
+    return runs;
+  };
+  std::vector<std::vector<analysis::Recording>> out(variants.size());
   std::vector<analysis::CurveJob> req;
   for (const auto& v : variants)
-    for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
+    for (auto& j : jobs_of(v)) req.push_back(std::move(j));
   count += req.size();
-  if (req.empty()) return {};
-  const auto runs = sim.run(req);
-  if (runs.size() != req.size())
-    throw StageError("diagnose", "the simulator returned " + std::to_string(runs.size()) + " runs for " +
-                                     std::to_string(req.size()) + " requests");
-  const std::size_t nc = d.conditions.size();
-  std::vector<std::vector<analysis::Recording>> out(variants.size());
-  for (std::size_t k = 0; k < variants.size(); ++k)
-    out[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * k),
-                  runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)));
+  if (req.empty()) return out;
+  try {
+    const auto runs = checked(sim.run(req), req.size());
+    for (std::size_t k = 0; k < variants.size(); ++k)
+      out[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * k),
+                    runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)));
+  } catch (const StageError&) {
+    // One variant at a time (the ones that finished are in the pull cache), so one failure costs only its own.
+    for (std::size_t k = 0; k < variants.size(); ++k) {
+      try {
+        out[k] = checked(sim.run(jobs_of(variants[k])), nc);
+      } catch (const StageError& e) {
+        failures.push_back(pull::variant_key(variants[k]) + ": " + e.what());
+      }
+    }
+  }
   return out;
 }
 
@@ -139,19 +201,23 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
       who.push_back(&t);
     }
     if (vs.empty()) break;
-    auto runs = run_batch(vs, d, sim, d.confirmation.simulations);
+    auto runs = run_batch(vs, d, sim, d.confirmation.simulations, d.confirmation.failures);
     for (std::size_t i = 0; i < who.size(); ++i) {
       Track& t = *who[i];
+      if (runs[i].empty()) {  // its pull failed: the track ends with the runs it has
+        t.done = true;
+        continue;
+      }
       t.pulled.push_back(std::move(runs[i]));
       t.known.emplace_back(t.next, &t.pulled.back());
       Fit f = fit_runs(measured, t.pulled.back(), d, opt);
-      ConfirmedRun r{t.next, d.candidates[t.k].value_at(t.next), f.ratio, f.rss};
+      const ConfirmedRun r = confirmed_run(t.next, d.candidates[t.k].value_at(t.next), f, opt.confirm);
       t.out.runs.push_back(r);
       t.fits.push_back(std::move(f));
       if (r.rss < t.out.runs[t.out.best].rss) t.out.best = t.out.runs.size() - 1;
     }
   }
-  for (auto& t : tracks) t.out.within_floor = !t.out.runs.empty() && t.out.best_run().rms_ratio <= opt.confirm.floor_ratio;
+  for (auto& t : tracks) t.out.within_floor = !t.out.runs.empty() && t.out.best_run().within_floor;
   tracks.erase(std::remove_if(tracks.begin(), tracks.end(), [](const Track& t) { return t.out.runs.empty(); }),
                tracks.end());
   std::stable_sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
@@ -161,6 +227,15 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
 }
 
 std::string ratio_text(double ratio) { return format_number("%.2f", ratio) + " x the floor"; }
+
+/// The RMSE against the floor, and the band that breaks the floor where one does.
+std::string fit_text(const ConfirmedRun& r, const ConfirmOptions& o) {
+  std::string s = ratio_text(r.rms_ratio);
+  if (r.band_ratio > o.band_ratio)
+    s += " with " + format_number("%.0f", r.band_ratio) + " x the floor's power at " + format_number("%.0f", r.band_hz) +
+         "-" + format_number("%.0f", r.band_hz + BandSpectrum::kWidth) + " Hz";
+  return s;
+}
 
 /// Pairs: the best confirmed candidate with each of the others that its scaled signature fits best on what
 /// the first leaves, pulled together. The pairs in d.confirmation.pairs; their fits in `fits` (same order).
@@ -205,9 +280,10 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
   for (int round = 0; round < std::max(opt.confirm.rounds, 1) && !pairs.empty(); ++round) {
     std::vector<pull::Variant> vs;
     for (const auto& p : pairs) vs.push_back(combine(ca.at(p.ua), d.candidates[p.k].at(p.ub)));
-    const auto runs = run_batch(vs, d, sim, d.confirmation.simulations);
+    const auto runs = run_batch(vs, d, sim, d.confirmation.simulations, d.confirmation.failures);
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       Pair& p = pairs[i];
+      if (runs[i].empty()) continue;  // its pull failed: the pair keeps its best run so far
       p.fit = fit_runs(measured, runs[i], d, opt);
       p.pulled = true;
       if (!best[i].pulled || p.fit.rss < best[i].fit.rss) best[i] = p;
@@ -234,9 +310,9 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
     const Candidate& cb = d.candidates[p.k];
     ConfirmedPair cp;
     cp.first = ca.name, cp.second = cb.name;
-    cp.first_run = {p.ua, ca.value_at(p.ua), p.fit.ratio, p.fit.rss};
-    cp.second_run = {p.ub, cb.value_at(p.ub), p.fit.ratio, p.fit.rss};
-    cp.within_floor = p.fit.ratio <= opt.confirm.floor_ratio;
+    cp.first_run = confirmed_run(p.ua, ca.value_at(p.ua), p.fit, opt.confirm);
+    cp.second_run = confirmed_run(p.ub, cb.value_at(p.ub), p.fit, opt.confirm);
+    cp.within_floor = p.fit.within(opt.confirm);
     d.confirmation.pairs.push_back(cp);
     fits.push_back(std::move(p.fit));
   }
@@ -283,13 +359,15 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
   const double dn = static_cast<double>(std::max<std::size_t>(n, 1));
   cf.floor_N = std::sqrt(ff / dn), cf.noise_N = std::sqrt(nn / dn), cf.base_rms_N = std::sqrt(rr / dn);
   cf.base_rms_ratio = base_fit.ratio;
+  cf.base_band_ratio = base_fit.band_ratio, cf.base_band_hz = base_fit.band_hz;
+  const ConfirmedRun base_run = confirmed_run(0.0, 0.0, base_fit, opt.confirm);
   auto& ex = d.explanation;
   const std::string floor_words = "a floor of " + format_number("%.2f", cf.floor_N) + " N (noise " +
                                   format_number("%.2f", cf.noise_N) + " N and the model's spread over " +
                                   std::to_string(d.spread.seeds.size()) + " beds)";
-  if (base_fit.ratio <= opt.confirm.floor_ratio) {
+  if (base_fit.within(opt.confirm)) {
     ex.verdict = "none";
-    ex.reason = "the model as it is leaves " + ratio_text(base_fit.ratio) + ", " + floor_words +
+    ex.reason = "the model as it is leaves " + fit_text(base_run, opt.confirm) + ", " + floor_words +
                 ": nothing to explain";
     cf.verdict_stands_on = "the model as it is";
     return base_fit.curves;
@@ -299,14 +377,14 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
   if (const Track* v = single_verdict(tracks, opt.explain.evidence_margin)) {
     ex.verdict = v->out.name;
     if (v->out.kind == CandidateKind::effect) cf.verdict_effects = {v->out.name};
-    ex.reason = v->out.name + estimate_text(v->out) + ", pulled, leaves " + ratio_text(v->out.best_run().rms_ratio) +
-                " (the model as it is: " + ratio_text(base_fit.ratio) + "; " + floor_words + ")";
+    ex.reason = v->out.name + estimate_text(v->out) + ", pulled, leaves " + fit_text(v->out.best_run(), opt.confirm) +
+                " (the model as it is: " + fit_text(base_run, opt.confirm) + "; " + floor_words + ")";
     cf.verdict_stands_on = v->out.name + estimate_text(v->out);
     return v->fits[v->out.best].curves;
   }
   if (tracks.empty()) {
     ex.verdict = "unexplained";
-    ex.reason = "the model leaves " + ratio_text(base_fit.ratio) + " (" + floor_words +
+    ex.reason = "the model leaves " + fit_text(base_run, opt.confirm) + " (" + floor_words +
                 ") and no candidate's signature fits the residual";
     cf.verdict_stands_on = "the model as it is";
     return base_fit.curves;
@@ -324,8 +402,8 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
     ex.verdict = p.first + "+" + p.second;
     for (const auto& nm : {p.first, p.second})
       if (nm.rfind("param:", 0) != 0) cf.verdict_effects.push_back(nm);
-    ex.reason = p.first + " and " + p.second + ", pulled together, leave " + ratio_text(p.first_run.rms_ratio) +
-                " (" + p.first + " alone: " + ratio_text(first.out.best_run().rms_ratio) + "; " + floor_words + ")";
+    ex.reason = p.first + " and " + p.second + ", pulled together, leave " + fit_text(p.first_run, opt.confirm) +
+                " (" + p.first + " alone: " + fit_text(first.out.best_run(), opt.confirm) + "; " + floor_words + ")";
     cf.verdict_stands_on = ex.verdict;
     std::vector<AlignedCurve> out = pair_fits[best_pair].curves;
     std::stable_sort(cf.pairs.begin(), cf.pairs.end(),
@@ -340,15 +418,15 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
     const ConfirmedPair& p = cf.pairs[best_pair];
     cf.best_partial = p.first + "+" + p.second;
     ex.reason = "no candidate, alone or in pairs, brings the model within the floor: the best, " + cf.best_partial +
-                ", leaves " + ratio_text(p.first_run.rms_ratio);
+                ", leaves " + fit_text(p.first_run, opt.confirm);
     out = pair_fits[best_pair].curves;
   } else {
     cf.best_partial = first.out.name;
     ex.reason = "no candidate, alone or in pairs, brings the model within the floor: the best, " + first.out.name +
-                estimate_text(first.out) + ", leaves " + ratio_text(first.out.best_run().rms_ratio);
+                estimate_text(first.out) + ", leaves " + fit_text(first.out.best_run(), opt.confirm);
     out = first.fits[first.out.best].curves;
   }
-  ex.reason += " (the model as it is: " + ratio_text(base_fit.ratio) + "; " + floor_words + ")";
+  ex.reason += " (the model as it is: " + fit_text(base_run, opt.confirm) + "; " + floor_words + ")";
   cf.verdict_stands_on = cf.best_partial;
   std::stable_sort(cf.pairs.begin(), cf.pairs.end(),
                    [](const ConfirmedPair& a, const ConfirmedPair& b) { return a.first_run.rss < b.first_run.rss; });

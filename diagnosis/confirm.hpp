@@ -15,6 +15,9 @@
 //   degree of freedom within 1.44 with every sample divided by its floor, is what a model with nothing
 //   missing leaves on another bed. Scaled chi^2 differences (delta BIC) assume white residuals; the
 //   spread of a bed is not white (it is correlated over a breakout), so the verdict does not rest on them.
+// - A narrow band breaks the floor too: an oscillation of a few newtons (a stick-slip) hardly moves an
+//   RMSE dominated by the breakout's spread, but it holds many times the floor's power in its 5 Hz band.
+//   The floor's spectrum is the aligned pairs' (spread.hpp) plus the white noise's.
 // - Verdict: `none` when the base model is already within the floor; else the best confirmed candidate
 //   that reaches the floor (an effect is named over a parameter change only when its RSS is lower by the
 //   evidence margin); else the best pair (the second candidate fitted by its scaled signature on what
@@ -34,6 +37,12 @@ struct ConfirmOptions {
   int rounds = 2;                ///< real runs per candidate (the screening's amplitude, then secant steps)
   std::size_t pair_candidates = 2;  ///< second candidates tried on what the best one leaves
   double floor_ratio = 1.2;      ///< RMSE / floor at or under which a model explains the bench
+  /// Power of the F_L residual in a 5 Hz band over the floor's power there (the spread's and the noise's)
+  /// above which a narrow-band residual breaks the floor, whatever the RMSE: an oscillation no candidate
+  /// makes. A band's mean over its bins and two curves has of order ten degrees of freedom, so noise
+  /// alone reaches 6 x its expectation less than once in a million; the margin is for the floor's own
+  /// uncertainty (a few pairs of beds).
+  double band_ratio = 6.0;
 };
 
 /// One real run of a candidate.
@@ -42,6 +51,9 @@ struct ConfirmedRun {
   double estimate = 0.0;         ///< Candidate::estimate(amplitude)
   double rms_ratio = 0.0;        ///< RMSE / floor: sqrt(chi^2 per degree of freedom)
   double rss = 0.0;              ///< floor-whitened RSS
+  double band_ratio = 0.0;       ///< largest band power of the F_L residual over the floor's there
+  double band_hz = 0.0;          ///< that band's lower edge, Hz
+  bool within_floor = false;     ///< rms_ratio <= floor_ratio and band_ratio <= band_ratio
 };
 
 struct ConfirmedCandidate {
@@ -64,13 +76,15 @@ struct Confirmation {
   double floor_N = 0.0;          ///< pooled floor over every sample: sqrt(mean floor^2), N
   double noise_N = 0.0;          ///< pooled measurement noise: sqrt(mean noise^2), N
   double base_rms_ratio = 0.0;   ///< RMSE / floor of the model as it is
-  double base_rms_N = 0.0;       ///< RMSE of the model as it is (after the nuisance), N
+  double base_rms_N = 0.0;       ///< RMSE of the model as it is, N
+  double base_band_ratio = 0.0, base_band_hz = 0.0;  ///< the model as it is: its largest band excess
   std::vector<ConfirmedCandidate> candidates;  ///< best rms_ratio first
   std::vector<ConfirmedPair> pairs;             ///< best rms_ratio first
   std::vector<std::string> verdict_effects;     ///< what the verdict names (empty: none / unexplained)
   std::string best_partial;      ///< unexplained: the candidate (or pair) that left the least
   std::string verdict_stands_on; ///< the model whose run the verdict reads ("the model as it is", a name)
   std::size_t simulations = 0;   ///< real runs asked for
+  std::vector<std::string> failures;  ///< confirmation pulls that failed (variant: why); not explanations
 };
 
 }  // namespace plantdem::diagnosis

@@ -7,8 +7,28 @@
 #include <map>
 
 #include "analysis/metrics.hpp"
+#include "diagnosis/residual.hpp"
 
 namespace plantdem::diagnosis {
+
+void BandSpectrum::add(const std::vector<double>& y, double dt) {
+  const auto [f, p] = power_spectrum(y, dt);
+  if (f.size() < 2) return;
+  const double top = std::min(kHigh, f.back());
+  std::vector<double> sum, n;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    if (f[k] < kLow || f[k] >= top) continue;
+    const auto b = static_cast<std::size_t>((f[k] - kLow) / kWidth);
+    if (lo(b) + kWidth > top) continue;  // a band cut by the Nyquist frequency is left out
+    if (b >= sum.size()) sum.resize(b + 1, 0.0), n.resize(b + 1, 0.0);
+    sum[b] += p[k], n[b] += 1.0;
+  }
+  if (count == 0) power.assign(sum.size(), 0.0);
+  power.resize(std::min(power.size(), sum.size()));  // bands every spectrum has
+  for (std::size_t b = 0; b < power.size(); ++b)
+    power[b] = (power[b] * static_cast<double>(count) + (n[b] > 0 ? sum[b] / n[b] : 0.0)) / static_cast<double>(count + 1);
+  ++count;
+}
 
 double ChannelSpread::at(double t) const {
   const PhaseSpread* nearest = nullptr;
@@ -77,6 +97,11 @@ ModelSpread model_spread(const std::vector<std::vector<analysis::Recording>>& ru
         const analysis::CurveComparison cc = analysis::compare_curve(runs[k][ci], runs[j][ci], opt);
         for (const auto& ch : cc.channels) {
           Accumulator& a = acc[ch.quantity];
+          if (ch.quantity == "F_L" && ch.measured.t.size() > 8) {
+            std::vector<double> d(ch.measured.t.size());
+            for (std::size_t i = 0; i < d.size(); ++i) d[i] = ch.measured.y[i] - ch.simulated.y[i];
+            ms.f_l_bands.add(d, (ch.measured.t.back() - ch.measured.t.front()) / static_cast<double>(d.size() - 1));
+          }
           for (std::size_t i = 0; i < ch.measured.t.size(); ++i) {
             const double d = ch.measured.y[i] - ch.simulated.y[i];
             a.ss_all += d * d, ++a.n_all;

@@ -25,6 +25,19 @@
 
 namespace plantdem::diagnosis {
 
+/// The power of a pull-force residual in bands of 5 Hz from 5 Hz up to 200 Hz (or the Nyquist
+/// frequency): the mean one-sided power density within each band, N^2/Hz. Below 5 Hz is the pull's own
+/// time scale, where the candidates act; a narrow band above it that holds far more power than the floor
+/// is an oscillation no candidate of the library makes (a stick-slip, a resonance).
+struct BandSpectrum {
+  static constexpr double kLow = 5.0, kWidth = 5.0, kHigh = 200.0;  ///< Hz
+  std::vector<double> power;     ///< band b covers [kLow + b kWidth, kLow + (b + 1) kWidth)
+  std::size_t count = 0;         ///< spectra averaged into it
+  double lo(std::size_t b) const { return kLow + static_cast<double>(b) * kWidth; }
+  /// Adds the spectrum of `y` (uniform, interval dt, mean removed, Hann window) to the running mean.
+  void add(const std::vector<double>& y, double dt);
+};
+
 struct PhaseSpread {
   analysis::Phase phase = analysis::Phase::clamping;
   double t_begin = 0.0, t_end = 0.0;  ///< s, simulated-run clock of the first realisation
@@ -50,6 +63,7 @@ struct ConditionSpread {
 
 struct ModelSpread {
   std::vector<std::uint64_t> seeds;   ///< realisations behind it (0: the model's own bed)
+  BandSpectrum f_l_bands;             ///< F_L residual of the aligned pairs, every condition
   std::vector<ConditionSpread> conditions;  ///< in the order of the conditions passed in
   /// Spread of `quantity` at condition `ci` and simulated time t; 0 without realisations to compare.
   double at(std::size_t ci, const std::string& quantity, double t) const;

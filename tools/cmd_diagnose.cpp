@@ -70,7 +70,8 @@ json residual_json(const diagnosis::ResidualDescription& d) {
 }
 
 json run_json(const diagnosis::ConfirmedRun& r) {
-  return {{"amplitude", r.amplitude}, {"estimate", r.estimate}, {"rms_over_floor", r.rms_ratio}, {"rss", r.rss}};
+  return {{"amplitude", r.amplitude}, {"estimate", r.estimate}, {"rms_over_floor", r.rms_ratio}, {"rss", r.rss},
+          {"band_over_floor", r.band_ratio}, {"band_Hz", r.band_hz}, {"within_floor", r.within_floor}};
 }
 
 json spread_json(const diagnosis::ModelSpread& s) {
@@ -108,7 +109,7 @@ json confirmation_json(const diagnosis::Confirmation& c) {
     pairs.push_back({{"first", p.first}, {"second", p.second}, {"first_run", run_json(p.first_run)},
                      {"second_run", run_json(p.second_run)}, {"rms_over_floor", p.first_run.rms_ratio},
                      {"within_floor", p.within_floor}});
-  return {{"candidates", cands}, {"pairs", pairs}, {"simulations", c.simulations}};
+  return {{"candidates", cands}, {"pairs", pairs}, {"simulations", c.simulations}, {"failed_pulls", c.failures}};
 }
 
 json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
@@ -149,6 +150,9 @@ json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
           {"noise_N", d.confirmation.noise_N},
           {"base_rms_N", d.confirmation.base_rms_N},
           {"base_rms_over_floor", d.confirmation.base_rms_ratio},
+          {"base_band_over_floor", d.confirmation.base_band_ratio},
+          {"base_band_Hz", d.confirmation.base_band_hz},
+          {"band_ratio", diagnosis::ConfirmOptions{}.band_ratio},
           {"floor_ratio", diagnosis::ConfirmOptions{}.floor_ratio},
           {"spread", spread_json(d.spread)},
           {"confirmed", confirmation_json(d.confirmation)},
