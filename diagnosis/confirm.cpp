@@ -217,7 +217,16 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
       if (r.rss < t.out.runs[t.out.best].rss) t.out.best = t.out.runs.size() - 1;
     }
   }
-  for (auto& t : tracks) t.out.within_floor = !t.out.runs.empty() && t.out.best_run().within_floor;
+  for (auto& t : tracks) {
+    if (t.out.runs.empty()) continue;
+    t.out.within_floor = t.out.best_run().within_floor;
+    double sd = 0.0;
+    for (const auto& e : d.explanation.ranking)
+      if (e.name == t.out.name) sd = e.amplitude_sd;
+    const Candidate& c = d.candidates[t.k];
+    const double a = t.out.best_run().amplitude, lo = c.value_at(a - sd), hi = c.value_at(a + sd);
+    t.out.estimate_low = std::min(lo, hi), t.out.estimate_high = std::max(lo, hi);
+  }
   tracks.erase(std::remove_if(tracks.begin(), tracks.end(), [](const Track& t) { return t.out.runs.empty(); }),
                tracks.end());
   std::stable_sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
@@ -336,7 +345,8 @@ const Track* single_verdict(const std::vector<Track>& tracks, double margin) {
 std::string estimate_text(const ConfirmedCandidate& c) {
   if (c.estimate_param.empty()) return "";
   return " at " + c.estimate_param + " = " + format_number("%.4g", c.best_run().estimate) +
-         (c.unit.empty() || c.unit == "-" ? "" : " " + c.unit);
+         (c.unit.empty() || c.unit == "-" ? "" : " " + c.unit) + " (another bed alone: " +
+         format_number("%.4g", c.estimate_low) + " to " + format_number("%.4g", c.estimate_high) + ")";
 }
 
 }  // namespace

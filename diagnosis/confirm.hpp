@@ -62,6 +62,9 @@ struct ConfirmedCandidate {
   std::string estimate_param, unit;
   std::vector<ConfirmedRun> runs;  ///< in the order pulled
   std::size_t best = 0;          ///< into runs
+  /// The best run's estimate with the amplitude another bed alone gives (RankEntry::amplitude_sd) on
+  /// either side: what the model's spread leaves of the estimate's precision.
+  double estimate_low = 0.0, estimate_high = 0.0;
   bool within_floor = false;
   const ConfirmedRun& best_run() const { return runs.at(best); }
 };

@@ -540,6 +540,26 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
       d.explanation = explain(st, candidates, opt.explain, &own, &joint);
     }
   }
+  // What another bed alone reads as each candidate: every other realisation of the base taken as a bench.
+  std::vector<double> sd(candidates.size(), 0.0);
+  for (std::size_t r = 1; r < realisations.size(); ++r) {
+    std::vector<AlignedCurve> as_bench;
+    for (std::size_t c = 0; c < nc; ++c) {
+      AlignedCurve a = align_curve(realisations[r][c], base_runs[c], opt.compare);
+      a.condition_index = c;
+      set_floors(a, d.spread);
+      as_bench.push_back(std::move(a));
+    }
+    const Stacked sr = stack(as_bench, sims, opt.nuisance);
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const double ss = dot(sr.signatures[k], sr.signatures[k]);
+      const double a = ss > 0 ? dot(sr.signatures[k], sr.residual) / ss : 0.0;
+      sd[k] += a * a / static_cast<double>(realisations.size() - 1);
+    }
+  }
+  for (auto& e : d.explanation.ranking)
+    for (std::size_t k = 0; k < candidates.size(); ++k)
+      if (candidates[k].name == e.name) e.amplitude_sd = std::sqrt(sd[k]);
   d.screening_verdict = d.explanation.verdict;
   d.residual = describe_residual(d.curves);
   d.residual_after_model = "the model as it is";

@@ -109,6 +109,9 @@ struct RankEntry {
   std::string name;              ///< verdict name: effect or "param:NAME"
   CandidateKind kind = CandidateKind::effect;
   double amplitude = 0.0;        ///< fitted multiple of the probe's signature
+  /// The amplitude another bed alone gives it: RMS over the base's other realisations, each read as a
+  /// bench with nothing hidden (0 without them). The estimate's uncertainty from the model's spread.
+  double amplitude_sd = 0.0;
   double explained_fraction = 0.0;
   double delta_chi2 = 0.0;       ///< (RSS0 - RSS) / sigma^2
   double score = 0.0;            ///< delta BIC (> 0: better than no change, after the penalty)

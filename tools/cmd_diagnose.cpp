@@ -101,6 +101,7 @@ json confirmation_json(const diagnosis::Confirmation& c) {
                      {"estimate_param", k.estimate_param},
                      {"unit", k.unit},
                      {"within_floor", k.within_floor},
+                     {"estimate_range", {k.estimate_low, k.estimate_high}},
                      {"best", run_json(k.best_run())},
                      {"runs", runs}});
   }
@@ -125,6 +126,7 @@ json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
               {"fitted_parameters", e.fitted_parameters},
               {"beats_noise", e.beats_noise},
               {"amplitude", e.amplitude},
+              {"amplitude_sd", e.amplitude_sd},
               {"explained_by_curve", e.explained_by_curve}};
     if (!e.estimate_param.empty())
       j["estimate"] = {{"param", e.estimate_param}, {"value", e.estimate}, {"unit", e.unit},

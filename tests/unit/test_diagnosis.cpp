@@ -332,6 +332,10 @@ TEST(DiagnosisOnAnotherBed, TheSpreadOfBedsIsTheFloorAndNothingHiddenGivesNone) 
   EXPECT_LT(d.spread.at(0, "F_L", 0.05), 0.2 * fl->overall);
   EXPECT_GT(d.confirmation.floor_N, 1.5 * d.confirmation.noise_N);
   EXPECT_LE(d.confirmation.base_rms_ratio, 1.2);
+  // The bumps read as a candidate: a bed alone gives the root anchorage (a bump of the breakout) an
+  // amplitude whose spread over beds is a sizeable fraction of its probe's.
+  for (const auto& e : d.explanation.ranking)
+    if (e.name == "root_anchorage") EXPECT_GT(e.amplitude_sd, 0.01);
 }
 
 TEST(DiagnosisOnAnotherBed, AnEffectFarFromItsProbeIsConfirmedAndEstimated) {
