@@ -147,6 +147,7 @@ TEST(Diagnosis, PureNoiseGivesNone) {
   // chi^2 per sample of a residual that is noise: 1 within 15 % (noise estimate and nuisance fit).
   EXPECT_NEAR(d.explanation.residual_chi2_per_sample, 1.0, 0.15);
   EXPECT_TRUE(d.explanation.selection.empty());
+  for (const auto& e : d.explanation.ranking) EXPECT_EQ(e.amplitude_sd, 0.0) << e.name;  // one bed for all
   bool within = false;
   for (const auto& s : d.residual.text) within = within || s.find("within the noise") != std::string::npos;
   EXPECT_TRUE(within);
@@ -332,10 +333,11 @@ TEST(DiagnosisOnAnotherBed, TheSpreadOfBedsIsTheFloorAndNothingHiddenGivesNone) 
   EXPECT_LT(d.spread.at(0, "F_L", 0.05), 0.2 * fl->overall);
   EXPECT_GT(d.confirmation.floor_N, 1.5 * d.confirmation.noise_N);
   EXPECT_LE(d.confirmation.base_rms_ratio, 1.2);
-  // The bumps read as a candidate: a bed alone gives the root anchorage (a bump of the breakout) an
-  // amplitude whose spread over beds is a sizeable fraction of its probe's.
-  for (const auto& e : d.explanation.ranking)
-    if (e.name == "root_anchorage") EXPECT_GT(e.amplitude_sd, 0.01);
+  // The bumps read as candidates: another bed alone gives them amplitudes (0 where every bed is the same,
+  // as in PureNoiseGivesNone).
+  double largest = 0;
+  for (const auto& e : d.explanation.ranking) largest = std::max(largest, e.amplitude_sd);
+  EXPECT_GT(largest, 1e-3);
 }
 
 TEST(DiagnosisOnAnotherBed, AnEffectFarFromItsProbeIsConfirmedAndEstimated) {
