@@ -33,7 +33,9 @@ namespace plantdem::diagnosis {
 
 struct ConfirmOptions {
   bool enabled = true;
-  std::size_t candidates = 3;    ///< leading candidates of the screening pulled at their estimates
+  /// Leading candidates of the screening pulled at their estimates. Six: a strength far from its probe
+  /// (6 roots against the probe's 20) can rank fourth on its scaled signature and still be the answer.
+  std::size_t candidates = 6;
   int rounds = 2;                ///< real runs per candidate (the screening's amplitude, then secant steps)
   std::size_t pair_candidates = 2;  ///< second candidates tried on what the best one leaves
   double floor_ratio = 1.2;      ///< RMSE / floor at or under which a model explains the bench

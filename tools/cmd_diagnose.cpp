@@ -34,7 +34,7 @@ struct Args {
   SimFlags sim;
   bool no_params = false;
   int spread_beds = 3;
-  int confirm = 3;
+  int confirm = 6;
 };
 
 std::string f(const char* fm, double v) { return support::format_number(fm, v); }
@@ -297,7 +297,7 @@ void register_diagnose(CLI::App& app) {
       ->default_val(3)
       ->check(CLI::Range(0, 16));
   c->add_option("--confirm", args->confirm, "Leading candidates re-simulated at their estimates (0: screening only)")
-      ->default_val(3)
+      ->default_val(6)
       ->check(CLI::Range(0, 16));
   add_cache_option(*c, args->sim, kCacheFitHelp);
   add_bed_cache_option(*c, args->sim, kBedCacheFitHelp);
