@@ -283,8 +283,9 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
   };
   std::vector<Pair> pairs;
   for (const auto& s : seconds) pairs.push_back({s.k, first.out.best_run().amplitude, s.amplitude, {}});
-  // Rounds: the pairs pulled at their amplitudes, then both amplitudes refitted together on what the pair
-  // leaves (Gauss-Newton with the probes' signatures as the directions) and pulled again; the best kept.
+  // Rounds: each pair pulled at its amplitudes, then the second's amplitude refitted by a secant step on
+  // real runs (the chord from the first alone, the second at 0, to the pair's run, fitted to what the pair
+  // leaves) and pulled again; the first stays at its own confirmed strength. The best run kept.
   std::vector<Pair> best = pairs;
   for (int round = 0; round < std::max(opt.confirm.rounds, 1) && !pairs.empty(); ++round) {
     std::vector<pull::Variant> vs;
@@ -296,22 +297,12 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
       p.fit = fit_runs(measured, runs[i], d, opt);
       p.pulled = true;
       if (!best[i].pulled || p.fit.rss < best[i].fit.rss) best[i] = p;
-      // The next amplitudes: the 2 x 2 normal equations on the probes' signatures at this run's times.
-      std::vector<analysis::Recording> sa, sb;
-      for (std::size_t c = 0; c < runs[i].size(); ++c) {
-        sa.push_back(plus_change(runs[i][c], base_runs[c], probe_runs[first.k][c]));
-        sb.push_back(plus_change(runs[i][c], base_runs[c], probe_runs[p.k][c]));
-      }
-      const Stacked st = stack(p.fit.curves, {sa, sb}, opt.nuisance);
-      const auto& ga = st.signatures[0];
-      const auto& gb = st.signatures[1];
-      const double aa = dot(ga, ga), ab = dot(ga, gb), bb = dot(gb, gb);
-      const double ra = dot(ga, st.residual), rb = dot(gb, st.residual), det = aa * bb - ab * ab;
-      if (!(det > 1e-12 * aa * bb)) continue;
-      const auto [alo, ahi] = ca.amplitude_range();
+      const Stacked st = stack(p.fit.curves, {runs_a}, opt.nuisance);
+      const auto& g = st.signatures.front();  // the first alone - the pair
+      const double gg = dot(g, g);
+      if (!(gg > 0)) continue;
       const auto [blo, bhi] = d.candidates[p.k].amplitude_range();
-      p.ua = std::clamp(p.ua + (bb * ra - ab * rb) / det, alo, ahi);
-      p.ub = std::clamp(p.ub + (aa * rb - ab * ra) / det, blo, bhi);
+      p.ub = std::clamp(p.ub - p.ub * dot(g, st.residual) / gg, blo, bhi);
     }
   }
   for (auto& p : best) {
