@@ -5,6 +5,8 @@
 // 50 % and to within 1.5 times the noise, with the recovered parameter within 25 % of the truth.
 // All cases share one pull cache and one bed cache: the base and the candidates' probes are simulated
 // once, each case adds only its truth pulls and its calibration.
+// The truth here is pulled on the model's own bed, grain for grain, with strengths near the probes: the
+// easy case. test_hidden_effect_other_bed.cpp holds the bench that is not the model.
 #include "hidden_effect_fixture.hpp"
 
 namespace {
