@@ -14,12 +14,6 @@ using support::format_number;
 
 namespace {
 
-double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
-}
-
 /// The band of the F_L residual (measured - run) that holds most power above the floor's there (the model's
 /// spread and the white noise), as a ratio and the band's lower edge; bands at the nuisance's hum are left
 /// out (the hum is projected out of every fit).

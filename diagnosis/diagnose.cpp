@@ -17,13 +17,13 @@ namespace plantdem::diagnosis {
 
 using support::format_number;
 
-namespace {
-
 double dot(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
   for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
   return s;
 }
+
+namespace {
 
 /// Removes from `v` (within [begin, begin+size)) its projection on the orthonormal columns `q`.
 void project_out(std::vector<double>& v, const std::vector<std::vector<double>>& q, std::size_t begin) {

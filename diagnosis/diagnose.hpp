@@ -64,6 +64,9 @@ struct AlignedCurve {
   std::vector<AlignedChannel> channels;
 };
 
+/// Inner product of two stacked vectors of one length (residuals, signatures).
+double dot(const std::vector<double>& a, const std::vector<double>& b);
+
 /// Aligns a measured curve with the base run of its condition (compare_curve) on `opt.channels`.
 AlignedCurve align_curve(const analysis::Recording& measured, const analysis::Recording& base,
                          const analysis::CompareOptions& opt);
