@@ -5,8 +5,10 @@
 // paper's 3 s (the time per step is flat once the pull is under way).
 // --effect NAME[:PARAM=VALUE,...] (repeatable) switches on an effect of the effects library in every pull.
 // --bond-step-fraction F sets the pull's fraction of the critical bond step (default 0.8).
+// --zone D,V sets the active zone (pull/soil_bed.hpp ZoneSpec): wake distance D soil diameters, wake
+// speed V m/s; --zone off integrates every soil sphere. Default: the configuration's (on in the paper's).
 // Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]...
-//                           [--bond-step-fraction F] [SPEED...]
+//                           [--bond-step-fraction F] [--zone D,V] [SPEED...]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +32,8 @@ int main(int argc, char** argv) {
   double max_time = 0.0, bond_fraction = 0.0;
   std::vector<double> speeds;
   std::vector<EffectSetting> effects;
+  std::optional<ZoneSpec> zone_set;
+  ZoneSpec zone;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--paper") paper = true;
@@ -36,6 +41,13 @@ int main(int argc, char** argv) {
     else if (a == "--cache" && k + 1 < argc) cache = argv[++k];
     else if (a == "--bond-step-fraction" && k + 1 < argc) bond_fraction = std::atof(argv[++k]);
     else if (a == "--out" && k + 1 < argc) run = argv[++k];
+    else if (a == "--zone" && k + 1 < argc) {  // --zone D,V: wake distance (soil diameters), wake speed (m/s)
+      const std::string z = argv[++k];
+      zone.enabled = z != "off";
+      zone.wake_diameters = std::atof(z.c_str());
+      if (z.find(',') != std::string::npos) zone.wake_speed = std::atof(z.c_str() + z.find(',') + 1);
+      zone_set = zone;
+    }
     else if (a == "--effect" && k + 1 < argc) {
       const std::string e = argv[++k];
       EffectSetting s;
@@ -53,6 +65,7 @@ int main(int argc, char** argv) {
   const plantdem::Model plant = compact_plant();
   BinConfig cfg = paper ? paper_bin() : quick_bin();
   if (bond_fraction > 0.0) cfg.bond_step_fraction = bond_fraction;
+  if (zone_set) cfg.zone = *zone_set;
   auto say = [](const std::string& s) { std::cerr << s << "\n"; };
   const auto t0 = std::chrono::steady_clock::now();
   const SettledBed bed = prepare_bed(plant, cfg, cache, "compact_plant", say, 0);  // threads: OMP_NUM_THREADS
@@ -73,6 +86,8 @@ int main(int argc, char** argv) {
                 r.particles_start, r.steps, sim, r.wall_seconds,
                 static_cast<double>(r.particles_start) * static_cast<double>(r.steps) / r.wall_seconds, r.wall_seconds / sim * 3.0,
                 r.f_l_peak, r.f_c_slip_stop, r.detached ? "yes" : "no");
+    for (const std::string& note : r.notes)
+      if (note.rfind("active zone", 0) == 0) std::printf("%s\n", note.c_str());
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

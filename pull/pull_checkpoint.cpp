@@ -28,8 +28,8 @@ namespace {
 
 constexpr char kPullCheckpointMagic[8] = {'P', 'D', 'P', 'U', 'L', 'L', 'C', 'K'};
 // 2: the ledger keeps flags only; 3: the effects' identity after the header, their hook state after the
-// world.
-constexpr std::uint32_t kPullCheckpointVersion = 3;
+// world; 4: the active zone's record.
+constexpr std::uint32_t kPullCheckpointVersion = 4;
 
 std::string num(double v) { return support::format_number("%.4g", v); }
 
@@ -61,6 +61,8 @@ void Pull::protocol_state(Raw& io_raw, Vec& io_vec) {
   io_raw(acc_.vp);
   io_raw(acc_.vq);
   io_raw(acc_.n);
+  io_raw(zone_awake_);
+  io_raw(zone_samples_);
   io_raw(next_sample_);
   io_raw(next_snapshot_);
   io_raw(last_snapshot_step_);

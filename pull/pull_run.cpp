@@ -58,6 +58,12 @@ Pull::Pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, cons
   add_plates();
   add_plant_and_soil();
   bond_soil_to_plant();
+  if (cfg.zone.enabled) {
+    double dsum = 0.0;
+    for (double r : bed.r) dsum += 2.0 * r;
+    const double d = bed.r.empty() ? 0.0 : dsum / static_cast<double>(bed.r.size());
+    w_.set_active_zone({{mats_.soil}, cfg.zone.wake_diameters * d, cfg.zone.wake_speed});
+  }
   w_.initialize();
   ledger_.attach(w_);
   res_.dt = w_.dt();
@@ -268,7 +274,13 @@ bool Pull::step() {
       break;
   }
   snapshot_if_due(t);
-  if (t + 1e-12 >= next_sample_ && !sample(t)) return false;
+  if (t + 1e-12 >= next_sample_) {
+    if (cfg_.zone.enabled && nsoil_ > 0) {
+      zone_awake_ += 1.0 - static_cast<double>(w_.asleep_count()) / nsoil_;
+      ++zone_samples_;
+    }
+    if (!sample(t)) return false;
+  }
   checkpoint_if_due(t);
   return true;
 }
@@ -279,6 +291,11 @@ void Pull::finish() {
     out_->finish();
   }
   res_.steps = w_.step_count();
+  if (cfg_.zone.enabled && zone_samples_ > 0)
+    res_.notes.push_back("active zone: " + num(100.0 * zone_awake_ / static_cast<double>(zone_samples_)) +
+                         " % of the soil awake on average over the samples (wake distance " +
+                         num(cfg_.zone.wake_diameters) + " soil diameters, wake speed " +
+                         num(cfg_.zone.wake_speed) + " m/s)");
   res_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   tally_bonds();
   weigh_hanging_load();

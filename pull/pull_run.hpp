@@ -161,6 +161,9 @@ class Pull {
   // Wall clock of the progress lines.
   std::chrono::steady_clock::time_point wall0_, last_say_;
   double t_wall0_ = 0.0;
+  // The active zone's record: the sum over samples of the awake soil fraction, and the sample count.
+  double zone_awake_ = 0.0;
+  long zone_samples_ = 0;
 };
 
 }  // namespace plantdem::pull

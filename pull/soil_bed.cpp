@@ -175,7 +175,13 @@ void add_trough_walls(dem::World& w, const TroughSpec& t, int steel) {
   plane("wall_y1", Vec3(0, t.width, 0), -Vec3::UnitY());
 }
 
-BinConfig paper_bin() { return {}; }
+BinConfig paper_bin() {
+  BinConfig c;
+  // Sleeping soil: in the paper's trough most of the bed never moves (bench/README.md, "Active zone":
+  // the time saved, and the difference it makes against the spread of two beds).
+  c.zone.enabled = true;
+  return c;
+}
 
 BinConfig quick_bin() {
   BinConfig c;

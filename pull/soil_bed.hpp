@@ -71,6 +71,14 @@ struct SettleSpec {
   bool rolling_friction = false;
 };
 
+/// Sleeping soil in the pull (solver/world_zone.cpp): soil spheres that nothing moving can reach are
+/// held until it comes near. Not used while settling.
+struct ZoneSpec {
+  bool enabled = false;
+  double wake_diameters = 3.0;  ///< mean soil diameters: wake distance around the plant, plates, movers
+  double wake_speed = 0.02;     ///< m/s: a soil sphere faster than this is a mover
+};
+
 struct BinConfig {
   std::string name = "paper";     ///< "paper" or "quick"
   TroughSpec trough;
@@ -79,6 +87,7 @@ struct BinConfig {
   double rayleigh_fraction = 0.046;  ///< time step / Rayleigh step of the smallest sphere (paper: 4.6 %)
   /// Pull time step / critical step of the bond network, at most (solver/timestep.hpp).
   double bond_step_fraction = dem::kBondStepFraction;
+  ZoneSpec zone;                     ///< sleeping soil in the pull (off: every sphere integrated)
   std::vector<std::string> scaling;  ///< rules that made this configuration from the paper's
 };
 

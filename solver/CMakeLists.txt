@@ -11,6 +11,7 @@ add_library(plantdem_solver
   world_bonds.cpp
   world_forces.cpp
   world_pairs.cpp
+  world_zone.cpp
   world_state.cpp
 )
 target_include_directories(plantdem_solver PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)

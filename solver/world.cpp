@@ -41,6 +41,19 @@ void World::set_threads(int n) {
   threads_ = n;
 }
 
+void World::set_active_zone(const ActiveZone& zone) {
+  if (initialized_)
+    throw InputError("active_zone", "set after the world was initialised", "set it before initialize()");
+  if (!(zone.wake_distance >= 0.0) || !std::isfinite(zone.wake_distance))
+    throw InputError("active_zone.wake_distance", "is " + num(zone.wake_distance) + " m; allowed range [0, inf)", "");
+  if (!(zone.wake_speed >= 0.0) || !std::isfinite(zone.wake_speed))
+    throw InputError("active_zone.wake_speed", "is " + num(zone.wake_speed) + " m/s; allowed range [0, inf)", "");
+  for (int m : zone.materials)
+    if (m < 0 || m >= table_.material_count())
+      throw InputError("active_zone.materials", "unknown material id " + std::to_string(m), "");
+  settings_.active_zone = zone;
+}
+
 int World::threads() const { return threads_ > 0 ? threads_ : omp_get_max_threads(); }
 
 int World::add_sphere(const SphereDef& s) {
@@ -152,6 +165,10 @@ void World::initialize() {
       throw InputError(where, "materials '" + table_.material(p_.material[bi[k]]).name + "' and '" +
                        table_.material(p_.material[bj[k]]).name + "' have no bond parameters",
                        "add a bond table to their interaction");
+  }
+  if (settings_.active_zone.enabled()) {
+    const ActiveZone zone = settings_.active_zone;
+    set_active_zone(zone);  // the same checks as when it is set later
   }
   if (!(settings_.rayleigh_fraction > 0.0 && settings_.rayleigh_fraction <= 1.0))
     throw InputError("simulation.rayleigh_fraction",
@@ -286,6 +303,7 @@ void World::rebuild_lists() {
   e_wall_.assign(n, 0.0);
   x_build_ = p_.x;
   for (Geometry& g : geoms_) g.moved = Vec3::Zero();
+  update_zone();
 }
 
 std::string World::describe(int i) const {
@@ -337,9 +355,10 @@ void World::check_blow_up() {
 
 void World::kick(double h) {
   const int n = p_.size();
+  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
-    if (p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
+    if (p_.body[i] >= 0 || p_.motion[i] != Motion::free || (asleep && asleep[i])) continue;
     p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
     p_.w[i] += (h * p_.inv_i[i]) * p_.t[i];
   }
@@ -370,9 +389,10 @@ void World::update_members(bool positions) {
 void World::drift() {
   const int n = p_.size();
   const double dt = dt_;
+  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i)
-    if (p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+    if (p_.body[i] < 0 && !(asleep && asleep[i])) p_.x[i] += dt * p_.v[i];
   const int nb = b_.size();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
   for (int b = 0; b < nb; ++b) {
@@ -516,7 +536,7 @@ size_t World::memory_bytes() const {
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
   s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) +
        bytes(e_row_) + bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) +
-       bytes(owner_);
+       bytes(owner_) + bytes(asleep_) + bytes(sleepy_) + bytes(live_) + bytes(lstart_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +

@@ -61,6 +61,15 @@ class BlowUpError : public StageError {
   long step_;
 };
 
+/// Soil that nothing moving can reach sleeps: it is neither integrated nor given forces, and pairs of
+/// two sleeping spheres are not evaluated (see world_zone.cpp for the rule and its limits).
+struct ActiveZone {
+  std::vector<int> materials;  ///< free spheres of these materials may sleep; empty: the zone is off
+  double wake_distance = 0.0;  ///< m, gap: a sleepy sphere this close to a source is awake
+  double wake_speed = 0.0;     ///< m/s: a sleepy sphere faster than this (|v| or r |w|) is a source
+  bool enabled() const { return !materials.empty(); }
+};
+
 struct WorldSettings {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< m/s^2
   double skin = 0.0;               ///< m, Verlet skin; <= 0 picks half the smallest radius
@@ -72,6 +81,8 @@ struct WorldSettings {
   double max_overlap_fraction = 0.5;  ///< non-dimensional: blow-up when an overlap exceeds this x radius
   std::optional<double> bond_formation_time;  ///< s: form bonds where contact radii overlap, once
   bool track_energy = true;        ///< compute the elastic energy in the force pass
+                                   ///< (pairs of two sleeping spheres are not counted)
+  ActiveZone active_zone;          ///< off unless materials are named
 };
 
 struct SphereDef {
@@ -131,6 +142,10 @@ class World {
   /// time, also between steps; the results are the same bits at any count. The global OpenMP state
   /// is never changed. Throws InputError for n < 0.
   void set_threads(int n);
+  /// Sets WorldSettings::active_zone before initialize() (material ids are known only once the
+  /// materials are added). Throws InputError for a negative or non-finite distance or speed, an unknown
+  /// material, or a world already initialised.
+  void set_active_zone(const ActiveZone& zone);
   /// The thread count the parallel loops use now (the setting resolved).
   int threads() const;
 
@@ -188,6 +203,10 @@ class World {
   Energies energies() const;
   BondCounts bond_counts() const;
   int contact_count() const;  ///< sphere-sphere contacts of the last force pass
+  /// Spheres asleep now (WorldSettings::active_zone; 0 when the zone is off).
+  int asleep_count() const;
+  /// Whether particle i is asleep now.
+  bool asleep(int i) const { return !asleep_.empty() && asleep_[static_cast<size_t>(i)] != 0; }
   int bond_count_total() const { return static_cast<int>(bond_i_.size()); }
   /// Forms bonds now between every bondable pair whose contact radii overlap.
   int form_bonds();
@@ -204,12 +223,14 @@ class World {
   /// Checkpoint (solver/world_state.cpp): every dynamic member, binary and versioned, so that a world
   /// built from the same set-up and initialised, then given load_state(), continues bit-identically.
   /// load_state() throws InputError for another version, another set-up or a truncated stream.
-  static constexpr std::uint32_t kStateVersion = 1;
+  static constexpr std::uint32_t kStateVersion = 2;
   void save_state(std::ostream& out) const;
   void load_state(std::istream& in);
 
  private:
   void rebuild_lists();
+  /// The active zone (world_zone.cpp): which sleepy spheres sleep until the next list build.
+  void update_zone();
   /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
   void compute_forces(double dt);
 
@@ -287,6 +308,11 @@ class World {
   std::vector<unsigned char> mixed_;
   std::vector<Vec3> acc_f_, acc_t_;
   std::vector<int> owner_;  // the row (i) of each pair, for the contact loop's flat screen
+  // The active zone: asleep_ per particle (state, set at each list build), and, derived in split_rows,
+  // the pairs with an awake end (live_, ascending) and each row's first entry in it (lstart_).
+  std::vector<unsigned char> asleep_;
+  std::vector<unsigned char> sleepy_;  // per particle: may sleep (material, free, not in a clump)
+  std::vector<int> live_, lstart_;
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 

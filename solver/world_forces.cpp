@@ -106,9 +106,14 @@ void World::compute_forces(double dt) {
 int World::particle_totals(double dt) {
   const int n = p_.size();
   const double damp = settings_.global_damping;
+  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
   int bad = INT_MAX;
 #pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
+    if (asleep && asleep[i]) {  // no force: not integrated (world_zone.cpp)
+      acc_f_[i] = acc_t_[i] = p_.f[i] = p_.t[i] = Vec3::Zero();
+      continue;
+    }
     Vec3 f, t;
     pair_sides(i, f, t);
     e_wall_[i] = wall_contacts(i, dt, f, t, bad);

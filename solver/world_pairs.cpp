@@ -15,21 +15,38 @@ namespace plantdem::dem {
 void World::split_rows(int threads) {
   const int n = p_.size();
   split_threads_ = threads;
+  // With an active zone, the pairs evaluated are the live ones (an end awake), and the rows are split
+  // by their count: lstart_ plays the part of pairs_.start.
+  const bool zone = !asleep_.empty();
+  if (zone) {
+    live_.clear();
+    lstart_.assign(static_cast<size_t>(n) + 1, 0);
+    for (int i = 0; i < n; ++i) {
+      lstart_[static_cast<size_t>(i)] = static_cast<int>(live_.size());
+      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
+        if (!(asleep_[static_cast<size_t>(i)] && asleep_[static_cast<size_t>(pairs_.nbr[k])])) live_.push_back(k);
+    }
+    lstart_[static_cast<size_t>(n)] = static_cast<int>(live_.size());
+  } else {
+    live_.clear();
+    lstart_.clear();
+  }
+  const std::vector<int>& offsets = zone ? lstart_ : pairs_.start;
   split_.assign(threads + 1, n);
   split_[0] = 0;
   // Chunk c starts at the first row whose pairs begin at or after c / threads of all pairs.
-  const long total = pairs_.size();
+  const long total = offsets.empty() ? 0 : offsets.back();
   for (int c = 1; c < threads; ++c) {
     const long target = total * c / threads;
-    split_[c] = static_cast<int>(std::lower_bound(pairs_.start.begin(), pairs_.start.end() - 1, target) -
-                                 pairs_.start.begin());
+    split_[c] = static_cast<int>(std::lower_bound(offsets.begin(), offsets.end() - 1, target) - offsets.begin());
     split_[c] = std::max(split_[c], split_[c - 1]);
   }
   mixed_.assign(n, 0);
   std::vector<int> chunk(n, -1);
   for (int c = 0; c < threads; ++c)
     for (int i = split_[c]; i < split_[c + 1]; ++i)
-      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+      for (int m = offsets[i]; m < offsets[i + 1]; ++m) {
+        const int k = zone ? live_[static_cast<size_t>(m)] : m;
         int& first = chunk[pairs_.nbr[k]];
         if (first < 0)
           first = c;
@@ -117,7 +134,11 @@ int World::pair_forces(double dt) {
     //    (JKR holds one beyond touching). Whether a listed pair touches is close to a coin toss, so a
     //    branch here would be mispredicted about every other pair. active_ still holds the last pass's
     //    flag, which equals hist_[k].active for an unbonded pair; pairs apart keep their history.
-    const int k0 = pairs_.start[split_[c]], k1 = pairs_.start[split_[c + 1]];
+    //    With an active zone the chunk's entries are those of live_ (pairs with an end awake).
+    const bool zone = !asleep_.empty();
+    const int* const live = live_.data();
+    const std::vector<int>& offsets = zone ? lstart_ : pairs_.start;
+    const int k0 = offsets[split_[c]], k1 = offsets[split_[c + 1]];
     unsigned char* const act = active_.data();
     const unsigned char* const bonded = bonded_.data();
     const int* const owner = owner_.data();
@@ -130,7 +151,8 @@ int World::pair_forces(double dt) {
       const int ke = std::min(k1, kb + kTouchBlock);
       int touch[kTouchBlock];
       int nt = 0;
-      for (int k = kb; k < ke; ++k) {
+      for (int e = kb; e < ke; ++e) {
+        const int k = zone ? live[e] : e;
         const int i = owner[k], j = nbr[k];
         const double rsum = r[i] + r[j];
         // Not "d2 < rsum^2": a NaN distance goes on to the contact law, whose force the blow-up check sees.

@@ -294,6 +294,7 @@ void World::state_fields(Self& w, Archive& ar) {
   field("hist", w.hist_);
   field("active", w.active_);
   field("bonded", w.bonded_);
+  field("asleep", w.asleep_);
   ar.field = "slot";
   put_each(ar, w.slot_, [&ar](auto& s) {
     put(ar, s.f);

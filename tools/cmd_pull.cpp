@@ -39,6 +39,7 @@ struct Args {
   bool resume = false;
   double interrupt_at = 0.0;
   int seed = 1;
+  bool no_active_zone = false;
   std::string command;
 };
 
@@ -119,6 +120,7 @@ void run(const Args& a) {
   const std::vector<double> speeds = parse_speeds(a.speeds);
   pull::BinConfig cfg = bin_config(a.sim.quick);
   cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
+  if (a.no_active_zone) cfg.zone.enabled = false;
   const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
   // The plant is neither the summary nor a file of a run folder, and both can be written: before the
   // plant is read, and long before a bed is settled.
@@ -149,6 +151,7 @@ std::string command_line(const Args& a) {
   c << "plantdem pull " << a.plant << " --speed " << a.speeds;
   if (a.clamp.fixed()) c << " --clamp-force " << a.clamp.force;
   if (a.sim.quick) c << " --quick";
+  if (a.no_active_zone) c << " --no-active-zone";
   c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
     << a.snapshot_interval;
   if (a.checkpoint_interval > 0.0) c << " --checkpoint-interval " << a.checkpoint_interval;
@@ -186,6 +189,8 @@ void register_pull(CLI::App& app) {
   cmd->add_option("--interrupt-at", args->interrupt_at, "")->group("");
   add_threads_option(*cmd, args->sim, "Threads in all (0: every core); split among the speeds");
   cmd->add_option("--seed", args->seed, "Seed of the soil bed (radii, lattice jitter)")->default_val(1);
+  cmd->add_flag("--no-active-zone", args->no_active_zone,
+                "Integrate every soil sphere (the paper's trough lets soil that nothing moving can reach sleep)");
   cmd->callback([args]() {
     args->command = command_line(*args);
     run(*args);

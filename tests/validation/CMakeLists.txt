@@ -28,3 +28,5 @@ plantdem_add_test(NAME test_validation_effects LABELS validation SOURCES test_ef
 plantdem_add_test(NAME test_validation_effect_hooks LABELS validation SOURCES test_effect_hooks.cpp LIBS plantdem_pull)
 # A fixed hash of one short pull and its bed (and the same hash after a resume): about 10 s.
 plantdem_add_test(NAME test_validation_pull_hash LABELS validation SOURCES test_pull_hash.cpp LIBS plantdem_pull)
+# Sleeping soil (the active zone): a sleeping sphere as a fixed Hertz target, bits with and without it.
+plantdem_add_test(NAME test_validation_active_zone LABELS validation SOURCES test_active_zone.cpp LIBS plantdem_solver)
