@@ -6,9 +6,11 @@
 // --effect NAME[:PARAM=VALUE,...] (repeatable) switches on an effect of the effects library in every pull.
 // --bond-step-fraction F sets the pull's fraction of the critical bond step (default 0.8).
 // --zone D,V sets the active zone (pull/soil_bed.hpp ZoneSpec): wake distance D soil diameters, wake
-// speed V m/s; --zone off integrates every soil sphere. Default: the configuration's (on in the paper's).
+// speed V m/s; --zone off integrates every soil sphere. --subcycle on|off: bond substeps
+// (BinConfig::subcycle_bonds). Defaults: the configuration's.
 // Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]...
-//                           [--bond-step-fraction F] [--zone D,V] [SPEED...]
+//                           [--bond-step-fraction F] [--zone D,V] [--subcycle on|off]
+//                           [--rayleigh-fraction F] [SPEED...]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -34,6 +36,8 @@ int main(int argc, char** argv) {
   std::vector<EffectSetting> effects;
   std::optional<ZoneSpec> zone_set;
   ZoneSpec zone;
+  int subcycle = -1;
+  double rayleigh_fraction = 0.0;  // --rayleigh-fraction F; 0: the configuration's  // --subcycle on|off; -1: the configuration's
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--paper") paper = true;
@@ -41,6 +45,8 @@ int main(int argc, char** argv) {
     else if (a == "--cache" && k + 1 < argc) cache = argv[++k];
     else if (a == "--bond-step-fraction" && k + 1 < argc) bond_fraction = std::atof(argv[++k]);
     else if (a == "--out" && k + 1 < argc) run = argv[++k];
+    else if (a == "--rayleigh-fraction" && k + 1 < argc) rayleigh_fraction = std::atof(argv[++k]);
+    else if (a == "--subcycle" && k + 1 < argc) subcycle = std::string(argv[++k]) == "on" ? 1 : 0;
     else if (a == "--zone" && k + 1 < argc) {  // --zone D,V: wake distance (soil diameters), wake speed (m/s)
       const std::string z = argv[++k];
       zone.enabled = z != "off";
@@ -66,6 +72,8 @@ int main(int argc, char** argv) {
   BinConfig cfg = paper ? paper_bin() : quick_bin();
   if (bond_fraction > 0.0) cfg.bond_step_fraction = bond_fraction;
   if (zone_set) cfg.zone = *zone_set;
+  if (subcycle >= 0) cfg.subcycle_bonds = subcycle == 1;
+  if (rayleigh_fraction > 0.0) cfg.rayleigh_fraction = rayleigh_fraction;
   auto say = [](const std::string& s) { std::cerr << s << "\n"; };
   const auto t0 = std::chrono::steady_clock::now();
   const SettledBed bed = prepare_bed(plant, cfg, cache, "compact_plant", say, 0);  // threads: OMP_NUM_THREADS
@@ -87,7 +95,9 @@ int main(int argc, char** argv) {
                 static_cast<double>(r.particles_start) * static_cast<double>(r.steps) / r.wall_seconds, r.wall_seconds / sim * 3.0,
                 r.f_l_peak, r.f_c_slip_stop, r.detached ? "yes" : "no");
     for (const std::string& note : r.notes)
-      if (note.rfind("active zone", 0) == 0) std::printf("%s\n", note.c_str());
+      if (note.rfind("active zone", 0) == 0 || note.rfind("bond substeps", 0) == 0 ||
+          note.rfind("neighbour lists", 0) == 0)
+        std::printf("%s\n", note.c_str());
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

@@ -87,8 +87,9 @@ void cfg_text(std::ostream& o, const BinConfig& c) {
     << exact(st.check_interval) << ' ' << exact(st.packing) << ' ' << exact(st.surface_tolerance) << ' '
     << exact(st.shift_speed) << ' ' << st.max_shifts << ' ' << st.rolling_friction << ' '
     << exact(c.rayleigh_fraction) << ' ' << exact(c.bond_step_fraction) << '\n';
-  // Appended only when on, so the keys of pulls without the zone are unchanged.
+  // Appended only when on, so the keys of pulls without them are unchanged.
   if (c.zone.enabled) o << "zone " << exact(c.zone.wake_diameters) << ' ' << exact(c.zone.wake_speed) << '\n';
+  if (c.subcycle_bonds) o << "subcycle_bonds\n";
 }
 
 /// The engine build: SHA-256 of the running executable. The version string alone does not change when

@@ -21,6 +21,7 @@ dem::WorldSettings world_settings(const BinConfig& cfg) {
   dem::WorldSettings ws;
   ws.rayleigh_fraction = cfg.rayleigh_fraction;
   ws.bond_step_fraction = cfg.bond_step_fraction;
+  ws.subcycle_bonds = cfg.subcycle_bonds;
   return ws;
 }
 
@@ -291,6 +292,10 @@ void Pull::finish() {
     out_->finish();
   }
   res_.steps = w_.step_count();
+  if (w_.substeps() > 1)
+    res_.notes.push_back("bond substeps: " + std::to_string(w_.substeps()) + " per step of " + num(w_.dt()) + " s");
+  res_.notes.push_back("neighbour lists built " + std::to_string(w_.rebuild_count()) + " times (skin " +
+                       num(w_.skin() * 1e3) + " mm)");
   if (cfg_.zone.enabled && zone_samples_ > 0)
     res_.notes.push_back("active zone: " + num(100.0 * zone_awake_ / static_cast<double>(zone_samples_)) +
                          " % of the soil awake on average over the samples (wake distance " +

@@ -88,6 +88,10 @@ struct BinConfig {
   /// Pull time step / critical step of the bond network, at most (solver/timestep.hpp).
   double bond_step_fraction = dem::kBondStepFraction;
   ZoneSpec zone;                     ///< sleeping soil in the pull (off: every sphere integrated)
+  /// Bond substeps in the pull (solver/world_subcycle.cpp): the step is the soil's (rayleigh_fraction),
+  /// the bonded plant takes substeps within bond_step_fraction of the critical bond step. Off: the
+  /// smaller of the two steps for everything.
+  bool subcycle_bonds = false;
   std::vector<std::string> scaling;  ///< rules that made this configuration from the paper's
 };
 

@@ -12,6 +12,7 @@ add_library(plantdem_solver
   world_forces.cpp
   world_pairs.cpp
   world_zone.cpp
+  world_subcycle.cpp
   world_state.cpp
 )
 target_include_directories(plantdem_solver PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)

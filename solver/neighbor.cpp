@@ -113,13 +113,70 @@ void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, c
     });
     std::sort(out.nbr.begin() + out.start[i], out.nbr.begin() + out.start[i + 1]);
   }
-  // Transpose: counting sort of pair indices by j, ascending pair index within each j.
+  transpose(out);
+}
+
+void transpose(PairList& out) {
+  const int n = out.rows();
+  // Counting sort of pair indices by j, ascending pair index within each j.
   out.tstart.assign(n + 1, 0);
   for (int j : out.nbr) ++out.tstart[j + 1];
   for (int i = 0; i < n; ++i) out.tstart[i + 1] += out.tstart[i];
   out.tpair.resize(out.nbr.size());
   std::vector<int> fill(out.tstart.begin(), out.tstart.end() - 1);
   for (int k = 0; k < static_cast<int>(out.nbr.size()); ++k) out.tpair[fill[out.nbr[k]]++] = k;
+}
+
+void update_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
+                      double margin, const std::vector<unsigned char>& still, const PairList& old,
+                      PairList& out) {
+  const int n = static_cast<int>(x.size());
+  double rmax = 0.0;
+  for (double v : r) rmax = std::max(rmax, v);
+  CellGrid g;
+  build_grid(x, 2.0 * rmax + margin, g);
+  auto accept = [&](int i, int j) {
+    if (body[i] >= 0 && body[i] == body[j]) return false;
+    const double c = r[i] + r[j] + margin;
+    return (x[i] - x[j]).squaredNorm() < c * c;
+  };
+  // New pairs: every pair with an end that moved, found from that end (from the lower one when both
+  // moved), filed under its lower index.
+  std::vector<std::vector<int>> fresh(static_cast<size_t>(n));
+  for (int a = 0; a < n; ++a) {
+    if (still[static_cast<size_t>(a)]) continue;
+    const Vec3 s = (x[a] - g.origin) / g.cell;
+    const int cx = std::min(static_cast<int>(s.x()), g.nx - 1);
+    const int cy = std::min(static_cast<int>(s.y()), g.ny - 1);
+    const int cz = std::min(static_cast<int>(s.z()), g.nz - 1);
+    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.nz - 1); ++z)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.ny - 1); ++y) {
+        const int row = (z * g.ny + y) * g.nx;
+        const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
+        for (int k = g.start[row + x0]; k < g.start[row + x1 + 1]; ++k) {
+          const int b = g.items[k];
+          if (b == a || (!still[static_cast<size_t>(b)] && b < a) || !accept(a, b)) continue;
+          fresh[static_cast<size_t>(std::min(a, b))].push_back(std::max(a, b));
+        }
+      }
+  }
+  out.start.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    int c = static_cast<int>(fresh[static_cast<size_t>(i)].size());
+    if (still[static_cast<size_t>(i)])
+      for (int k = old.start[i]; k < old.start[i + 1]; ++k) c += still[static_cast<size_t>(old.nbr[k])];
+    out.start[i + 1] = out.start[i] + c;
+  }
+  out.nbr.resize(static_cast<size_t>(out.start[n]));
+  for (int i = 0; i < n; ++i) {
+    int k = out.start[i];
+    if (still[static_cast<size_t>(i)])
+      for (int o = old.start[i]; o < old.start[i + 1]; ++o)
+        if (still[static_cast<size_t>(old.nbr[o])]) out.nbr[static_cast<size_t>(k++)] = old.nbr[o];
+    for (int j : fresh[static_cast<size_t>(i)]) out.nbr[static_cast<size_t>(k++)] = j;
+    std::sort(out.nbr.begin() + out.start[i], out.nbr.begin() + out.start[i + 1]);
+  }
+  transpose(out);
 }
 
 }  // namespace plantdem::dem

@@ -48,4 +48,15 @@ struct PairList {
 void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
                      double margin, PairList& out, int threads = 0);
 
+/// The same list as build_half_list, made from the last one when most particles have not moved since:
+/// `still[i]` says particle i is where it was when `old` was built. Pairs of two still particles are
+/// copied from `old`; only the particles that moved are searched. The result is the list a full build
+/// would give (tests/validation/test_active_zone.cpp).
+void update_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, const std::vector<int>& body,
+                      double margin, const std::vector<unsigned char>& still, const PairList& old,
+                      PairList& out);
+
+/// The transposed index (tstart, tpair) of a list whose rows (start, nbr) are set.
+void transpose(PairList& list);
+
 }  // namespace plantdem::dem

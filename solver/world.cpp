@@ -215,25 +215,51 @@ void World::initialize() {
                            " s of the smallest particle",
                        "use a smaller step (the paper used 4.6 % of it) or set force_time_step = true");
     dt_ = settings_.time_step;
+    set_substeps();
     check_bond_step("simulation.time_step");
+  } else if (settings_.subcycle_bonds) {
+    dt_ = settings_.rayleigh_fraction * rayleigh_;
   } else {
     dt_ = std::min(settings_.rayleigh_fraction * rayleigh_, settings_.bond_step_fraction * bond_step_);
   }
+  set_substeps();
   skin_ = settings_.skin > 0.0 ? settings_.skin : 0.5 * rmin;
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   margin_ = skin_ + table_.max_jkr_reach(rmax);
   for (Geometry& g : geoms_) g.velocity = profile_velocity(g.def.velocity_profile, 0.0);
   initialized_ = true;
+  mark_fast();
   rebuild_lists();
   compute_forces(0.0);  // forces of the initial state: no history increment
+  if (substeps_ > 1) {
+    bond_forces(0.0);
+    fast_totals();
+  }
+}
+
+void World::set_substeps() {
+  substeps_ = 1;
+  if (settings_.subcycle_bonds && bond_step_ < 1e299) {
+    const double sub = settings_.bond_step_fraction * bond_step_;
+    substeps_ = std::max(1, static_cast<int>(std::ceil(dt_ / sub * (1.0 - 1e-12))));
+  }
 }
 
 void World::rebuild_lists() {
   const int n = p_.size();
   ++rebuilds_;
   PairList fresh;
-  build_half_list(p_.x, p_.r, p_.body, margin_, fresh, threads());
+  if (!asleep_.empty() && pairs_.rows() == n) {
+    // Sleeping spheres have not moved since the last build: their pairs with each other are kept,
+    // and only around the others is the grid searched.
+    std::vector<unsigned char> still(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i)
+      still[static_cast<size_t>(i)] = asleep_[static_cast<size_t>(i)] && p_.x[i] == x_build_[static_cast<size_t>(i)];
+    update_half_list(p_.x, p_.r, p_.body, margin_, still, pairs_, fresh);
+  } else {
+    build_half_list(p_.x, p_.r, p_.body, margin_, fresh, threads());
+  }
   std::vector<ContactHistory> hist(fresh.size());
   std::vector<unsigned char> bonded(fresh.size(), 0);
   // Carry contact histories over: both rows are sorted by j, so a merge finds the survivors.
@@ -370,20 +396,30 @@ void World::kick(double h) {
   }
 }
 
+void World::drift_body(Bodies& b, int k, double dt) {
+  b.x[k] += dt * b.v[k];
+  const Mat3 rot = b.q[k].toRotationMatrix();
+  Vec3 lb = rot.transpose() * b.l[k];
+  free_rotation_step(dt, b.inertia[k], b.q[k], lb);
+  b.l[k] = b.q[k].toRotationMatrix() * lb;
+}
+
+void World::place_members(const Bodies& b, int k, bool positions, Particles& p) {
+  const Mat3 rot = b.q[k].toRotationMatrix();
+  const Vec3 om = rot * (rot.transpose() * b.l[k]).cwiseQuotient(b.inertia[k]);
+  for (int m = b.member_start[k]; m < b.member_start[k + 1]; ++m) {
+    const int i = b.members[m];
+    const Vec3 arm = rot * b.member_offset[m];
+    if (positions) p.x[i] = b.x[k] + arm;
+    p.v[i] = b.v[k] + om.cross(arm);
+    p.w[i] = om;
+  }
+}
+
 void World::update_members(bool positions) {
   const int nb = b_.size();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
-  for (int b = 0; b < nb; ++b) {
-    const Mat3 rot = b_.q[b].toRotationMatrix();
-    const Vec3 om = rot * (rot.transpose() * b_.l[b]).cwiseQuotient(b_.inertia[b]);
-    for (int k = b_.member_start[b]; k < b_.member_start[b + 1]; ++k) {
-      const int i = b_.members[k];
-      const Vec3 arm = rot * b_.member_offset[k];
-      if (positions) p_.x[i] = b_.x[b] + arm;
-      p_.v[i] = b_.v[b] + om.cross(arm);
-      p_.w[i] = om;
-    }
-  }
+  for (int b = 0; b < nb; ++b) place_members(b_, b, positions, p_);
 }
 
 void World::drift() {
@@ -395,19 +431,11 @@ void World::drift() {
     if (p_.body[i] < 0 && !(asleep && asleep[i])) p_.x[i] += dt * p_.v[i];
   const int nb = b_.size();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
-  for (int b = 0; b < nb; ++b) {
-    b_.x[b] += dt * b_.v[b];
-    const Mat3 rot = b_.q[b].toRotationMatrix();
-    Vec3 lb = rot.transpose() * b_.l[b];
-    free_rotation_step(dt, b_.inertia[b], b_.q[b], lb);
-    b_.l[b] = b_.q[b].toRotationMatrix() * lb;
-  }
+  for (int b = 0; b < nb; ++b) drift_body(b_, b, dt);
   update_members(true);
 }
 
-void World::step() {
-  if (!initialized_) initialize();
-  const double h = 0.5 * dt_;
+void World::move_geometries() {
   // Geometries: prescribed velocity plus the servo's correction from the last force pass.
   for (Geometry& g : geoms_) {
     Vec3 vel = profile_velocity(g.def.velocity_profile, time_);
@@ -422,8 +450,22 @@ void World::step() {
     g.position += dt_ * vel;
     g.moved += dt_ * vel;
   }
-  kick(h);
+}
+
+void World::step() {
+  if (!initialized_) initialize();
+  if (substeps_ > 1) {
+    step_subcycled();
+    return;
+  }
+  move_geometries();
+  kick(0.5 * dt_);
   drift();
+  finish_step();
+}
+
+void World::finish_step() {
+  const double h = 0.5 * dt_;
   if (settings_.bond_formation_time && !bonds_formed_ && time_ + dt_ >= *settings_.bond_formation_time) form_bonds();
   // Verlet criterion: rebuild when a sphere or a geometry has moved more than half the skin.
   const int n = p_.size();

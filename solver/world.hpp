@@ -83,6 +83,10 @@ struct WorldSettings {
   bool track_energy = true;        ///< compute the elastic energy in the force pass
                                    ///< (pairs of two sleeping spheres are not counted)
   ActiveZone active_zone;          ///< off unless materials are named
+  /// Multiple time stepping (world_subcycle.cpp): the bonds and the bodies they join take substeps of
+  /// at most bond_step_fraction x the critical bond step within each step, which the contacts set
+  /// (rayleigh_fraction x the Rayleigh step, or time_step). Off: one step for everything.
+  bool subcycle_bonds = false;
 };
 
 struct SphereDef {
@@ -160,6 +164,8 @@ class World {
   double time() const { return time_; }
   long step_count() const { return steps_; }
   double dt() const { return dt_; }
+  /// Bond substeps per step (1 unless WorldSettings::subcycle_bonds and the bonds need a smaller step).
+  int substeps() const { return substeps_; }
   double rayleigh_step() const { return rayleigh_; }
   /// Critical step of the intact bonds, s (1e300 without bonds): 2 / omega_max of the bond network
   /// (power-iteration estimate, solver/timestep.hpp).
@@ -168,6 +174,9 @@ class World {
   int bond_step_bond() const { return bond_step_bond_; }
   int bond_step_particle() const { return bond_step_particle_; }
   double skin() const { return skin_; }
+  /// The neighbour list's reach beyond touching (skin plus any cohesive reach), m, and the list itself.
+  double list_margin() const { return margin_; }
+  const PairList& pair_list() const { return pairs_; }
   long rebuild_count() const { return rebuilds_; }
   const WorldSettings& settings() const { return settings_; }
 
@@ -262,6 +271,27 @@ class World {
 
   void kick(double h);
   void drift();
+  /// The geometries' motion over one step (prescribed velocity plus the servo's correction).
+  void move_geometries();
+  /// After the drift: bond formation, the list check, the clock, the forces, the closing half kick.
+  void finish_step();
+  /// substeps_ from dt_ and the bond step (1 unless subcycling and the bonds need it).
+  void set_substeps();
+  // Multiple time stepping (world_subcycle.cpp).
+  /// One step: slow half kick, substeps of the bonded bodies under their bond loads, the drift of the
+  /// rest, the slow forces, slow half kick.
+  void step_subcycled();
+  /// The particles and clumps the bonds join (fast_, fast_body_), set from the bonds.
+  void mark_fast();
+  /// The bond loads of the fast particles and clumps into fb_, tb_ / bfb_, btb_.
+  void fast_totals();
+  /// A clump's drift: centre of mass and the symplectic free rotation (solver/rigid_body.hpp).
+  static void drift_body(Bodies& b, int k, double dt);
+  /// A clump's members: positions (when asked) and velocities from the body's state.
+  static void place_members(const Bodies& b, int k, bool positions, Particles& p);
+  void kick_fast(double h);
+  void drift_fast(double dt);
+  void drift_slow();
   void update_members(bool positions);
   void check_blow_up();
   std::string describe(int i) const;
@@ -313,6 +343,11 @@ class World {
   std::vector<unsigned char> asleep_;
   std::vector<unsigned char> sleepy_;  // per particle: may sleep (material, free, not in a clump)
   std::vector<int> live_, lstart_;
+  // Multiple time stepping: the substep count, which particles and clumps are bonded (fast), and their
+  // bond loads (particles: fb_, tb_; clumps: bfb_, btb_), kept apart from the slow forces in p_.f, b_.f.
+  int substeps_ = 1;
+  std::vector<unsigned char> fast_, fast_body_;
+  std::vector<Vec3> fb_, tb_, bfb_, btb_;
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 

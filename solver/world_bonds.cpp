@@ -47,6 +47,10 @@ int World::form_bonds() {
     }
   bonds_formed_ = true;
   update_bond_step();
+  if (initialized_ && settings_.subcycle_bonds) {
+    set_substeps();
+    mark_fast();  // new bonds start unloaded: no bond load is lost
+  }
   if (initialized_) check_bond_step("simulation.bond_formation_time");
   return formed;
 }
@@ -134,7 +138,7 @@ void World::update_bond_step() {
 }
 
 void World::check_bond_step(const std::string& where) const {
-  if (dt_ <= bond_step_ || settings_.force_time_step) return;
+  if (dt_ / substeps_ <= bond_step_ || settings_.force_time_step) return;
   const int b = bond_step_bond_, i = bond_step_particle_;
   const int other = bond_i_[static_cast<size_t>(b)] == i ? bond_j_[static_cast<size_t>(b)]
                                                          : bond_i_[static_cast<size_t>(b)];

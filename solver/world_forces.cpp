@@ -15,7 +15,7 @@ namespace plantdem::dem {
 
 void World::compute_forces(double dt) {
   int bad = pair_forces(dt);
-  bond_forces(dt);
+  if (substeps_ == 1) bond_forces(dt);  // subcycled: the substeps evaluate the bonds (world_subcycle.cpp)
   bad = std::min(bad, particle_totals(dt));
   clump_forces();
   sensor_forces();
@@ -107,6 +107,7 @@ int World::particle_totals(double dt) {
   const int n = p_.size();
   const double damp = settings_.global_damping;
   const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
+  const int subcycled = substeps_ > 1 ? 1 : 0;  // the bond loads are kept apart (fast_totals)
   int bad = INT_MAX;
 #pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
@@ -117,7 +118,7 @@ int World::particle_totals(double dt) {
     Vec3 f, t;
     pair_sides(i, f, t);
     e_wall_[i] = wall_contacts(i, dt, f, t, bad);
-    bond_loads(i, f, t);
+    if (subcycled == 0) bond_loads(i, f, t);
     f += p_.f_ext[i];
     if (p_.body[i] < 0) {
       f += p_.m[i] * gravity_;
@@ -131,6 +132,29 @@ int World::particle_totals(double dt) {
     p_.t[i] = t;
   }
   return bad;
+}
+
+void World::fast_totals() {
+  const int n = p_.size();
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    if (!fast_[static_cast<size_t>(i)]) continue;
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    bond_loads(i, f, t);
+    fb_[static_cast<size_t>(i)] = f;
+    tb_[static_cast<size_t>(i)] = t;
+  }
+  for (int b = 0; b < b_.size(); ++b) {
+    if (!fast_body_[static_cast<size_t>(b)]) continue;
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (int k = b_.member_start[b]; k < b_.member_start[b + 1]; ++k) {
+      const int i = b_.members[k];
+      f += fb_[static_cast<size_t>(i)];
+      t += (p_.x[i] - b_.x[b]).cross(fb_[static_cast<size_t>(i)]) + tb_[static_cast<size_t>(i)];
+    }
+    bfb_[static_cast<size_t>(b)] = f;
+    btb_[static_cast<size_t>(b)] = t;
+  }
 }
 
 void World::clump_forces() {

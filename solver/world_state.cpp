@@ -326,6 +326,10 @@ void World::state_fields(Self& w, Archive& ar) {
   field("pbond", w.pbond_);
   field("partners", w.partners_);
   field("bonds_formed", w.bonds_formed_);
+  field("fb", w.fb_);
+  field("tb", w.tb_);
+  field("bfb", w.bfb_);
+  field("btb", w.btb_);
 }
 
 void World::save_state(std::ostream& out) const {

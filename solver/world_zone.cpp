@@ -1,12 +1,12 @@
 // The active zone: sleeping soil (WorldSettings::active_zone).
 //
-// Rule. At every list build, each sphere that may sleep (a free sphere, not in a clump, of a named
-// material) is asleep until the next build unless it is within wake_distance (surface to surface) of a
-// source: a sphere that may not sleep (the plant, a clump, a prescribed sphere), a sleepy sphere moving
-// faster than wake_speed (|v| or r |w|), or a geometry that moves (a servo, a velocity profile, or a
-// velocity now). A sleeping sphere is not integrated, is given no force, and its pairs with other
-// sleeping spheres are not evaluated; an awake sphere feels a sleeping one as it lies, so to it the
-// sleeping bed is a fixed wall. Its velocity, its contact histories and its wall contacts are kept as
+// Rule. At every list build, each sphere that may sleep (a free sphere of a named material, not in a
+// clump and bonded to nothing when the zone is first set) is asleep until the next build unless it is
+// within wake_distance (surface to surface) of a source: a sphere that may not sleep (the plant, a
+// clump, a prescribed sphere), a sleepy sphere moving faster than wake_speed (|v| or r |w|), or a
+// geometry that moves (a servo, a velocity profile, or a velocity now). A sleeping sphere is not
+// integrated, is given no force, and its pairs with other sleeping spheres are not evaluated; an awake
+// sphere feels a sleeping one as it lies, so to it the sleeping bed is a fixed wall. Its velocity, its contact histories and its wall contacts are kept as
 // they were, and it carries on from them when it wakes. Sensors still sum a sleeping sphere's wall
 // forces as they were when it fell asleep.
 //
@@ -48,7 +48,7 @@ void World::update_zone() {
     sleepy_.assign(static_cast<size_t>(n), 0);
     for (int i = 0; i < n; ++i)
       sleepy_[static_cast<size_t>(i)] =
-          p_.body[i] < 0 && p_.motion[i] == Motion::free &&
+          p_.body[i] < 0 && p_.motion[i] == Motion::free && partners_[static_cast<size_t>(i)].empty() &&
           std::find(z.materials.begin(), z.materials.end(), p_.material[i]) != z.materials.end();
   }
   const double v2 = z.wake_speed * z.wake_speed;

@@ -30,3 +30,5 @@ plantdem_add_test(NAME test_validation_effect_hooks LABELS validation SOURCES te
 plantdem_add_test(NAME test_validation_pull_hash LABELS validation SOURCES test_pull_hash.cpp LIBS plantdem_pull)
 # Sleeping soil (the active zone): a sleeping sphere as a fixed Hertz target, bits with and without it.
 plantdem_add_test(NAME test_validation_active_zone LABELS validation SOURCES test_active_zone.cpp LIBS plantdem_solver)
+# Multiple time stepping of the bonds: the Verlet frequency of the substep, agreement with single steps.
+plantdem_add_test(NAME test_validation_subcycle LABELS validation SOURCES test_subcycle.cpp LIBS plantdem_solver)

@@ -6,6 +6,7 @@
 //  - With nothing asleep the zone changes no bit (the same state hash as a world without it).
 //  - With some asleep, the state hash is the same at 1 and 2 threads, and a checkpoint continues
 //    bit-identically.
+//  - The neighbour list built around the awake spheres is the list a full search gives.
 //  - Spheres near a moving geometry wake, spheres far from it sleep: the rule holds at every step up to
 //    the half skin a geometry may move between two list builds.
 #include <gtest/gtest.h>
@@ -163,6 +164,32 @@ TEST(ActiveZone, SameBitsAtAnyThreadCountAndAfterACheckpoint) {
   EXPECT_EQ(b.asleep_count(), asleep1);
   b.run_steps(4000);
   EXPECT_EQ(b.state_hash(), h1);
+}
+
+TEST(ActiveZone, ListBuiltAroundTheAwakeEqualsAFullBuild) {
+  // After each list build the world's list (sleeping pairs kept, the rest searched) must be the list a
+  // full search of the same positions gives, pair for pair.
+  World w(zone_settings(TwoMaterials{0, 1}, 0.008, 0.05));
+  const TwoMaterials m = add_materials(w, 0.5);
+  add_bed(w, m, 10, 7);
+  w.initialize();
+  long builds = w.rebuild_count();
+  int compared = 0, asleep_seen = 0;
+  while (compared < 8 && w.step_count() < 40000) {
+    w.step();
+    if (w.rebuild_count() == builds) continue;
+    builds = w.rebuild_count();
+    const Particles& p = w.particles();
+    PairList full;
+    build_half_list(p.x, p.r, p.body, w.list_margin(), full, 1);
+    ASSERT_EQ(w.pair_list().start, full.start) << "build " << builds;
+    ASSERT_EQ(w.pair_list().nbr, full.nbr) << "build " << builds;
+    ASSERT_EQ(w.pair_list().tpair, full.tpair) << "build " << builds;
+    asleep_seen = std::max(asleep_seen, w.asleep_count());
+    ++compared;
+  }
+  EXPECT_GE(compared, 8);
+  EXPECT_GT(asleep_seen, 0);  // the kept pairs were used
 }
 
 TEST(ActiveZone, SpheresWakeNearAMovingGeometryOnly) {

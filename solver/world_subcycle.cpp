@@ -1,0 +1,101 @@
+// Multiple time stepping for bonded bodies (WorldSettings::subcycle_bonds).
+//
+// Rule (the impulse form of r-RESPA: Tuckerman, Berne & Martyna 1992). The forces split in two: the
+// bonds (fast: their stiffest mode sets a step of a few microseconds) and everything else (slow:
+// contacts, walls, gravity, loads; their step is the contacts' Rayleigh step). Each step dt is
+//   slow half kick (dt / 2) of everything;
+//   n substeps of dt / n, for the particles and clumps the bonds join only: a half kick by their bond
+//   loads, a drift, the bond loads again, a half kick;
+//   the drift of everything else by dt;
+//   the slow forces at the new positions, and the slow half kick.
+// n is the smallest count that keeps dt / n within bond_step_fraction of the critical bond step. Each
+// half of the splitting is a symplectic Verlet step, so the scheme is time-reversible and symplectic; its
+// error is that of Verlet at dt for the slow forces and at dt / n for the bonds.
+//
+// What it gives up: the contacts of a bonded body are felt once per step, as impulses. When the step
+// approaches half a period of a bond mode that the contacts drive, the impulses can pump it (MTS
+// resonance); the contacts' Rayleigh step is far from it here, and tests/validation/test_subcycle.cpp
+// measures the result against a run without substeps. Particle forces (Particles::f) hold the slow
+// forces only; the bond loads are kept apart.
+#include <algorithm>
+#include <cmath>
+
+#include "solver/world.hpp"
+
+namespace plantdem::dem {
+
+void World::mark_fast() {
+  const int n = p_.size();
+  fast_.assign(static_cast<size_t>(n), 0);
+  fast_body_.assign(static_cast<size_t>(b_.size()), 0);
+  for (size_t k = 0; k < bond_i_.size(); ++k)
+    for (int i : {bond_i_[k], bond_j_[k]}) {
+      fast_[static_cast<size_t>(i)] = 1;
+      if (p_.body[i] >= 0) fast_body_[static_cast<size_t>(p_.body[i])] = 1;
+    }
+  // Every member of a bonded clump moves with it.
+  for (int i = 0; i < n; ++i)
+    if (p_.body[i] >= 0 && fast_body_[static_cast<size_t>(p_.body[i])]) fast_[static_cast<size_t>(i)] = 1;
+  fb_.assign(static_cast<size_t>(n), Vec3::Zero());
+  tb_.assign(static_cast<size_t>(n), Vec3::Zero());
+  bfb_.assign(static_cast<size_t>(b_.size()), Vec3::Zero());
+  btb_.assign(static_cast<size_t>(b_.size()), Vec3::Zero());
+}
+
+void World::kick_fast(double h) {
+  const int n = p_.size();
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    if (!fast_[static_cast<size_t>(i)] || p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
+    p_.v[i] += (h * p_.inv_m[i]) * fb_[static_cast<size_t>(i)];
+    p_.w[i] += (h * p_.inv_i[i]) * tb_[static_cast<size_t>(i)];
+  }
+  for (int b = 0; b < b_.size(); ++b) {
+    if (!fast_body_[static_cast<size_t>(b)]) continue;
+    b_.v[b] += (h / b_.m[b]) * bfb_[static_cast<size_t>(b)];
+    b_.l[b] += h * btb_[static_cast<size_t>(b)];
+  }
+}
+
+void World::drift_fast(double dt) {
+  const int n = p_.size();
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i)
+    if (fast_[static_cast<size_t>(i)] && p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+  for (int b = 0; b < b_.size(); ++b)
+    if (fast_body_[static_cast<size_t>(b)]) {
+      drift_body(b_, b, dt);
+      place_members(b_, b, true, p_);
+    }
+}
+
+void World::drift_slow() {
+  const int n = p_.size();
+  const double dt = dt_;
+  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
+#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i)
+    if (!fast_[static_cast<size_t>(i)] && p_.body[i] < 0 && !(asleep && asleep[i])) p_.x[i] += dt * p_.v[i];
+  for (int b = 0; b < b_.size(); ++b)
+    if (!fast_body_[static_cast<size_t>(b)]) drift_body(b_, b, dt);
+  update_members(true);
+}
+
+void World::step_subcycled() {
+  const double h = 0.5 * dt_;
+  move_geometries();
+  kick(h);
+  update_members(false);
+  const double ds = dt_ / substeps_;
+  for (int s = 0; s < substeps_; ++s) {
+    kick_fast(0.5 * ds);
+    drift_fast(ds);
+    bond_forces(ds);
+    fast_totals();
+    kick_fast(0.5 * ds);
+  }
+  drift_slow();
+  finish_step();
+}
+
+}  // namespace plantdem::dem
