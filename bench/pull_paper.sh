@@ -29,16 +29,21 @@ fi
 run="$work/pull_v$SPEED"
 rm -rf "$run"
 t0=$(date +%s.%N)
+# A pull that ends without the plant out exits 3 with its outputs written: reported, not fatal here.
+rc=0
 OMP_NUM_THREADS=$THREADS /usr/bin/time -f "peak_rss_kB = %M" -o "$work/time.txt" \
-  "$exe" pull "$work/paper.h5" --speed "$SPEED" --threads "$THREADS" --bed-cache "$cache" -o "$run" "$@" 2>"$work/pull.log"
+  "$exe" pull "$work/paper.h5" --speed "$SPEED" --threads "$THREADS" --bed-cache "$cache" -o "$run" "$@" \
+  2>"$work/pull.log" || rc=$?
 t1=$(date +%s.%N)
+[ -f "$run/summary.json" ] || { echo "the pull wrote no summary (exit $rc): see $work/pull.log" >&2; exit 1; }
+echo "pull_exit = $rc (3: the plant was not out within the time limit)"
 python3 - "$run/summary.json" "$t0" "$t1" "$work/time.txt" <<'EOF'
 import json, sys
 s = json.load(open(sys.argv[1]))
 wall = float(sys.argv[3]) - float(sys.argv[2])
 bed = s["soil_bed"]
 settle = 0.0 if bed["from_cache"] else bed["settle_wall_s"]
-rss = open(sys.argv[4]).read().split("=")[-1].strip()
+rss = [l for l in open(sys.argv[4]) if l.startswith("peak_rss_kB")][0].split("=")[-1].strip()
 n = s["particles"]["start"]
 print("| plant | speed m/s | clamp | particles | dt s | steps | simulated s | pull wall s | F_C N | F_L peak N | out | peak memory |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")

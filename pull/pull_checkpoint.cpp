@@ -28,7 +28,7 @@ namespace {
 
 constexpr char kPullCheckpointMagic[8] = {'P', 'D', 'P', 'U', 'L', 'L', 'C', 'K'};
 // 2: the ledger keeps flags only; 3: the effects' identity after the header, their hook state after the
-// world; 4: the active zone's record.
+// world; 4: the active zone's record and the time limit.
 constexpr std::uint32_t kPullCheckpointVersion = 4;
 
 std::string num(double v) { return support::format_number("%.4g", v); }
@@ -63,6 +63,7 @@ void Pull::protocol_state(Raw& io_raw, Vec& io_vec) {
   io_raw(acc_.n);
   io_raw(zone_awake_);
   io_raw(zone_samples_);
+  io_raw(max_time_);  // set again at the rise
   io_raw(next_sample_);
   io_raw(next_snapshot_);
   io_raw(last_snapshot_step_);

@@ -82,8 +82,12 @@ Pull::Pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, cons
 
   depth_ = -lowest_underground(plant) + spec.clearance;
   t_approach_ = ps_.gap / spec.clamp_speed;
-  max_time_ =
-      spec.max_time > 0.0 ? spec.max_time : t_approach_ + 1.0 + 3.0 * depth_ / spec.speed + spec.hang_time;
+  // The derived time limit comes in two parts: the approach and the clamp, which may close the plates
+  // over half the section (a soft bundle squeezes far before it holds a set force), plus a second; then,
+  // from the rise on (start_rise), a second of clamping while rising, three times the depth at the
+  // pull speed, and the hang.
+  max_time_ = spec.max_time > 0.0 ? spec.max_time
+                                  : t_approach_ + 0.5 * (site_.xmax - site_.xmin) / spec.clamp_speed + 1.0;
   set_up_slip_window();
   next_sample_ = spec.sample_interval;
   snapshots_ = !spec.run_dir.empty() && spec.snapshot_interval > 0.0;
@@ -471,6 +475,7 @@ void Pull::approach(double t, const Vec3& fl, const Vec3& fr, double f_c) {
 // phase), in fixed_force mode they hold the set force. The slip-ratio window starts afresh.
 void Pull::start_rise(double t) {
   res_.t_pull_start = t;
+  if (spec_.max_time <= 0.0) max_time_ = t + 1.0 + 3.0 * depth_ / spec_.speed + spec_.hang_time;
   phase_ = spec_.mode == ClampMode::until_no_slip ? Phase::slip : Phase::pulling;
   if (spec_.mode == ClampMode::fixed_force) res_.f_c_slip_stop = spec_.clamp_force;
   set_plates(spec_.mode == ClampMode::until_no_slip ? spec_.clamp_speed : 0.0, spec_.speed);

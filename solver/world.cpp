@@ -234,7 +234,8 @@ void World::initialize() {
   compute_forces(0.0);  // forces of the initial state: no history increment
   if (substeps_ > 1) {
     bond_forces(0.0);
-    fast_totals();
+    fast_totals(0.0);
+    sensor_forces();  // with the fast particles' wall forces
   }
 }
 
@@ -435,7 +436,7 @@ void World::drift() {
   update_members(true);
 }
 
-void World::move_geometries() {
+void World::move_geometries(double dt) {
   // Geometries: prescribed velocity plus the servo's correction from the last force pass.
   for (Geometry& g : geoms_) {
     Vec3 vel = profile_velocity(g.def.velocity_profile, time_);
@@ -447,8 +448,8 @@ void World::move_geometries() {
       vel += speed * s.direction;
     }
     g.velocity = vel;
-    g.position += dt_ * vel;
-    g.moved += dt_ * vel;
+    g.position += dt * vel;
+    g.moved += dt * vel;
   }
 }
 
@@ -458,7 +459,7 @@ void World::step() {
     step_subcycled();
     return;
   }
-  move_geometries();
+  move_geometries(dt_);
   kick(0.5 * dt_);
   drift();
   finish_step();

@@ -271,8 +271,8 @@ class World {
 
   void kick(double h);
   void drift();
-  /// The geometries' motion over one step (prescribed velocity plus the servo's correction).
-  void move_geometries();
+  /// The geometries' motion over dt (prescribed velocity at the step's start plus the servo's correction).
+  void move_geometries(double dt);
   /// After the drift: bond formation, the list check, the clock, the forces, the closing half kick.
   void finish_step();
   /// substeps_ from dt_ and the bond step (1 unless subcycling and the bonds need it).
@@ -283,8 +283,9 @@ class World {
   void step_subcycled();
   /// The particles and clumps the bonds join (fast_, fast_body_), set from the bonds.
   void mark_fast();
-  /// The bond loads of the fast particles and clumps into fb_, tb_ / bfb_, btb_.
-  void fast_totals();
+  /// The fast loads (bonds, and the wall contacts of the bonded particles, over the substep ds) of the
+  /// fast particles and clumps into fb_, tb_ / bfb_, btb_; returns the lowest unphysical particle.
+  int fast_totals(double ds);
   /// A clump's drift: centre of mass and the symplectic free rotation (solver/rigid_body.hpp).
   static void drift_body(Bodies& b, int k, double dt);
   /// A clump's members: positions (when asked) and velocities from the body's state.

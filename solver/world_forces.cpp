@@ -117,7 +117,9 @@ int World::particle_totals(double dt) {
     }
     Vec3 f, t;
     pair_sides(i, f, t);
-    e_wall_[i] = wall_contacts(i, dt, f, t, bad);
+    // Subcycled, a bonded particle's bonds and walls are its fast loads (fast_totals).
+    const bool fast = subcycled && fast_[static_cast<size_t>(i)];
+    if (!fast) e_wall_[i] = wall_contacts(i, dt, f, t, bad);
     if (subcycled == 0) bond_loads(i, f, t);
     f += p_.f_ext[i];
     if (p_.body[i] < 0) {
@@ -134,12 +136,14 @@ int World::particle_totals(double dt) {
   return bad;
 }
 
-void World::fast_totals() {
+int World::fast_totals(double ds) {
   const int n = p_.size();
-#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
+  int bad = INT_MAX;
+#pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     if (!fast_[static_cast<size_t>(i)]) continue;
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    e_wall_[i] = wall_contacts(i, ds, f, t, bad);
     bond_loads(i, f, t);
     fb_[static_cast<size_t>(i)] = f;
     tb_[static_cast<size_t>(i)] = t;
@@ -155,6 +159,7 @@ void World::fast_totals() {
     bfb_[static_cast<size_t>(b)] = f;
     btb_[static_cast<size_t>(b)] = t;
   }
+  return bad;
 }
 
 void World::clump_forces() {

@@ -1,11 +1,13 @@
 // Multiple time stepping for bonded bodies (WorldSettings::subcycle_bonds).
 //
-// Rule (the impulse form of r-RESPA: Tuckerman, Berne & Martyna 1992). The forces split in two: the
-// bonds (fast: their stiffest mode sets a step of a few microseconds) and everything else (slow:
-// contacts, walls, gravity, loads; their step is the contacts' Rayleigh step). Each step dt is
+// Rule (the impulse form of r-RESPA: Tuckerman, Berne & Martyna 1992). The forces split in two: fast,
+// the bonds (their stiffest mode sets a step of a few microseconds) and the wall and plate contacts of
+// the particles they join (a plate clamping a bonded stem loads it as stiffly as its bonds); slow,
+// everything else (sphere contacts, gravity, loads; their step is the contacts' Rayleigh step). Each
+// step dt is
 //   slow half kick (dt / 2) of everything;
-//   n substeps of dt / n, for the particles and clumps the bonds join only: a half kick by their bond
-//   loads, a drift, the bond loads again, a half kick;
+//   n substeps of dt / n, for the particles and clumps the bonds join only, with the geometries moving
+//   by a substep each: a half kick by their fast loads, a drift, the fast loads again, a half kick;
 //   the drift of everything else by dt;
 //   the slow forces at the new positions, and the slow half kick.
 // n is the smallest count that keeps dt / n within bond_step_fraction of the critical bond step. Each
@@ -16,8 +18,9 @@
 // approaches half a period of a bond mode that the contacts drive, the impulses can pump it (MTS
 // resonance); the contacts' Rayleigh step is far from it here, and tests/validation/test_subcycle.cpp
 // measures the result against a run without substeps. Particle forces (Particles::f) hold the slow
-// forces only; the bond loads are kept apart.
+// forces only; the fast loads are kept apart.
 #include <algorithm>
+#include <climits>
 #include <cmath>
 
 #include "solver/world.hpp"
@@ -83,19 +86,24 @@ void World::drift_slow() {
 
 void World::step_subcycled() {
   const double h = 0.5 * dt_;
-  move_geometries();
   kick(h);
   update_members(false);
   const double ds = dt_ / substeps_;
+  int bad = INT_MAX;
   for (int s = 0; s < substeps_; ++s) {
+    move_geometries(ds);
     kick_fast(0.5 * ds);
     drift_fast(ds);
     bond_forces(ds);
-    fast_totals();
+    bad = std::min(bad, fast_totals(ds));
     kick_fast(0.5 * ds);
   }
   drift_slow();
   finish_step();
+  if (bad != INT_MAX) {
+    bad_particle_ = bad;
+    check_blow_up();
+  }
 }
 
 }  // namespace plantdem::dem

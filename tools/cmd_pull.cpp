@@ -40,6 +40,7 @@ struct Args {
   double interrupt_at = 0.0;
   int seed = 1;
   bool no_active_zone = false;
+  bool subcycle_bonds = false;
   std::string command;
 };
 
@@ -121,6 +122,7 @@ void run(const Args& a) {
   pull::BinConfig cfg = bin_config(a.sim.quick);
   cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
   if (a.no_active_zone) cfg.zone.enabled = false;
+  if (a.subcycle_bonds) cfg.subcycle_bonds = true;
   const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
   // The plant is neither the summary nor a file of a run folder, and both can be written: before the
   // plant is read, and long before a bed is settled.
@@ -152,6 +154,7 @@ std::string command_line(const Args& a) {
   if (a.clamp.fixed()) c << " --clamp-force " << a.clamp.force;
   if (a.sim.quick) c << " --quick";
   if (a.no_active_zone) c << " --no-active-zone";
+  if (a.subcycle_bonds) c << " --subcycle-bonds";
   c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
     << a.snapshot_interval;
   if (a.checkpoint_interval > 0.0) c << " --checkpoint-interval " << a.checkpoint_interval;
@@ -191,6 +194,8 @@ void register_pull(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Seed of the soil bed (radii, lattice jitter)")->default_val(1);
   cmd->add_flag("--no-active-zone", args->no_active_zone,
                 "Integrate every soil sphere (the paper's trough lets soil that nothing moving can reach sleep)");
+  cmd->add_flag("--subcycle-bonds", args->subcycle_bonds,
+                "Step at the soil's step and give the bonded plant substeps (bench/README.md, Levers)");
   cmd->callback([args]() {
     args->command = command_line(*args);
     run(*args);

@@ -12,10 +12,11 @@ add_dependencies(test_pull_speeds_cli plantdem)
 plantdem_add_test(NAME test_pull_quick LABELS e2e slow SOURCES test_pull_quick.cpp LIBS plantdem_pull plantdem_analysis
   TIMEOUT 1800)
 target_compile_definitions(test_pull_quick PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
-# The active zone against the spread of two beds, on the quick trough (about five minutes of one core).
-plantdem_add_test(NAME test_active_zone_pull LABELS e2e slow SOURCES test_active_zone_pull.cpp LIBS plantdem_pull
+# The levers of a faster pull (active zone, bond substeps) against the spread of two beds, on the quick
+# trough (about five minutes of one core).
+plantdem_add_test(NAME test_pull_levers LABELS e2e slow SOURCES test_pull_levers.cpp LIBS plantdem_pull
   TIMEOUT 1800)
-target_compile_definitions(test_active_zone_pull PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
+target_compile_definitions(test_pull_levers PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
 plantdem_add_test(NAME test_pull_cli LABELS e2e slow SOURCES test_pull_cli.cpp
   LIBS plantdem_pull plantdem_io nlohmann_json::nlohmann_json TIMEOUT 1800)
 target_compile_definitions(test_pull_cli PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")

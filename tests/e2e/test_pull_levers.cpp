@@ -1,0 +1,132 @@
+// The levers of a faster pull do not change its answer: on one bed, the pull with the lever and the
+// pull without it differ by no more than the same pull on two bed realisations (the model's own spread,
+// which a bench comparison can never get below). On the quick trough, the compact plant:
+//  - the active zone (off there by default, switched on) at 0.3 m/s until no slip and at 0.5 m/s with a
+//    fixed clamp force;
+//  - bond substeps at 0.3 m/s until no slip.
+// In the paper's trough the same comparison over whole pulls is a table in bench/README.md ("Levers"):
+// a pull there without the levers takes hours.
+// Label slow: nine quick pulls on two beds, about five minutes of one core.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "pull/compact_plant.hpp"
+#include "pull/protocol.hpp"
+#include "pull/soil_bed.hpp"
+
+namespace {
+
+using namespace plantdem;
+using namespace plantdem::pull;
+namespace fs = std::filesystem;
+
+const fs::path kCache = fs::path(PLANTDEM_TEST_BED_CACHE);
+
+struct Difference {
+  double rms_f_l = 0.0;   // N, RMS of the F_L difference over the common samples
+  double peak_f_l = 0.0;  // N, |difference of the F_L peaks|
+  double f_c = 0.0;       // N, |difference of F_C at the slip stop|
+  int broken = 0;         // |difference of the broken soil-plant bonds|
+};
+
+int broken_soil_bonds(const PullResult& r) {
+  int n = 0;
+  for (const BondTally& b : r.bonds)
+    if (b.kind.rfind("soil_", 0) == 0) n += b.broken;
+  return n;
+}
+
+Difference difference(const PullResult& a, const PullResult& b) {
+  Difference d;
+  const size_t n = std::min(a.samples.size(), b.samples.size());
+  double s2 = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    const double e = (a.samples[k].f_l1 + a.samples[k].f_l2) - (b.samples[k].f_l1 + b.samples[k].f_l2);
+    s2 += e * e;
+  }
+  d.rms_f_l = n ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
+  d.peak_f_l = std::abs(a.f_l_peak - b.f_l_peak);
+  d.f_c = std::abs(a.f_c_slip_stop - b.f_c_slip_stop);
+  d.broken = std::abs(broken_soil_bonds(a) - broken_soil_bonds(b));
+  return d;
+}
+
+struct Runs {
+  PullResult off1, off2, on1;  // without the lever on beds 1 and 2, with it on bed 1
+};
+
+// The three pulls: `off` on beds 1 and 2, `on` on bed 1; `note` is how the run with the lever says it
+// was in use (the comparison says nothing otherwise).
+Runs pulls(const PullSpec& spec, const BinConfig& off, const BinConfig& on, const char* note) {
+  const Model plant = compact_plant();
+  BinConfig off2 = off;
+  off2.soil.seed = 2;
+  const SettledBed bed1 = prepare_bed(plant, off, kCache, "compact_plant");
+  const SettledBed bed2 = prepare_bed(plant, off2, kCache, "compact_plant");
+  Runs r;
+  r.off1 = run_pull(plant, bed1, off, spec, "compact_plant");
+  r.off2 = run_pull(plant, bed2, off2, spec, "compact_plant");
+  r.on1 = run_pull(plant, bed1, on, spec, "compact_plant");
+  bool noted = false;
+  for (const std::string& n : r.on1.notes) noted = noted || n.rfind(note, 0) == 0;
+  EXPECT_TRUE(noted) << note;
+  return r;
+}
+
+Runs zone_pulls(const PullSpec& spec) {
+  BinConfig zone = quick_bin();
+  zone.zone.enabled = true;
+  return pulls(spec, quick_bin(), zone, "active zone");
+}
+
+void expect_within_spread(const Runs& r, const char* lever) {
+  ASSERT_TRUE(r.off1.detached && r.off2.detached && r.on1.detached);
+  const Difference zone = difference(r.on1, r.off1), beds = difference(r.off2, r.off1);
+  std::printf("%s against none, one bed: F_L %.2f N RMS, peak %.2f N, F_C %.2f N, bonds %d; "
+              "two beds: F_L %.2f N RMS, peak %.2f N, F_C %.2f N, bonds %d\n",
+              lever, zone.rms_f_l, zone.peak_f_l, zone.f_c, zone.broken, beds.rms_f_l, beds.peak_f_l, beds.f_c,
+              beds.broken);
+  EXPECT_LE(zone.rms_f_l, beds.rms_f_l) << "zone " << zone.rms_f_l << " N RMS, beds " << beds.rms_f_l;
+  EXPECT_LE(zone.peak_f_l, beds.peak_f_l) << "zone " << zone.peak_f_l << " N, beds " << beds.peak_f_l;
+  // F_C at the slip stop and the bonds broken: within the beds' spread, or within 1 % of F_C and one
+  // bond where the two beds happen to agree closer than that.
+  EXPECT_LE(zone.f_c, std::max(beds.f_c, 0.01 * r.off1.f_c_slip_stop)) << "beds " << beds.f_c;
+  EXPECT_LE(zone.broken, std::max(beds.broken, 1)) << "beds " << beds.broken;
+}
+
+}  // namespace
+
+// Bond substeps: the pull stepped at the soil's step, its bonds and the plates' contacts on the plant in
+// substeps (two here, each 0.48 of the critical bond step), against single steps of 0.4 of the critical
+// bond step on the same bed (finer than the substeps: a step converged for the bonds, where the default
+// 0.8 still moves the F_L peak by 9 %), within the spread of two beds at that step.
+TEST(LeversPull, BondSubstepsAgreeWithFinerSingleStepsWithinTheSpreadOfTwoBeds) {
+  PullSpec s;
+  s.speed = 0.3;
+  apply_quick(s);
+  BinConfig fine = quick_bin();
+  fine.bond_step_fraction = 0.4;
+  BinConfig sub = quick_bin();
+  sub.subcycle_bonds = true;
+  const Runs r = pulls(s, fine, sub, "bond substeps");
+  expect_within_spread(r, "substeps");
+}
+
+TEST(ActiveZonePull, UntilNoSlipAgreesWithinTheSpreadOfTwoBeds) {
+  PullSpec s;
+  s.speed = 0.3;
+  apply_quick(s);
+  expect_within_spread(zone_pulls(s), "zone");
+}
+
+TEST(ActiveZonePull, FixedClampForceAgreesWithinTheSpreadOfTwoBeds) {
+  PullSpec s;
+  s.speed = 0.5;
+  s.mode = ClampMode::fixed_force;
+  s.clamp_force = 300.0;
+  apply_quick(s);
+  expect_within_spread(zone_pulls(s), "zone");
+}
