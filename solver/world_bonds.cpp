@@ -46,6 +46,7 @@ int World::form_bonds() {
       ++formed;
     }
   bonds_formed_ = true;
+  sleepy_.clear();  // a newly bonded sphere may no longer sleep (world_zone.cpp): decided again
   update_bond_step();
   if (initialized_ && settings_.subcycle_bonds) {
     set_substeps();
