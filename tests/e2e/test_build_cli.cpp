@@ -28,6 +28,11 @@ namespace {
 using plantdem::e2e::CliRun;
 using plantdem::e2e::slurp;
 
+/// Under AddressSanitizer: Open MPI's components leak at MPI_Finalize and are unloaded before
+/// LeakSanitizer reports (their frames read "<unknown module>", so no suppression can name them). The
+/// ranks run without the leak check; the sanitizers' other checks stay on. Nothing in other builds.
+constexpr const char* kRanksWithoutLeakCheck = "ASAN_OPTIONS=detect_leaks=0 ";
+
 /// plantdem with `args`, after `prefix` (e.g. mpirun) when given.
 CliRun run(const std::string& args, const std::string& prefix = "") {
   return plantdem::e2e::run_plantdem(args, prefix);
@@ -194,7 +199,7 @@ TEST(LibraryCli, MpiTaskFarmWithTwoRanksGivesTheSerialCatalog) {
   CliRun r = run("library " + lib + " -o " + (d / "ser").string() + " --threads 1 --no-exports");
   ASSERT_EQ(r.code, 0) << r.err;
   r = run("library " + lib + " -o " + (d / "mpi").string() + " --threads 1 --no-exports",
-          "mpirun --allow-run-as-root --oversubscribe -np 2");
+          std::string(kRanksWithoutLeakCheck) + "mpirun --allow-run-as-root --oversubscribe -np 2");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("rank 1/2"), std::string::npos) << "two ranks took part: " << r.err;
   EXPECT_EQ(slurp(d / "mpi" / "catalog.csv"), slurp(d / "ser" / "catalog.csv"));

@@ -102,8 +102,11 @@ TEST(CalibrateCli, MpiTaskFarmGivesTheSerialJson) {
   const auto a = run_shell(exe() + " calibrate -q " + ps.string());
   ASSERT_EQ(a.code, 0) << a.err;
   const auto b = run_shell(
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-      "mpirun -np 2 " +
+      // ASAN_OPTIONS: under AddressSanitizer, Open MPI's components leak at MPI_Finalize and are
+      // unloaded before LeakSanitizer reports, so no suppression can name them; the ranks run without
+      // the leak check (the other checks stay on). Nothing in other builds.
+      "ASAN_OPTIONS=detect_leaks=0 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+      "OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 " +
       exe() + " calibrate -q " + pf.string());
   ASSERT_EQ(b.code, 0) << b.err;
   if (b.err.find("built without MPI") != std::string::npos) GTEST_SKIP() << "plantdem built without MPI";

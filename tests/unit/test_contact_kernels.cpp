@@ -95,12 +95,15 @@ TEST(Jkr, InversionMinimumAndSeparation) {
   }
   // The minimum of F over the stable branch is -3 pi gamma R*.
   double fmin = 0.0;
+  // From a hair inside dn_s: whether a contact at dn_s itself holds is a matter of the last bit (the
+  // sweep's start and the law's own dn_s are two computations; an -O1 sanitizer build rounds them apart).
   const double dn_s = jkr_separation_overlap(p.surface_energy, p.e_star, r);
+  const double lo = dn_s + 1e-12 * std::abs(dn_s);
   for (int k = 0; k <= 20000; ++k) {
     ContactHistory h;
     h.active = 1;
     NormalForce n;
-    ContactGeometry g{dn_s + (2e-6 - dn_s) * k / 20000.0, r, 1e-3, 0.0};
+    ContactGeometry g{lo + (2e-6 - lo) * k / 20000.0, r, 1e-3, 0.0};
     ASSERT_TRUE(jkr_normal(p, g, h, n));
     fmin = std::min(fmin, n.force);
   }
