@@ -215,14 +215,13 @@ void World::initialize() {
                            " s of the smallest particle",
                        "use a smaller step (the paper used 4.6 % of it) or set force_time_step = true");
     dt_ = settings_.time_step;
-    set_substeps();
-    check_bond_step("simulation.time_step");
   } else if (settings_.subcycle_bonds) {
     dt_ = settings_.rayleigh_fraction * rayleigh_;
   } else {
     dt_ = std::min(settings_.rayleigh_fraction * rayleigh_, settings_.bond_step_fraction * bond_step_);
   }
   set_substeps();
+  if (settings_.time_step > 0.0) check_bond_step("simulation.time_step");
   skin_ = settings_.skin > 0.0 ? settings_.skin : 0.5 * rmin;
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
