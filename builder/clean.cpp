@@ -210,7 +210,9 @@ long remove_non_manifold_edge_faces(Soup& s) {
         if (t[k] == e.first && t[(k + 1) % 3] == e.second) return true;
       return false;
     };
-    for (auto& [e, faces] : on_edge) {
+    for (auto& entry : on_edge) {
+      const auto& e = entry.first;  // a named reference, not a binding: lambdas capture it in C++17 too
+      const auto& faces = entry.second;
       std::vector<std::size_t> live;
       for (std::size_t f : faces)
         if (keep[f]) live.push_back(f);

@@ -56,28 +56,32 @@ int PairList::find(int i, int j) const {
 
 namespace {
 
-// Visits the candidate j > i of particle i from the 27 cells around it.
+// The pair test of every list: closer than r_i + r_j + margin, and not two spheres of one rigid body.
+struct PairTest {
+  const std::vector<Vec3>& x;
+  const std::vector<double>& r;
+  const std::vector<int>& body;
+  double margin;
+  bool operator()(int i, int j) const {
+    if (body[i] >= 0 && body[i] == body[j]) return false;
+    const double c = r[i] + r[j] + margin;
+    return (x[i] - x[j]).squaredNorm() < c * c;
+  }
+};
+
+// The grid of a pair search: cells at least as wide as the longest pair the test can accept.
+void pair_grid(const std::vector<Vec3>& x, const std::vector<double>& r, double margin, CellGrid& g) {
+  double rmax = 0.0;
+  for (double v : r) rmax = std::max(rmax, v);
+  build_grid(x, 2.0 * rmax + margin, g);
+}
+
+// Visits the candidates j > i of particle i.
 template <class F>
 void for_candidates(const CellGrid& g, const std::vector<Vec3>& x, int i, F&& f) {
-  const Vec3 s = (x[i] - g.origin) / g.cell;
-  const int cx = std::min(static_cast<int>(s.x()), g.nx - 1);
-  const int cy = std::min(static_cast<int>(s.y()), g.ny - 1);
-  const int cz = std::min(static_cast<int>(s.z()), g.nz - 1);
-  for (int dz = -1; dz <= 1; ++dz) {
-    const int z = cz + dz;
-    if (z < 0 || z >= g.nz) continue;
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int y = cy + dy;
-      if (y < 0 || y >= g.ny) continue;
-      const int row = (z * g.ny + y) * g.nx;
-      const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
-      // Cells x0..x1 of one row are contiguous in items.
-      for (int k = g.start[row + x0]; k < g.start[row + x1 + 1]; ++k) {
-        const int j = g.items[k];
-        if (j > i) f(j);
-      }
-    }
-  }
+  for_near(g, x[i], [&](int j) {
+    if (j > i) f(j);
+  });
 }
 
 }  // namespace
@@ -86,16 +90,10 @@ void build_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, c
                      double margin, PairList& out, int threads) {
   const int n = static_cast<int>(x.size());
   const int team = threads > 0 ? threads : omp_get_max_threads();
-  double rmax = 0.0;
-  for (double v : r) rmax = std::max(rmax, v);
   CellGrid g;
-  build_grid(x, 2.0 * rmax + margin, g);
+  pair_grid(x, r, margin, g);
+  const PairTest accept{x, r, body, margin};
   out.start.assign(n + 1, 0);
-  auto accept = [&](int i, int j) {
-    if (body[i] >= 0 && body[i] == body[j]) return false;
-    const double c = r[i] + r[j] + margin;
-    return (x[i] - x[j]).squaredNorm() < c * c;
-  };
   // Pass 1 counts, pass 2 fills: both parallel over rows, so the list never depends on thread count.
 #pragma omp parallel for schedule(dynamic, 256) num_threads(team) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
@@ -131,34 +129,18 @@ void update_half_list(const std::vector<Vec3>& x, const std::vector<double>& r, 
                       double margin, const std::vector<unsigned char>& still, const PairList& old,
                       PairList& out) {
   const int n = static_cast<int>(x.size());
-  double rmax = 0.0;
-  for (double v : r) rmax = std::max(rmax, v);
   CellGrid g;
-  build_grid(x, 2.0 * rmax + margin, g);
-  auto accept = [&](int i, int j) {
-    if (body[i] >= 0 && body[i] == body[j]) return false;
-    const double c = r[i] + r[j] + margin;
-    return (x[i] - x[j]).squaredNorm() < c * c;
-  };
+  pair_grid(x, r, margin, g);
+  const PairTest accept{x, r, body, margin};
   // New pairs: every pair with an end that moved, found from that end (from the lower one when both
   // moved), filed under its lower index.
   std::vector<std::vector<int>> fresh(static_cast<size_t>(n));
   for (int a = 0; a < n; ++a) {
     if (still[static_cast<size_t>(a)]) continue;
-    const Vec3 s = (x[a] - g.origin) / g.cell;
-    const int cx = std::min(static_cast<int>(s.x()), g.nx - 1);
-    const int cy = std::min(static_cast<int>(s.y()), g.ny - 1);
-    const int cz = std::min(static_cast<int>(s.z()), g.nz - 1);
-    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.nz - 1); ++z)
-      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.ny - 1); ++y) {
-        const int row = (z * g.ny + y) * g.nx;
-        const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
-        for (int k = g.start[row + x0]; k < g.start[row + x1 + 1]; ++k) {
-          const int b = g.items[k];
-          if (b == a || (!still[static_cast<size_t>(b)] && b < a) || !accept(a, b)) continue;
-          fresh[static_cast<size_t>(std::min(a, b))].push_back(std::max(a, b));
-        }
-      }
+    for_near(g, x[a], [&](int b) {
+      if (b == a || (!still[static_cast<size_t>(b)] && b < a) || !accept(a, b)) return;
+      fresh[static_cast<size_t>(std::min(a, b))].push_back(std::max(a, b));
+    });
   }
   out.start.assign(n + 1, 0);
   for (int i = 0; i < n; ++i) {

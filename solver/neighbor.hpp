@@ -9,6 +9,9 @@
 // input gives the same bits at 1, 2 or 64 threads. The list holds every pair closer than
 // r_i + r_j + margin (margin = skin plus any reach of a cohesive law beyond touching); it stays valid
 // until some particle has moved half the skin, which the world checks each step.
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "solver/vec.hpp"
@@ -29,6 +32,37 @@ struct CellGrid {
 
 /// Bins `x` into cells of edge >= min_cell (grown if the box would need more than ~8 cells per particle).
 void build_grid(const std::vector<Vec3>& x, double min_cell, CellGrid& grid);
+
+/// Calls f(k) for every item k binned in the 27 cells around point p: cell rows by z, then y, and
+/// within a row by x and then index. Anything within one cell edge of p is among them. p may lie off
+/// the grid (and be far from it): cells outside it are skipped. An f that returns bool stops the walk
+/// by returning true, and for_near then returns true.
+template <class F>
+bool for_near(const CellGrid& g, const Vec3& p, F&& f) {
+  const Vec3 s = (p - g.origin) / g.cell;
+  // Clamped before the cast, so a point far off (or not finite) gives no cell rather than an overflow;
+  // a point on the far face belongs to the last cell, as build_grid bins it.
+  auto index = [](double v, int n) {
+    const int c = static_cast<int>(std::floor(std::fmin(std::fmax(v, -2.0), n + 1.0)));
+    return c == n ? n - 1 : c;
+  };
+  const int cx = index(s.x(), g.nx), cy = index(s.y(), g.ny), cz = index(s.z(), g.nz);
+  const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
+  if (x0 > x1) return false;
+  for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.nz - 1); ++z)
+    for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.ny - 1); ++y) {
+      const int row = (z * g.ny + y) * g.nx;
+      // Cells x0..x1 of one row are contiguous in items.
+      for (int k = g.start[row + x0]; k < g.start[row + x1 + 1]; ++k) {
+        if constexpr (std::is_same_v<std::invoke_result_t<F&, int>, bool>) {
+          if (f(g.items[k])) return true;
+        } else {
+          f(g.items[k]);
+        }
+      }
+    }
+  return false;
+}
 
 /// Half pair list in compressed rows plus its transpose.
 struct PairList {

@@ -44,6 +44,11 @@ void World::set_threads(int n) {
 void World::set_active_zone(const ActiveZone& zone) {
   if (initialized_)
     throw InputError("active_zone", "set after the world was initialised", "set it before initialize()");
+  check_zone(zone);
+  settings_.active_zone = zone;
+}
+
+void World::check_zone(const ActiveZone& zone) const {
   if (!(zone.wake_distance >= 0.0) || !std::isfinite(zone.wake_distance))
     throw InputError("active_zone.wake_distance", "is " + num(zone.wake_distance) + " m; allowed range [0, inf)", "");
   if (!(zone.wake_speed >= 0.0) || !std::isfinite(zone.wake_speed))
@@ -51,7 +56,6 @@ void World::set_active_zone(const ActiveZone& zone) {
   for (int m : zone.materials)
     if (m < 0 || m >= table_.material_count())
       throw InputError("active_zone.materials", "unknown material id " + std::to_string(m), "");
-  settings_.active_zone = zone;
 }
 
 int World::threads() const { return threads_ > 0 ? threads_ : omp_get_max_threads(); }
@@ -166,10 +170,7 @@ void World::initialize() {
                        table_.material(p_.material[bj[k]]).name + "' have no bond parameters",
                        "add a bond table to their interaction");
   }
-  if (settings_.active_zone.enabled()) {
-    const ActiveZone zone = settings_.active_zone;
-    set_active_zone(zone);  // the same checks as when it is set later
-  }
+  if (settings_.active_zone.enabled()) check_zone(settings_.active_zone);
   if (!(settings_.rayleigh_fraction > 0.0 && settings_.rayleigh_fraction <= 1.0))
     throw InputError("simulation.rayleigh_fraction",
                      "is " + num(settings_.rayleigh_fraction) + "; allowed range (0, 1]", "");

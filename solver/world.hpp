@@ -240,6 +240,8 @@ class World {
   void rebuild_lists();
   /// The active zone (world_zone.cpp): which sleepy spheres sleep until the next list build.
   void update_zone();
+  /// Throws InputError for a zone with a negative or non-finite distance or speed, or an unknown material.
+  void check_zone(const ActiveZone& zone) const;
   /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
   void compute_forces(double dt);
 

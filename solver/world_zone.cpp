@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/neighbor.hpp"
 #include "solver/world.hpp"
 
 namespace plantdem::dem {
@@ -52,70 +53,41 @@ void World::update_zone() {
           std::find(z.materials.begin(), z.materials.end(), p_.material[i]) != z.materials.end();
   }
   const double v2 = z.wake_speed * z.wake_speed;
-  // Sources, binned in cells of edge wake_distance + 2 r_max: a source within the wake distance of a
-  // sphere lies in one of the 27 cells around it.
-  std::vector<int> src;
+  std::vector<unsigned char> fast(static_cast<size_t>(n), 0);
+  std::vector<int> src;      // sources: spheres that may not sleep, and fast ones
+  std::vector<Vec3> src_x;
   double rmax = 0.0;
   for (int i = 0; i < n; ++i) {
     rmax = std::max(rmax, p_.r[i]);
-    const bool fast = p_.v[i].squaredNorm() > v2 || p_.r[i] * p_.r[i] * p_.w[i].squaredNorm() > v2;
-    if (!sleepy_[static_cast<size_t>(i)] || fast) src.push_back(i);
+    fast[static_cast<size_t>(i)] = p_.v[i].squaredNorm() > v2 || p_.r[i] * p_.r[i] * p_.w[i].squaredNorm() > v2;
+    if (!sleepy_[static_cast<size_t>(i)] || fast[static_cast<size_t>(i)]) {
+      src.push_back(i);
+      src_x.push_back(p_.x[i]);
+    }
   }
   std::vector<int> moving;
   for (int g = 0; g < static_cast<int>(geoms_.size()); ++g)
     if (geometry_moves(geoms_[static_cast<size_t>(g)])) moving.push_back(g);
-  const double cell = z.wake_distance + 2.0 * rmax;
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (int i : src) {
-    lo = lo.cwiseMin(p_.x[i]);
-    hi = hi.cwiseMax(p_.x[i]);
-  }
-  int nx = 0, ny = 0, nz = 0;
-  std::vector<int> start, items;
-  if (!src.empty()) {
-    nx = static_cast<int>(std::floor((hi.x() - lo.x()) / cell)) + 1;
-    ny = static_cast<int>(std::floor((hi.y() - lo.y()) / cell)) + 1;
-    nz = static_cast<int>(std::floor((hi.z() - lo.z()) / cell)) + 1;
-    start.assign(static_cast<size_t>(nx) * ny * nz + 1, 0);
-    std::vector<int> cell_of(src.size());
-    for (size_t s = 0; s < src.size(); ++s) {
-      const Vec3 c = (p_.x[src[s]] - lo) / cell;
-      cell_of[s] = (std::min(static_cast<int>(c.z()), nz - 1) * ny + std::min(static_cast<int>(c.y()), ny - 1)) * nx +
-                   std::min(static_cast<int>(c.x()), nx - 1);
-      ++start[static_cast<size_t>(cell_of[s]) + 1];
-    }
-    for (size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-    items.resize(src.size());
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (size_t s = 0; s < src.size(); ++s) items[static_cast<size_t>(fill[static_cast<size_t>(cell_of[s])]++)] = src[s];
-  }
+  // Sources binned in cells of edge >= wake_distance + 2 r_max: a source within the wake distance of a
+  // sphere lies in one of the 27 cells around it, on the grid or off it.
+  CellGrid grid;
+  if (!src.empty()) build_grid(src_x, z.wake_distance + 2.0 * rmax, grid);
   auto near_source = [&](int i) {
     const Vec3& x = p_.x[i];
     for (int g : moving)
       if (wall_gap(geoms_[static_cast<size_t>(g)], x).distance - p_.r[i] < z.wake_distance) return true;
     if (src.empty()) return false;
-    const Vec3 c = (x - lo) / cell;
-    const int cx = static_cast<int>(std::floor(c.x())), cy = static_cast<int>(std::floor(c.y())),
-              cz = static_cast<int>(std::floor(c.z()));
-    for (int iz = std::max(cz - 1, 0); iz <= std::min(cz + 1, nz - 1); ++iz)
-      for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, ny - 1); ++iy)
-        for (int ix = std::max(cx - 1, 0); ix <= std::min(cx + 1, nx - 1); ++ix) {
-          const size_t cc = (static_cast<size_t>(iz) * ny + iy) * nx + ix;
-          for (int m = start[cc]; m < start[cc + 1]; ++m) {
-            const int s = items[static_cast<size_t>(m)];
-            const double reach = z.wake_distance + p_.r[i] + p_.r[s];
-            if ((x - p_.x[s]).squaredNorm() < reach * reach) return true;
-          }
-        }
-    return false;
+    return for_near(grid, x, [&](int k) {
+      const int s = src[static_cast<size_t>(k)];
+      const double reach = z.wake_distance + p_.r[i] + p_.r[s];
+      return (x - p_.x[s]).squaredNorm() < reach * reach;
+    });
   };
   asleep_.assign(static_cast<size_t>(n), 0);
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     const size_t u = static_cast<size_t>(i);
-    if (!sleepy_[u]) continue;
-    const bool fast = p_.v[i].squaredNorm() > v2 || p_.r[i] * p_.r[i] * p_.w[i].squaredNorm() > v2;
-    asleep_[u] = static_cast<unsigned char>(!fast && !near_source(i));
+    if (sleepy_[u]) asleep_[u] = static_cast<unsigned char>(!fast[u] && !near_source(i));
   }
 }
 
