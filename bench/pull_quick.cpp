@@ -7,10 +7,11 @@
 // --bond-step-fraction F sets the pull's fraction of the critical bond step (default 0.8).
 // --zone D,V sets the active zone (pull/soil_bed.hpp ZoneSpec): wake distance D soil diameters, wake
 // speed V m/s; --zone off integrates every soil sphere. --subcycle on|off: bond substeps
-// (BinConfig::subcycle_bonds). Defaults: the configuration's.
+// (BinConfig::subcycle_bonds). --soil-step on|off: the soil's Rayleigh step sets the step
+// (BinConfig::soil_step). Defaults: the configuration's.
 // Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]...
 //                           [--bond-step-fraction F] [--zone D,V] [--subcycle on|off]
-//                           [--rayleigh-fraction F] [SPEED...]
+//                           [--soil-step on|off] [--rayleigh-fraction F] [SPEED...]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -36,8 +37,9 @@ int main(int argc, char** argv) {
   std::vector<EffectSetting> effects;
   std::optional<ZoneSpec> zone_set;
   ZoneSpec zone;
-  int subcycle = -1;
-  double rayleigh_fraction = 0.0;  // --rayleigh-fraction F; 0: the configuration's  // --subcycle on|off; -1: the configuration's
+  int subcycle = -1;               // --subcycle on|off; -1: the configuration's
+  int soil_step = -1;              // --soil-step on|off; -1: the configuration's
+  double rayleigh_fraction = 0.0;  // --rayleigh-fraction F; 0: the configuration's
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--paper") paper = true;
@@ -47,6 +49,7 @@ int main(int argc, char** argv) {
     else if (a == "--out" && k + 1 < argc) run = argv[++k];
     else if (a == "--rayleigh-fraction" && k + 1 < argc) rayleigh_fraction = std::atof(argv[++k]);
     else if (a == "--subcycle" && k + 1 < argc) subcycle = std::string(argv[++k]) == "on" ? 1 : 0;
+    else if (a == "--soil-step" && k + 1 < argc) soil_step = std::string(argv[++k]) == "on" ? 1 : 0;
     else if (a == "--zone" && k + 1 < argc) {  // --zone D,V: wake distance (soil diameters), wake speed (m/s)
       const std::string z = argv[++k];
       zone.enabled = z != "off";
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
   if (bond_fraction > 0.0) cfg.bond_step_fraction = bond_fraction;
   if (zone_set) cfg.zone = *zone_set;
   if (subcycle >= 0) cfg.subcycle_bonds = subcycle == 1;
+  if (soil_step >= 0) cfg.soil_step = soil_step == 1;
   if (rayleigh_fraction > 0.0) cfg.rayleigh_fraction = rayleigh_fraction;
   auto say = [](const std::string& s) { std::cerr << s << "\n"; };
   const auto t0 = std::chrono::steady_clock::now();

@@ -69,6 +69,16 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s,
                      "e.g. --gap 0.005 (5 mm on each side)");
   check_plant_model(plant, model_where);
   check_plant_fits(plant, cfg, model_where);
+  if (cfg.soil_step) {
+    const double dt = soil_time_step(plant, cfg);
+    const auto [t, k] = plant_rayleigh_step(plant);
+    if (dt > kMaxRayleighShare * t)
+      throw InputError(model_where + ": particles[" + std::to_string(k) + "]",
+                       "the soil's step " + num(dt) + " s is " + num(100.0 * dt / t) +
+                           " % of this plant sphere's Rayleigh step " + num(t) + " s; allowed at most " +
+                           num(100.0 * kMaxRayleighShare) + " %",
+                       "pull without --soil-step (the smallest sphere of all then sets the step)");
+  }
   const ClampSite site = clamp_site(plant, p);
   if (!site.band.empty()) {
     // The plates start `gap` clear of the petiole section and must start inside the trough's walls

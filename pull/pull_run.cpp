@@ -17,11 +17,16 @@ using support::format_number;
 // Numbers in the pull's messages: four significant digits.
 std::string num(double v) { return format_number("%.4g", v); }
 
-dem::WorldSettings world_settings(const BinConfig& cfg) {
+dem::WorldSettings world_settings(const Model& plant, const BinConfig& cfg) {
   dem::WorldSettings ws;
   ws.rayleigh_fraction = cfg.rayleigh_fraction;
   ws.bond_step_fraction = cfg.bond_step_fraction;
   ws.subcycle_bonds = cfg.subcycle_bonds;
+  if (cfg.soil_step) {
+    // The settle world's step; the bonds take substeps within their own limit.
+    ws.time_step = soil_time_step(plant, cfg);
+    ws.subcycle_bonds = true;
+  }
   return ws;
 }
 
@@ -48,7 +53,7 @@ Pull::Pull(const Model& plant, const SettledBed& bed, const BinConfig& cfg, cons
       site_(clamp_site(plant, spec.plates)),
       off_(bed.plant_offset),
       surface_(bed.plant_offset.z()),
-      w_(world_settings(cfg)) {
+      w_(world_settings(plant, cfg)) {
   w_.set_threads(spec.threads);
   res_.spec = spec;
   res_.config = cfg.name;
@@ -296,6 +301,9 @@ void Pull::finish() {
     out_->finish();
   }
   res_.steps = w_.step_count();
+  if (cfg_.soil_step)
+    res_.notes.push_back("step from the soil: " + num(w_.dt()) + " s, " +
+                         num(100.0 * w_.dt() / w_.rayleigh_step()) + " % of the smallest sphere's Rayleigh step");
   if (w_.substeps() > 1)
     res_.notes.push_back("bond substeps: " + std::to_string(w_.substeps()) + " per step of " + num(w_.dt()) + " s");
   res_.notes.push_back("neighbour lists built " + std::to_string(w_.rebuild_count()) + " times (skin " +

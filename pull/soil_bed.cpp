@@ -183,6 +183,26 @@ BinConfig paper_bin() {
   return c;
 }
 
+double soil_time_step(const Model& plant, const BinConfig& cfg) {
+  const Material soil = base_material(plant, "soil");
+  return cfg.rayleigh_fraction *
+         dem::rayleigh_time_step(cfg.soil.radius_min, soil.density, soil.youngs_modulus, soil.poisson_ratio);
+}
+
+std::pair<double, int> plant_rayleigh_step(const Model& plant) {
+  std::pair<double, int> best{1e300, -1};
+  const auto& ps = plant.plant.particles;
+  for (int k = 0; k < static_cast<int>(ps.size()); ++k) {
+    const PlantParticle& q = ps[static_cast<size_t>(k)];
+    if (q.material < 0 || q.material >= static_cast<int>(plant.materials.size())) continue;
+    const Material& m = plant.materials[static_cast<size_t>(q.material)];
+    const double rho = q.density > 0.0 ? q.density : m.density;
+    const double t = dem::rayleigh_time_step(q.radius, rho, m.youngs_modulus, m.poisson_ratio);
+    if (t < best.first) best = {t, k};
+  }
+  return best;
+}
+
 BinConfig quick_bin() {
   BinConfig c;
   c.name = "quick";
@@ -381,11 +401,9 @@ void place_soil(const Model& plant, const BinConfig& cfg, const Vec3& offset, in
 // do not integrate), no energy tracking, and only the NaN guard of the overlap checks.
 dem::WorldSettings settle_settings(const Model& plant, const BinConfig& cfg) {
   const SoilSpec& s = cfg.soil;
-  const Material soil_m = base_material(plant, "soil");
   dem::WorldSettings ws;
   ws.global_damping = cfg.settle.damping;
-  ws.time_step = cfg.rayleigh_fraction * dem::rayleigh_time_step(s.radius_min, soil_m.density,
-                                                                 soil_m.youngs_modulus, soil_m.poisson_ratio);
+  ws.time_step = soil_time_step(plant, cfg);
   ws.force_time_step = true;  // the held plant's small spheres do not integrate: the soil sets the step
   ws.skin = 0.5 * s.radius_min;
   ws.track_energy = false;

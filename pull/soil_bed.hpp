@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pull/planting.hpp"
@@ -79,6 +80,11 @@ struct ZoneSpec {
   double wake_speed = 0.02;     ///< m/s: a soil sphere faster than this is a mover
 };
 
+/// The largest share of any sphere's Rayleigh step a pull with BinConfig::soil_step may step at. Hertz
+/// contacts integrate stably and within a few per cent of their contact time well below it; above it a
+/// soft, small sphere would need the smaller step.
+inline constexpr double kMaxRayleighShare = 0.2;
+
 struct BinConfig {
   std::string name = "paper";     ///< "paper" or "quick"
   TroughSpec trough;
@@ -92,6 +98,11 @@ struct BinConfig {
   /// the bonded plant takes substeps within bond_step_fraction of the critical bond step. Off: the
   /// smaller of the two steps for everything.
   bool subcycle_bonds = false;
+  /// The soil sets the pull's step: rayleigh_fraction of the Rayleigh step of the smallest soil sphere,
+  /// not of the smallest sphere of all (the plant's), with bond substeps as above (implied). The plant's
+  /// spheres then step at a larger share of their own Rayleigh step; a pull refuses more than
+  /// kMaxRayleighShare of it.
+  bool soil_step = false;
   std::vector<std::string> scaling;  ///< rules that made this configuration from the paper's
 };
 
@@ -101,6 +112,14 @@ BinConfig paper_bin();
 /// 140 mm deep, surface energy scaled with the radius (keeps the cohesive stress gamma / R), bond
 /// stiffness and strength unchanged (they are per area), dt = 10 % of the Rayleigh step.
 BinConfig quick_bin();
+
+/// s, the soil's own step: rayleigh_fraction of the Rayleigh step of the smallest soil sphere. The
+/// settling world steps at it, and so does a pull with BinConfig::soil_step.
+double soil_time_step(const Model& plant, const BinConfig& cfg);
+
+/// The smallest Rayleigh step of the plant's spheres (s) and the index of that sphere in
+/// plant.particles (radius, corrected density, the organ material's moduli).
+std::pair<double, int> plant_rayleigh_step(const Model& plant);
 
 struct SettledBed {
   std::string key;                 ///< 16 hex digits: hash of the inputs

@@ -235,6 +235,9 @@ void World::initialize() {
   if (substeps_ > 1) {
     bond_forces(0.0);
     fast_totals(0.0);
+    fast_sensor_f_.assign(geoms_.size(), Vec3::Zero());
+    fast_sensor_t_.assign(geoms_.size(), Vec3::Zero());
+    add_fast_sensor(1.0);
     sensor_forces();  // with the fast particles' wall forces
   }
 }
@@ -242,7 +245,10 @@ void World::initialize() {
 void World::set_substeps() {
   substeps_ = 1;
   if (settings_.subcycle_bonds && bond_step_ < 1e299) {
-    const double sub = settings_.bond_step_fraction * bond_step_;
+    // Within both limits a single step would keep: the bonds', and the Rayleigh share of the smallest
+    // sphere (the bonded particles' wall contacts are in the substeps). The second matters only when
+    // time_step is longer than that share.
+    const double sub = std::min(settings_.bond_step_fraction * bond_step_, settings_.rayleigh_fraction * rayleigh_);
     substeps_ = std::max(1, static_cast<int>(std::ceil(dt_ / sub * (1.0 - 1e-12))));
   }
 }

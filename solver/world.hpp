@@ -84,7 +84,8 @@ struct WorldSettings {
                                    ///< (pairs of two sleeping spheres are not counted)
   ActiveZone active_zone;          ///< off unless materials are named
   /// Multiple time stepping (world_subcycle.cpp): the bonds and the bodies they join take substeps of
-  /// at most bond_step_fraction x the critical bond step within each step, which the contacts set
+  /// at most bond_step_fraction x the critical bond step and rayleigh_fraction x the Rayleigh step of
+  /// the smallest sphere (the step they would have alone), within each step, which the contacts set
   /// (rayleigh_fraction x the Rayleigh step, or time_step). Off: one step for everything.
   bool subcycle_bonds = false;
 };
@@ -269,6 +270,8 @@ class World {
   /// 4. Clumps: their members' forces in member order, gravity, damping.
   void clump_forces();
   /// 5. The geometries' sensed forces and torques, in wall-candidate order, plus set_geometry_load().
+  /// Subcycled, the wall contacts of fast particles count as the mean over the step's substeps
+  /// (fast_sensor_f_, fast_sensor_t_): the impulse they gave the geometry, over dt.
   void sensor_forces();
 
   void kick(double h);
@@ -288,6 +291,9 @@ class World {
   /// The fast loads (bonds, and the wall contacts of the bonded particles, over the substep ds) of the
   /// fast particles and clumps into fb_, tb_ / bfb_, btb_; returns the lowest unphysical particle.
   int fast_totals(double ds);
+  /// Adds `weight` x the geometry forces and torques of the fast particles' wall contacts, as they are
+  /// now, to fast_sensor_f_, fast_sensor_t_.
+  void add_fast_sensor(double weight);
   /// A clump's drift: centre of mass and the symplectic free rotation (solver/rigid_body.hpp).
   static void drift_body(Bodies& b, int k, double dt);
   /// A clump's members: positions (when asked) and velocities from the body's state.
@@ -351,6 +357,8 @@ class World {
   int substeps_ = 1;
   std::vector<unsigned char> fast_, fast_body_;
   std::vector<Vec3> fb_, tb_, bfb_, btb_;
+  std::vector<int> fast_list_;                       // the fast particles, ascending
+  std::vector<Vec3> fast_sensor_f_, fast_sensor_t_;  // per geometry: this step's mean over substeps
   std::vector<double> e_row_;
   std::vector<Vec3> x_build_;
 

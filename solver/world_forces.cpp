@@ -188,11 +188,21 @@ void World::sensor_forces() {
     g.force = Vec3::Zero();
     g.torque = Vec3::Zero();
   }
-  for (int k = 0; k < static_cast<int>(wgeom_.size()); ++k)
-    if (wactive_[k]) {
-      Geometry& g = geoms_[wgeom_[k]];
-      g.force -= wforce_[k];
-      g.torque -= (wpoint_[k] - g.position).cross(wforce_[k]) + wroll_[k];
+  const bool split = substeps_ > 1;
+  const int n = p_.size();
+  for (int i = 0; i < n; ++i) {
+    if (split && fast_[static_cast<size_t>(i)]) continue;  // counted over the substeps
+    for (int k = wstart_[i]; k < wstart_[i + 1]; ++k)
+      if (wactive_[k]) {
+        Geometry& g = geoms_[wgeom_[k]];
+        g.force -= wforce_[k];
+        g.torque -= (wpoint_[k] - g.position).cross(wforce_[k]) + wroll_[k];
+      }
+  }
+  if (split)
+    for (size_t g = 0; g < geoms_.size(); ++g) {
+      geoms_[g].force += fast_sensor_f_[g];
+      geoms_[g].torque += fast_sensor_t_[g];
     }
   for (size_t g = 0; g < geom_load_.size(); ++g) geoms_[g].force += geom_load_[g];
 }

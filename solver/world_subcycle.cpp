@@ -19,6 +19,11 @@
 // resonance); the contacts' Rayleigh step is far from it here, and tests/validation/test_subcycle.cpp
 // measures the result against a run without substeps. Particle forces (Particles::f) hold the slow
 // forces only; the fast loads are kept apart.
+//
+// What a geometry senses: the slow kicks, once per step, drive the fast bodies at the step's frequency,
+// so a fast contact's force at the end of the step is a sample at one phase of that response and can be
+// far from its mean (a petiole hanging from the plates read twice its weight so). The geometry counts
+// the mean of its fast contacts' forces over the substeps instead: the impulse they gave it, over dt.
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -39,10 +44,27 @@ void World::mark_fast() {
   // Every member of a bonded clump moves with it.
   for (int i = 0; i < n; ++i)
     if (p_.body[i] >= 0 && fast_body_[static_cast<size_t>(p_.body[i])]) fast_[static_cast<size_t>(i)] = 1;
+  fast_list_.clear();
+  for (int i = 0; i < n; ++i)
+    if (fast_[static_cast<size_t>(i)]) fast_list_.push_back(i);
+  if (fast_sensor_f_.size() != geoms_.size()) {  // kept when bonds form during a step
+    fast_sensor_f_.assign(geoms_.size(), Vec3::Zero());
+    fast_sensor_t_.assign(geoms_.size(), Vec3::Zero());
+  }
   fb_.assign(static_cast<size_t>(n), Vec3::Zero());
   tb_.assign(static_cast<size_t>(n), Vec3::Zero());
   bfb_.assign(static_cast<size_t>(b_.size()), Vec3::Zero());
   btb_.assign(static_cast<size_t>(b_.size()), Vec3::Zero());
+}
+
+void World::add_fast_sensor(double weight) {
+  for (int i : fast_list_)
+    for (int k = wstart_[i]; k < wstart_[i + 1]; ++k)
+      if (wactive_[k]) {
+        const size_t g = static_cast<size_t>(wgeom_[k]);
+        fast_sensor_f_[g] -= weight * wforce_[k];
+        fast_sensor_t_[g] -= weight * ((wpoint_[k] - geoms_[g].position).cross(wforce_[k]) + wroll_[k]);
+      }
 }
 
 void World::kick_fast(double h) {
@@ -90,12 +112,15 @@ void World::step_subcycled() {
   update_members(false);
   const double ds = dt_ / substeps_;
   int bad = INT_MAX;
+  fast_sensor_f_.assign(geoms_.size(), Vec3::Zero());
+  fast_sensor_t_.assign(geoms_.size(), Vec3::Zero());
   for (int s = 0; s < substeps_; ++s) {
     move_geometries(ds);
     kick_fast(0.5 * ds);
     drift_fast(ds);
     bond_forces(ds);
     bad = std::min(bad, fast_totals(ds));
+    add_fast_sensor(1.0 / substeps_);
     kick_fast(0.5 * ds);
   }
   drift_slow();

@@ -41,6 +41,7 @@ struct Args {
   int seed = 1;
   bool no_active_zone = false;
   bool subcycle_bonds = false;
+  bool soil_step = false;
   std::string command;
 };
 
@@ -123,6 +124,7 @@ void run(const Args& a) {
   cfg.soil.seed = static_cast<std::uint64_t>(a.seed);
   if (a.no_active_zone) cfg.zone.enabled = false;
   if (a.subcycle_bonds) cfg.subcycle_bonds = true;
+  if (a.soil_step) cfg.soil_step = true;
   const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
   // The plant is neither the summary nor a file of a run folder, and both can be written: before the
   // plant is read, and long before a bed is settled.
@@ -155,6 +157,7 @@ std::string command_line(const Args& a) {
   if (a.sim.quick) c << " --quick";
   if (a.no_active_zone) c << " --no-active-zone";
   if (a.subcycle_bonds) c << " --subcycle-bonds";
+  if (a.soil_step) c << " --soil-step";
   c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
     << a.snapshot_interval;
   if (a.checkpoint_interval > 0.0) c << " --checkpoint-interval " << a.checkpoint_interval;
@@ -196,6 +199,9 @@ void register_pull(CLI::App& app) {
                 "Integrate every soil sphere (the paper's trough lets soil that nothing moving can reach sleep)");
   cmd->add_flag("--subcycle-bonds", args->subcycle_bonds,
                 "Step at the soil's step and give the bonded plant substeps (bench/README.md, Levers)");
+  cmd->add_flag("--soil-step", args->soil_step,
+                "Step at the share of the soil's Rayleigh step, not the plant's smallest sphere's, with bond "
+                "substeps (docs/pull.md, Time step)");
   cmd->callback([args]() {
     args->command = command_line(*args);
     run(*args);

@@ -3,10 +3,11 @@
 // which a bench comparison can never get below). On the quick trough, the compact plant:
 //  - the active zone (off there by default, switched on) at 0.3 m/s until no slip and at 0.5 m/s with a
 //    fixed clamp force;
-//  - bond substeps at 0.3 m/s until no slip.
+//  - bond substeps at 0.3 m/s until no slip;
+//  - the soil's step (BinConfig::soil_step) at 0.3 m/s until no slip.
 // In the paper's trough the same comparison over whole pulls is a table in bench/README.md ("Levers"):
 // a pull there without the levers takes hours.
-// Label slow: nine quick pulls on two beds, about five minutes of one core.
+// Label slow: twelve quick pulls on two beds, about six minutes of one core.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -97,6 +98,14 @@ void expect_within_spread(const Runs& r, const char* lever) {
   EXPECT_LE(zone.broken, std::max(beds.broken, 1)) << "beds " << beds.broken;
 }
 
+// The quick pull at 0.3 m/s, clamping until no slip.
+PullSpec quick_until_no_slip() {
+  PullSpec s;
+  s.speed = 0.3;
+  apply_quick(s);
+  return s;
+}
+
 }  // namespace
 
 // Bond substeps: the pull stepped at the soil's step, its bonds and the plates' contacts on the plant in
@@ -104,22 +113,36 @@ void expect_within_spread(const Runs& r, const char* lever) {
 // bond step on the same bed (finer than the substeps: a step converged for the bonds, where the default
 // 0.8 still moves the F_L peak by 9 %), within the spread of two beds at that step.
 TEST(LeversPull, BondSubstepsAgreeWithFinerSingleStepsWithinTheSpreadOfTwoBeds) {
-  PullSpec s;
-  s.speed = 0.3;
-  apply_quick(s);
   BinConfig fine = quick_bin();
   fine.bond_step_fraction = 0.4;
   BinConfig sub = quick_bin();
   sub.subcycle_bonds = true;
-  const Runs r = pulls(s, fine, sub, "bond substeps");
+  const Runs r = pulls(quick_until_no_slip(), fine, sub, "bond substeps");
   expect_within_spread(r, "substeps");
 }
 
+// The soil sets the step: in the paper's configuration the step is 4.6 % of the Rayleigh step of the
+// smallest sphere of all, a plant sphere, which is 2.6 times smaller than the soil's; with soil_step the
+// pull steps at 4.6 % of the soil's (here 13 % of the plant sphere's) and the bonds take substeps. The
+// quick trough at the paper's 4.6 % stands for that: the pull at the soil's step against the pull at
+// the plant's, one bed, within the spread of two beds at the plant's. The hang reads the hanging weight
+// within 2 % (the mean over the last quarter of the hang, where the plant swings a little): read at
+// the end of each step, the plates' fast contacts gave twice it.
+TEST(LeversPull, SoilStepAgreesWithThePlantsStepWithinTheSpreadOfTwoBeds) {
+  BinConfig plant_step = quick_bin();
+  plant_step.rayleigh_fraction = 0.046;
+  BinConfig soil_step = plant_step;
+  soil_step.soil_step = true;
+  const Runs r = pulls(quick_until_no_slip(), plant_step, soil_step, "step from the soil");
+  expect_within_spread(r, "soil step");
+  EXPECT_GT(r.on1.dt, 2.5 * r.off1.dt) << "the lever must lengthen the step for the case to test it";
+  for (const PullResult* p : {&r.off1, &r.on1})
+    EXPECT_NEAR(p->f_l_hang / p->hanging_weight, 1.0, 0.02)
+        << "F_L in the hang " << p->f_l_hang << " N, hanging weight " << p->hanging_weight << " N";
+}
+
 TEST(ActiveZonePull, UntilNoSlipAgreesWithinTheSpreadOfTwoBeds) {
-  PullSpec s;
-  s.speed = 0.3;
-  apply_quick(s);
-  expect_within_spread(zone_pulls(s), "zone");
+  expect_within_spread(zone_pulls(quick_until_no_slip()), "zone");
 }
 
 TEST(ActiveZonePull, FixedClampForceAgreesWithinTheSpreadOfTwoBeds) {

@@ -105,6 +105,23 @@ TEST(ValidatePull, RefusesAPlantThatDoesNotFitTheTrough) {
   EXPECT_NO_THROW(validate_pull(compact_plant(wide), paper_bin(), s, "wide.h5"));
 }
 
+// The soil's step may not put a plant sphere beyond 20 % of its own Rayleigh step. Quick at its 10 %:
+// the soil's step (spheres of 8 mm) is 29 % of the compact plant's smallest sphere's; at the paper's
+// 4.6 % it is 13 %, and allowed.
+TEST(ValidatePull, RefusesASoilStepTooLongForThePlantsSpheres) {
+  const Model m = compact_plant();
+  const PullSpec s;
+  BinConfig q = quick_bin();
+  q.soil_step = true;
+  const auto [t, k] = plant_rayleigh_step(m);
+  ASSERT_GE(k, 0);
+  EXPECT_NEAR(soil_time_step(m, q) / t, 0.29, 0.01);
+  expect_input_error([&] { validate_pull(m, q, s, "plant.h5"); }, "plant.h5: particles[" + std::to_string(k) + "]",
+                     "Rayleigh step");
+  q.rayleigh_fraction = 0.046;
+  EXPECT_NO_THROW(validate_pull(m, q, s, "plant.h5"));
+}
+
 TEST(BedKey, ChangesWithWhatShapesTheBedOnly) {
   const Model m = compact_plant();
   const BinConfig q = quick_bin();

@@ -9,6 +9,12 @@
 //    fall at the end.
 //  - A checkpoint taken between two steps continues bit-identically (the bond loads kept apart are
 //    state).
+//  - A bonded chain resting on a floor, a loose sphere lying on it: the floor senses the weight of all
+//    seven spheres (the time mean of its force over 20 ms of rest, within 0.5 %: at rest the mean is
+//    the weight exactly, and the settling leaves less than that). Its contacts with the chain are fast
+//    and count through the mean of the substeps; the loose sphere's are slow. Here a reading at the end
+//    of each step would pass too; in a pull it did not (a hanging plant read twice its weight), and
+//    tests/e2e/test_pull_levers.cpp holds that case.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,11 +46,11 @@ int add_stem(World& w) {
   return m;
 }
 
-// A chain of `n` bonded spheres along x at height z0, falling, above a floor.
-void add_chain(World& w, int n, double z0) {
+// A chain of `n` bonded spheres along x at height z0, falling at vz, above a floor.
+void add_chain(World& w, int n, double z0, double vz = -0.5) {
   const int m = add_stem(w);
   w.add_geometry(floor_plane(m));
-  for (int k = 0; k < n; ++k) w.add_sphere(sphere(m, kR, Vec3(2.0 * kR * k, 0, z0), Vec3(0, 0, -0.5)));
+  for (int k = 0; k < n; ++k) w.add_sphere(sphere(m, kR, Vec3(2.0 * kR * k, 0, z0), Vec3(0, 0, vz)));
   for (int k = 0; k + 1 < n; ++k) w.add_bond(k, k + 1);
 }
 
@@ -140,4 +146,27 @@ TEST(Subcycle, CheckpointContinuesBitIdentically) {
   b.load_state(state);
   b.run_steps(300);
   EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+TEST(Subcycle, FloorUnderARestingChainSensesItsWeight) {
+  WorldSettings s;
+  s.subcycle_bonds = true;
+  World w(s);
+  add_chain(w, 6, kR, 0.0);  // at rest, touching the floor
+  const int m = w.particles().material[0];
+  w.add_sphere(sphere(m, kR, Vec3(5.0 * kR, 0, 3.0 * kR)));  // loose, falls onto the chain's middle
+  w.initialize();
+  ASSERT_GT(w.substeps(), 1) << "the case tests the substeps' sensor";
+  double mass = 0.0;
+  for (double mi : w.particles().m) mass += mi;
+  const double weight = 9.81 * mass;
+  while (w.time() < 0.02) w.step();  // settles: the contacts' damping
+  double impulse = 0.0;
+  const double t0 = w.time();
+  while (w.time() < t0 + 0.02) {
+    w.step();
+    impulse -= w.geometries()[0].force.z() * w.dt();  // the force on the floor points down
+  }
+  const double mean = impulse / (w.time() - t0);
+  EXPECT_NEAR(mean / weight, 1.0, 0.005) << "the floor senses " << mean << " N under " << weight << " N";
 }
