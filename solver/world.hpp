@@ -257,8 +257,9 @@ class World {
   int pair_forces(double dt);
   /// The contact law on listed pair k (i = owner, j = neighbour) that may touch.
   inline void pair_contact(int k, double dt, int& bad);
-  /// 2. Bonds: loads, breakage and its bookkeeping, the per-particle bond index.
-  void bond_forces(double dt);
+  /// 2. Bonds: loads, breakage and its bookkeeping, the per-particle bond index; their elastic energy
+  /// too unless `energy_now` is false (substeps before the last: the energy is read at a step's end).
+  void bond_forces(double dt, bool energy_now = true);
   /// 3. Per particle: its pairs' sides, walls and meshes, bonds, external load, gravity, damping.
   int particle_totals(double dt);
   /// Particle i's j-side sum (scattered, or gathered from the slots when mixed) plus its row.

@@ -156,9 +156,9 @@ void World::check_bond_step(const std::string& where) const {
           "force_time_step = true");
 }
 
-void World::bond_forces(double dt) {
+void World::bond_forces(double dt, bool energy_now) {
   const int n = p_.size();
-  const bool energy = settings_.track_energy;
+  const bool energy = settings_.track_energy && energy_now;
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& w = p_.w;

@@ -137,11 +137,11 @@ int World::particle_totals(double dt) {
 }
 
 int World::fast_totals(double ds) {
-  const int n = p_.size();
+  const int nf = static_cast<int>(fast_list_.size());
   int bad = INT_MAX;
-#pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    if (!fast_[static_cast<size_t>(i)]) continue;
+#pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (nf > kParallelMin)
+  for (int f = 0; f < nf; ++f) {
+    const int i = fast_list_[static_cast<size_t>(f)];
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     e_wall_[i] = wall_contacts(i, ds, f, t, bad);
     bond_loads(i, f, t);

@@ -68,10 +68,11 @@ void World::add_fast_sensor(double weight) {
 }
 
 void World::kick_fast(double h) {
-  const int n = p_.size();
-#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    if (!fast_[static_cast<size_t>(i)] || p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
+  const int nf = static_cast<int>(fast_list_.size());
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nf > kParallelMin)
+  for (int f = 0; f < nf; ++f) {
+    const int i = fast_list_[static_cast<size_t>(f)];
+    if (p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
     p_.v[i] += (h * p_.inv_m[i]) * fb_[static_cast<size_t>(i)];
     p_.w[i] += (h * p_.inv_i[i]) * tb_[static_cast<size_t>(i)];
   }
@@ -83,10 +84,12 @@ void World::kick_fast(double h) {
 }
 
 void World::drift_fast(double dt) {
-  const int n = p_.size();
-#pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i)
-    if (fast_[static_cast<size_t>(i)] && p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+  const int nf = static_cast<int>(fast_list_.size());
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nf > kParallelMin)
+  for (int f = 0; f < nf; ++f) {
+    const int i = fast_list_[static_cast<size_t>(f)];
+    if (p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+  }
   for (int b = 0; b < b_.size(); ++b)
     if (fast_body_[static_cast<size_t>(b)]) {
       drift_body(b_, b, dt);
@@ -118,7 +121,7 @@ void World::step_subcycled() {
     move_geometries(ds);
     kick_fast(0.5 * ds);
     drift_fast(ds);
-    bond_forces(ds);
+    bond_forces(ds, s + 1 == substeps_);  // the energy once per step, at its end
     bad = std::min(bad, fast_totals(ds));
     add_fast_sensor(1.0 / substeps_);
     kick_fast(0.5 * ds);
