@@ -234,6 +234,7 @@ void World::initialize() {
   compute_forces(0.0);  // forces of the initial state: no history increment
   if (substeps_ > 1) {
     bond_forces(0.0);
+    fast_pair_forces(0.0, true);
     fast_totals(0.0);
     fast_sensor_f_.assign(geoms_.size(), Vec3::Zero());
     fast_sensor_t_.assign(geoms_.size(), Vec3::Zero());
@@ -539,6 +540,7 @@ Energies World::energies() const {
   }
   for (size_t b = 0; b < e_bond_.size(); ++b)
     if (!bond_broken_[b]) e.elastic_bond += e_bond_[b];
+  if (substeps_ > 1) e.elastic_contact += e_ff_;
   return e;
 }
 
@@ -585,7 +587,8 @@ size_t World::memory_bytes() const {
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
   s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) +
        bytes(e_row_) + bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) +
-       bytes(owner_) + bytes(asleep_) + bytes(sleepy_) + bytes(live_) + bytes(lstart_);
+       bytes(owner_) + bytes(asleep_) + bytes(sleepy_) + bytes(live_) + bytes(lstart_) +
+       bytes(ff_) + bytes(ff_pairs_) + bytes(ffc_f_) + bytes(ffc_t_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +

@@ -257,6 +257,14 @@ class World {
   int pair_forces(double dt);
   /// The contact law on listed pair k (i = owner, j = neighbour) that may touch.
   inline void pair_contact(int k, double dt, int& bad);
+  /// The contact law on pair k: false if it does not touch (active_[k] cleared); else the force on i,
+  /// the torques on i and j, and its elastic energy when `energy`.
+  inline bool pair_law(int k, double dt, bool energy, int& bad, Vec3& fij, Vec3& ti, Vec3& tj, double& e);
+  /// Subcycled: the contacts between two fast particles (ff_pairs_), in pair order, into ffc_f_ /
+  /// ffc_t_; their energy into e_ff_ when `energy_now`. The substeps run them; pair_forces skips them.
+  int fast_pair_forces(double ds, bool energy_now);
+  /// split_rows if the work split is not that of the present list and thread count.
+  void ensure_split();
   /// 2. Bonds: loads, breakage and its bookkeeping, the per-particle bond index; their elastic energy
   /// too unless `energy_now` is false (substeps before the last: the energy is read at a step's end).
   void bond_forces(double dt, bool energy_now = true);
@@ -353,6 +361,12 @@ class World {
   std::vector<unsigned char> asleep_;
   std::vector<unsigned char> sleepy_;  // per particle: may sleep (material, free, not in a clump)
   std::vector<int> live_, lstart_;
+  // Subcycled: the pairs of two fast particles (ff_ per pair, ff_pairs_ ascending; derived in
+  // split_rows), which the substeps evaluate, and their loads per particle and energy.
+  std::vector<unsigned char> ff_;
+  std::vector<int> ff_pairs_;
+  std::vector<Vec3> ffc_f_, ffc_t_;
+  double e_ff_ = 0.0;
   // Multiple time stepping: the substep count, which particles and clumps are bonded (fast), and their
   // bond loads (particles: fb_, tb_; clumps: bfb_, btb_), kept apart from the slow forces in p_.f, b_.f.
   int substeps_ = 1;

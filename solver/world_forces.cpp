@@ -140,11 +140,13 @@ int World::fast_totals(double ds) {
   const int nf = static_cast<int>(fast_list_.size());
   int bad = INT_MAX;
 #pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (nf > kParallelMin)
-  for (int f = 0; f < nf; ++f) {
-    const int i = fast_list_[static_cast<size_t>(f)];
+  for (int q = 0; q < nf; ++q) {
+    const int i = fast_list_[static_cast<size_t>(q)];
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     e_wall_[i] = wall_contacts(i, ds, f, t, bad);
     bond_loads(i, f, t);
+    f += ffc_f_[static_cast<size_t>(i)];
+    t += ffc_t_[static_cast<size_t>(i)];
     fb_[static_cast<size_t>(i)] = f;
     tb_[static_cast<size_t>(i)] = t;
   }

@@ -15,16 +15,32 @@ namespace plantdem::dem {
 void World::split_rows(int threads) {
   const int n = p_.size();
   split_threads_ = threads;
-  // With an active zone, the pairs evaluated are the live ones (an end awake), and the rows are split
-  // by their count: lstart_ plays the part of pairs_.start.
-  const bool zone = !asleep_.empty();
+  // Subcycled, the pairs of two fast particles are the substeps' (fast_pair_forces): their slots stay
+  // zero, so a gather that meets one adds nothing.
+  ff_.assign(static_cast<size_t>(pairs_.size()), 0);
+  ff_pairs_.clear();
+  if (substeps_ > 1 && fast_.size() == static_cast<size_t>(n))
+    for (int i = 0; i < n; ++i)
+      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
+        if (fast_[static_cast<size_t>(i)] && fast_[static_cast<size_t>(pairs_.nbr[k])]) {
+          ff_[static_cast<size_t>(k)] = 1;
+          ff_pairs_.push_back(k);
+          slot_[static_cast<size_t>(k)] = PairSlot{Vec3::Zero(), Vec3::Zero()};
+        }
+  // With an active zone, or pairs left to the substeps, the pairs evaluated here are the live ones (an
+  // end awake, not two fast ends), and the rows are split by their count: lstart_ plays the part of
+  // pairs_.start.
+  const bool zone = !asleep_.empty() || !ff_pairs_.empty();
   if (zone) {
     live_.clear();
     lstart_.assign(static_cast<size_t>(n) + 1, 0);
+    const bool sleep = !asleep_.empty();
     for (int i = 0; i < n; ++i) {
       lstart_[static_cast<size_t>(i)] = static_cast<int>(live_.size());
       for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
-        if (!(asleep_[static_cast<size_t>(i)] && asleep_[static_cast<size_t>(pairs_.nbr[k])])) live_.push_back(k);
+        if (!(sleep && asleep_[static_cast<size_t>(i)] && asleep_[static_cast<size_t>(pairs_.nbr[k])]) &&
+            !ff_[static_cast<size_t>(k)])
+          live_.push_back(k);
     }
     lstart_[static_cast<size_t>(n)] = static_cast<int>(live_.size());
   } else {
@@ -65,7 +81,8 @@ void World::split_rows(int threads) {
 constexpr int kTouchBlock = 128;
 
 // Forced inline: an out-of-line call per touching pair costs about a tenth of the contact loop.
-[[gnu::always_inline]] inline void World::pair_contact(int k, double dt, int& bad) {
+[[gnu::always_inline]] inline bool World::pair_law(int k, double dt, bool energy, int& bad, Vec3& fij, Vec3& ti,
+                                                   Vec3& tj, double& e) {
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& w = p_.w;
@@ -97,13 +114,24 @@ constexpr int kTouchBlock = 128;
   ContactForce cf;
   if (!contact_force(pp, g, vt, dt, h, cf)) {
     active_[k] = 0;
-    return;
+    return false;
   }
   if (overlap > settings_.max_overlap_fraction * std::min(ri, r[j])) bad = std::min(bad, i);
   const Vec3 tq = -nrm.cross(cf.tangential);
-  Vec3 ti = ai * tq, tj = aj * tq;
+  ti = ai * tq;
+  tj = aj * tq;
   if (pp.mu_r > 0.0) rolling_cdt_pair(pp.mu_r, cf.normal.load, ri, r[j], w[i] - w[j], ti, tj);
-  const Vec3 fij = cf.normal.force * nrm + cf.tangential;
+  fij = cf.normal.force * nrm + cf.tangential;
+  active_[k] = 1;
+  if (energy) e = cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+  return true;
+}
+
+[[gnu::always_inline]] inline void World::pair_contact(int k, double dt, int& bad) {
+  Vec3 fij, ti, tj;
+  double e = 0.0;
+  if (!pair_law(k, dt, settings_.track_energy, bad, fij, ti, tj, e)) return;
+  const int i = owner_[k], j = pairs_.nbr[k];
   f_row_[i] += fij;
   t_row_[i] += ti;
   if (mixed_[j]) {
@@ -112,13 +140,10 @@ constexpr int kTouchBlock = 128;
     acc_f_[j] -= fij;
     acc_t_[j] += tj;
   }
-  active_[k] = 1;
-  if (settings_.track_energy)
-    e_row_[i] += cf.normal.energy + (cf.normal.st > 0.0 ? 0.5 * cf.normal.st * h.xi.squaredNorm() : 0.0);
+  if (settings_.track_energy) e_row_[i] += e;
 }
 
 int World::pair_forces(double dt) {
-  const int n = p_.size();
   const auto& x = p_.x;
   const auto& r = p_.r;
   int bad = INT_MAX;
@@ -126,8 +151,8 @@ int World::pair_forces(double dt) {
   // acc_f_[j] by the one thread whose chunk holds all of j's pairs, or (j mixed, at a chunk boundary)
   // written to the pair's slot for the gather (particle_totals). Both form j's side from zero in
   // ascending pair order, so the bits do not depend on the thread count.
-  const int team = n > kParallelMin ? threads() : 1;
-  if (split_threads_ != team) split_rows(team);
+  ensure_split();
+  const int team = split_threads_;
 #pragma omp parallel num_threads(team) reduction(min : bad) if (team > 1)
   for (int c = omp_get_thread_num(); c < team; c += omp_get_num_threads()) {
     // a. Without a branch, the pairs of the chunk that may touch: in contact now, or holding a contact
@@ -135,7 +160,7 @@ int World::pair_forces(double dt) {
     //    branch here would be mispredicted about every other pair. active_ still holds the last pass's
     //    flag, which equals hist_[k].active for an unbonded pair; pairs apart keep their history.
     //    With an active zone the chunk's entries are those of live_ (pairs with an end awake).
-    const bool zone = !asleep_.empty();
+    const bool zone = !lstart_.empty();
     const int* const live = live_.data();
     const std::vector<int>& offsets = zone ? lstart_ : pairs_.start;
     const int k0 = offsets[split_[c]], k1 = offsets[split_[c + 1]];
@@ -167,6 +192,41 @@ int World::pair_forces(double dt) {
       //    stored in the slot.
       for (int m = 0; m < nt; ++m) pair_contact(touch[m], dt, bad);
     }
+  }
+  return bad;
+}
+
+void World::ensure_split() {
+  const int team = p_.size() > kParallelMin ? threads() : 1;
+  if (split_threads_ != team) split_rows(team);
+}
+
+int World::fast_pair_forces(double ds, bool energy_now) {
+  ensure_split();
+  const auto& x = p_.x;
+  const auto& r = p_.r;
+  const bool energy = settings_.track_energy && energy_now;
+  int bad = INT_MAX;
+  for (int i : fast_list_) ffc_f_[static_cast<size_t>(i)] = ffc_t_[static_cast<size_t>(i)] = Vec3::Zero();
+  if (energy) e_ff_ = 0.0;
+  // In pair order, on one thread: the sums are the same at any thread count. The screen is the contact
+  // loop's: touching now, or holding a contact, and not bonded.
+  for (int k : ff_pairs_) {
+    const int i = owner_[k], j = pairs_.nbr[k];
+    const double rsum = r[i] + r[j];
+    const bool may = (!((x[i] - x[j]).squaredNorm() >= rsum * rsum) || active_[k]) && !bonded_[k];
+    if (!may) {
+      active_[k] = 0;
+      continue;
+    }
+    Vec3 fij, ti, tj;
+    double e = 0.0;
+    if (!pair_law(k, ds, energy, bad, fij, ti, tj, e)) continue;
+    ffc_f_[static_cast<size_t>(i)] += fij;
+    ffc_t_[static_cast<size_t>(i)] += ti;
+    ffc_f_[static_cast<size_t>(j)] -= fij;
+    ffc_t_[static_cast<size_t>(j)] += tj;
+    e_ff_ += e;
   }
   return bad;
 }

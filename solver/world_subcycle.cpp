@@ -1,9 +1,11 @@
 // Multiple time stepping for bonded bodies (WorldSettings::subcycle_bonds).
 //
 // Rule (the impulse form of r-RESPA: Tuckerman, Berne & Martyna 1992). The forces split in two: fast,
-// the bonds (their stiffest mode sets a step of a few microseconds) and the wall and plate contacts of
-// the particles they join (a plate clamping a bonded stem loads it as stiffly as its bonds); slow,
-// everything else (sphere contacts, gravity, loads; their step is the contacts' Rayleigh step). Each
+// the bonds (their stiffest mode sets a step of a few microseconds), the wall and plate contacts of the
+// particles they join (a plate clamping a bonded stem loads it as stiffly as its bonds) and the contacts
+// between two of those particles (a bundle of petioles squeezed by the plates presses on itself as
+// hard); slow, everything else (the other sphere contacts, gravity, loads; their step is the contacts'
+// Rayleigh step). Each
 // step dt is
 //   slow half kick (dt / 2) of everything;
 //   n substeps of dt / n, for the particles and clumps the bonds join only, with the geometries moving
@@ -51,6 +53,9 @@ void World::mark_fast() {
     fast_sensor_f_.assign(geoms_.size(), Vec3::Zero());
     fast_sensor_t_.assign(geoms_.size(), Vec3::Zero());
   }
+  ffc_f_.assign(static_cast<size_t>(n), Vec3::Zero());
+  ffc_t_.assign(static_cast<size_t>(n), Vec3::Zero());
+  split_threads_ = 0;  // the pairs of two fast particles follow fast_
   fb_.assign(static_cast<size_t>(n), Vec3::Zero());
   tb_.assign(static_cast<size_t>(n), Vec3::Zero());
   bfb_.assign(static_cast<size_t>(b_.size()), Vec3::Zero());
@@ -70,8 +75,8 @@ void World::add_fast_sensor(double weight) {
 void World::kick_fast(double h) {
   const int nf = static_cast<int>(fast_list_.size());
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nf > kParallelMin)
-  for (int f = 0; f < nf; ++f) {
-    const int i = fast_list_[static_cast<size_t>(f)];
+  for (int q = 0; q < nf; ++q) {
+    const int i = fast_list_[static_cast<size_t>(q)];
     if (p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
     p_.v[i] += (h * p_.inv_m[i]) * fb_[static_cast<size_t>(i)];
     p_.w[i] += (h * p_.inv_i[i]) * tb_[static_cast<size_t>(i)];
@@ -86,8 +91,8 @@ void World::kick_fast(double h) {
 void World::drift_fast(double dt) {
   const int nf = static_cast<int>(fast_list_.size());
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nf > kParallelMin)
-  for (int f = 0; f < nf; ++f) {
-    const int i = fast_list_[static_cast<size_t>(f)];
+  for (int q = 0; q < nf; ++q) {
+    const int i = fast_list_[static_cast<size_t>(q)];
     if (p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
   }
   for (int b = 0; b < b_.size(); ++b)
@@ -122,6 +127,7 @@ void World::step_subcycled() {
     kick_fast(0.5 * ds);
     drift_fast(ds);
     bond_forces(ds, s + 1 == substeps_);  // the energy once per step, at its end
+    bad = std::min(bad, fast_pair_forces(ds, s + 1 == substeps_));
     bad = std::min(bad, fast_totals(ds));
     add_fast_sensor(1.0 / substeps_);
     kick_fast(0.5 * ds);
