@@ -29,7 +29,6 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include "solver/atomic_file.hpp"
@@ -376,11 +375,12 @@ void collect_node(const aiScene* scene, const aiNode* node, const aiMatrix4x4& p
     }
     for (unsigned f = 0; f < m->mNumFaces; ++f) {
       const aiFace& face = m->mFaces[f];
-      if (face.mNumIndices == 3) {
-        out.tris.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
-                              base + static_cast<int>(face.mIndices[2]));
-      }
-      // Point and line primitives carry no surface; their vertices stay as points.
+      // A polygon as a fan from its first corner (a scanner's quads are convex; what a concave one
+      // folds, cleaning repairs and counts). Point and line primitives carry no surface; their vertices
+      // stay as points.
+      for (unsigned c = 2; c < face.mNumIndices; ++c)
+        out.tris.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[c - 1]),
+                              base + static_cast<int>(face.mIndices[c]));
     }
   }
   for (unsigned c = 0; c < node->mNumChildren; ++c) collect_node(scene, node->mChildren[c], xf, out);
@@ -388,9 +388,10 @@ void collect_node(const aiScene* scene, const aiNode* node, const aiMatrix4x4& p
 
 void read_with_assimp(const fs::path& file, const std::string& format, Collected& out) {
   Assimp::Importer importer;
-  // Triangulate polygons (OBJ/PLY/OFF quads); nothing else: merging and degeneracy removal are the
-  // cleaning stage's job, where they are counted.
-  const aiScene* scene = importer.ReadFile(file.string(), aiProcess_Triangulate);
+  // No post-processing: polygons are fanned in collect_node, and merging and degeneracy removal are the
+  // cleaning stage's job, where they are counted. (The library's own triangulation asserts, and so
+  // aborts the process, on a polygon with a repeated corner, as a damaged OFF file has.)
+  const aiScene* scene = importer.ReadFile(file.string(), 0u);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(file.string(), "cannot read as " + format + ": " + importer.GetErrorString(),
                      "check the file is a valid " + format + " (re-export the scan)");
