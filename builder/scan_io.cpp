@@ -349,6 +349,85 @@ void read_xyz(const fs::path& file, std::vector<Eigen::Vector3d>& pts, std::vect
   }
 }
 
+/// An OFF file (Geomview's object file format), read here rather than by the importer, whose reader
+/// runs past its buffer on a damaged file: an optional "OFF" header word (COFF, NOFF and CNOFF too; the
+/// counts may follow it on its line), "vertices faces [edges]", one vertex per line (x y z, then any
+/// normal or colour), one face per line (n, then n vertex indices, then any colour). '#' starts a
+/// comment. Every count, index and number is checked; polygons are fanned from their first corner.
+void read_off(const fs::path& file, std::vector<Eigen::Vector3d>& pts, std::vector<Eigen::Vector3i>& tris) {
+  std::ifstream in(file);
+  std::string line;
+  long lineno = 0;
+  const auto bad = [&](const std::string& what) {
+    throw InputError(file.string() + ":" + std::to_string(lineno), what,
+                     "re-export the scan; an OFF file is 'OFF', 'vertices faces edges', a line per vertex "
+                     "(x y z) and a line per face (n i1 .. in)");
+  };
+  // The tokens of the next line that holds any.
+  std::vector<std::string> tok;
+  const auto next = [&]() {
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+      std::istringstream ls(line);
+      tok.clear();
+      for (std::string t; ls >> t;) tok.push_back(t);
+      if (!tok.empty()) return true;
+    }
+    return false;
+  };
+  const auto number = [&](const std::string& t) {
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (end == t.c_str() || *end != '\0') bad("'" + t.substr(0, 30) + "' is not a number");
+    return v;
+  };
+  const auto count = [&](const std::string& t, long long hi, const char* what) {
+    char* end = nullptr;
+    const long long v = std::strtoll(t.c_str(), &end, 10);
+    if (end == t.c_str() || *end != '\0' || v < 0 || v > hi)
+      bad("'" + t.substr(0, 30) + "' is not a " + what + " in [0, " + std::to_string(hi) + "]");
+    return v;
+  };
+  if (!next()) bad("the file is empty");
+  size_t at = 0;
+  const std::string head = lower(tok[0]);
+  if (head == "off" || head == "coff" || head == "noff" || head == "cnoff") {
+    at = 1;
+  } else if (head.size() >= 3 && head.compare(head.size() - 3, 3, "off") == 0) {
+    bad("'" + tok[0] + "' files (texture or higher-dimension variants) are not read");
+  }
+  if (at == tok.size()) {  // the counts on a line of their own
+    if (!next()) bad("the file ends before the vertex and face counts");
+    at = 0;
+  }
+  if (tok.size() - at < 2) bad("the counts line needs the vertex and face counts");
+  // A file far larger than its counts allow is cut or damaged; the counts bound what is reserved.
+  const long long max_count = 100000000;
+  const long long nv = count(tok[at], max_count, "vertex count");
+  const long long nf = count(tok[at + 1], max_count, "face count");
+  pts.reserve(static_cast<size_t>(std::min(nv, 1000000LL)));
+  for (long long v = 0; v < nv; ++v) {
+    if (!next()) bad("the file ends at vertex " + std::to_string(v + 1) + " of " + std::to_string(nv));
+    if (tok.size() < 3) bad("a vertex line holds x y z");
+    for (const auto& t : tok) number(t);
+    pts.emplace_back(number(tok[0]), number(tok[1]), number(tok[2]));
+  }
+  for (long long f = 0; f < nf; ++f) {
+    if (!next()) bad("the file ends at face " + std::to_string(f + 1) + " of " + std::to_string(nf));
+    const long long n = count(tok[0], 1000000, "face corner count");
+    if (static_cast<long long>(tok.size()) < n + 1)
+      bad("the face lists " + std::to_string(tok.size() - 1) + " of its " + std::to_string(n) + " corners");
+    for (size_t k = static_cast<size_t>(n) + 1; k < tok.size(); ++k) number(tok[k]);  // its colour
+    std::vector<int> idx(static_cast<size_t>(n));
+    for (long long k = 0; k < n; ++k)
+      idx[static_cast<size_t>(k)] = static_cast<int>(count(tok[static_cast<size_t>(k) + 1], nv - 1, "vertex index"));
+    for (size_t c = 2; c < idx.size(); ++c) tris.emplace_back(idx[0], idx[c - 1], idx[c]);
+  }
+  if (next()) bad("data after the last face the counts announce (" + std::to_string(nv) + " vertices, " +
+                  std::to_string(nf) + " faces): a line is duplicated or the counts are wrong");
+}
+
 // ---- assimp -------------------------------------------------------------------------------------
 
 struct Collected {
@@ -560,6 +639,8 @@ ImportedScan import_scan(const fs::path& file, LengthUnit unit, bool unit_given,
   Collected c;
   if (ext == "xyz") {
     read_xyz(file, c.pts, c.nrm);
+  } else if (ext == "off") {
+    read_off(file, c.pts, c.tris);
   } else {
     if (ext == "stl") check_stl(file, size);
     if (ext == "ply") check_ply(file, size);
