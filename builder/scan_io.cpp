@@ -410,8 +410,9 @@ void read_off(const fs::path& file, std::vector<Eigen::Vector3d>& pts, std::vect
   for (long long v = 0; v < nv; ++v) {
     if (!next()) bad("the file ends at vertex " + std::to_string(v + 1) + " of " + std::to_string(nv));
     if (tok.size() < 3) bad("a vertex line holds x y z");
-    for (const auto& t : tok) number(t);
-    pts.emplace_back(number(tok[0]), number(tok[1]), number(tok[2]));
+    std::vector<double> vals;
+    for (const auto& t : tok) vals.push_back(number(t));  // x y z, then any normal or colour
+    pts.emplace_back(vals[0], vals[1], vals[2]);
   }
   for (long long f = 0; f < nf; ++f) {
     if (!next()) bad("the file ends at face " + std::to_string(f + 1) + " of " + std::to_string(nf));

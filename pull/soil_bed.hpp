@@ -80,9 +80,10 @@ struct ZoneSpec {
   double wake_speed = 0.02;     ///< m/s: a soil sphere faster than this is a mover
 };
 
-/// The largest share of any sphere's Rayleigh step a pull with BinConfig::soil_step may step at. Hertz
-/// contacts integrate stably and within a few per cent of their contact time well below it; above it a
-/// soft, small sphere would need the smaller step.
+/// The largest share of any sphere's Rayleigh step a pull with BinConfig::soil_step may step at: a
+/// chosen bound, a little over four times the paper's 4.6 % share. The quick trough at the paper's
+/// share is at 13 % and within the spread of two beds (tests/e2e/test_pull_levers.cpp); nothing above
+/// it is measured.
 inline constexpr double kMaxRayleighShare = 0.2;
 
 struct BinConfig {

@@ -588,7 +588,7 @@ size_t World::memory_bytes() const {
   s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) +
        bytes(e_row_) + bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) +
        bytes(owner_) + bytes(asleep_) + bytes(sleepy_) + bytes(live_) + bytes(lstart_) +
-       bytes(ff_) + bytes(ff_pairs_) + bytes(ffc_f_) + bytes(ffc_t_);
+       bytes(ff_pairs_) + bytes(ffc_f_) + bytes(ffc_t_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +

@@ -297,8 +297,9 @@ class World {
   void step_subcycled();
   /// The particles and clumps the bonds join (fast_, fast_body_), set from the bonds.
   void mark_fast();
-  /// The fast loads (bonds, and the wall contacts of the bonded particles, over the substep ds) of the
-  /// fast particles and clumps into fb_, tb_ / bfb_, btb_; returns the lowest unphysical particle.
+  /// The fast loads (bonds, the wall contacts of the bonded particles over the substep ds, and their
+  /// contacts with each other from fast_pair_forces) of the fast particles and clumps into fb_, tb_ /
+  /// bfb_, btb_; returns the lowest unphysical particle.
   int fast_totals(double ds);
   /// Adds `weight` x the geometry forces and torques of the fast particles' wall contacts, as they are
   /// now, to fast_sensor_f_, fast_sensor_t_.
@@ -361,9 +362,8 @@ class World {
   std::vector<unsigned char> asleep_;
   std::vector<unsigned char> sleepy_;  // per particle: may sleep (material, free, not in a clump)
   std::vector<int> live_, lstart_;
-  // Subcycled: the pairs of two fast particles (ff_ per pair, ff_pairs_ ascending; derived in
-  // split_rows), which the substeps evaluate, and their loads per particle and energy.
-  std::vector<unsigned char> ff_;
+  // Subcycled: the pairs of two fast particles (ascending; derived in split_rows), which the substeps
+  // evaluate, and their loads per particle and energy.
   std::vector<int> ff_pairs_;
   std::vector<Vec3> ffc_f_, ffc_t_;
   double e_ff_ = 0.0;

@@ -17,13 +17,13 @@ void World::split_rows(int threads) {
   split_threads_ = threads;
   // Subcycled, the pairs of two fast particles are the substeps' (fast_pair_forces): their slots stay
   // zero, so a gather that meets one adds nothing.
-  ff_.assign(static_cast<size_t>(pairs_.size()), 0);
+  std::vector<unsigned char> ff(static_cast<size_t>(pairs_.size()), 0);
   ff_pairs_.clear();
   if (substeps_ > 1 && fast_.size() == static_cast<size_t>(n))
     for (int i = 0; i < n; ++i)
       for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
         if (fast_[static_cast<size_t>(i)] && fast_[static_cast<size_t>(pairs_.nbr[k])]) {
-          ff_[static_cast<size_t>(k)] = 1;
+          ff[static_cast<size_t>(k)] = 1;
           ff_pairs_.push_back(k);
           slot_[static_cast<size_t>(k)] = PairSlot{Vec3::Zero(), Vec3::Zero()};
         }
@@ -39,7 +39,7 @@ void World::split_rows(int threads) {
       lstart_[static_cast<size_t>(i)] = static_cast<int>(live_.size());
       for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
         if (!(sleep && asleep_[static_cast<size_t>(i)] && asleep_[static_cast<size_t>(pairs_.nbr[k])]) &&
-            !ff_[static_cast<size_t>(k)])
+            !ff[static_cast<size_t>(k)])
           live_.push_back(k);
     }
     lstart_[static_cast<size_t>(n)] = static_cast<int>(live_.size());
@@ -226,7 +226,7 @@ int World::fast_pair_forces(double ds, bool energy_now) {
     ffc_t_[static_cast<size_t>(i)] += ti;
     ffc_f_[static_cast<size_t>(j)] -= fij;
     ffc_t_[static_cast<size_t>(j)] += tj;
-    e_ff_ += e;
+    if (energy) e_ff_ += e;
   }
   return bad;
 }
