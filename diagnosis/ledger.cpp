@@ -35,7 +35,11 @@ json entry_json(const LedgerEntry& e) {
 LedgerEntry entry_from(const json& j, const std::string& where) {
   try {
     LedgerEntry e;
-    e.version = j.at("version").get<int>();
+    const auto& v = j.at("version");
+    if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 1000000)
+      throw InputError(where, "version is " + v.dump() + ", not a whole number from 0",
+                       "restore the ledger from its last good copy, or remove the entry");
+    e.version = v.get<int>();
     e.model = j.at("model").get<std::string>();
     e.model_sha256 = j.value("model_sha256", "");
     e.parent = j.value("parent", "");
@@ -61,21 +65,31 @@ Ledger parse(const fs::path& file, const std::string& text) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& ex) {
+  } catch (const json::exception& ex) {  // a syntax error, or a number past double's range (406)
     throw InputError(file.string(), std::string("not JSON: ") + ex.what(), "pass a ledger written by add-effect");
   }
-  if (!j.is_object() || j.value("format", "") != kLedgerFormat)
+  const auto field = [&](const char* key) -> const json* {
+    const auto it = j.is_object() ? j.find(key) : j.end();
+    return it == j.end() ? nullptr : &*it;
+  };
+  const json* format = field("format");
+  if (!format || !format->is_string() || format->get<std::string>() != kLedgerFormat)
     throw InputError(file.string(), "not a plantdem ledger (format is not \"" + std::string(kLedgerFormat) + "\")",
                      "pass the ledger.json written beside the models by add-effect");
-  if (j.value("format_version", 0) != kLedgerVersion)
-    throw InputError(file.string(), "ledger format_version " + std::to_string(j.value("format_version", 0)) +
-                                        " is not " + std::to_string(kLedgerVersion),
+  const json* version = field("format_version");
+  if (!version || !version->is_number_integer() || version->get<long long>() != kLedgerVersion)
+    throw InputError(file.string(),
+                     "format_version is " + (version ? version->dump() : std::string("missing")) + ", not " +
+                         std::to_string(kLedgerVersion),
                      "use the plantdem version that wrote it");
+  const json* es = field("entries");
+  if (!es || !es->is_array())
+    throw InputError(file.string(), std::string("entries ") + (es ? "is not a list" : "is missing"),
+                     "restore the ledger from its last good copy (add-effect writes \"entries\": [...])");
   Ledger l;
   l.file = file;
-  const auto& es = j.at("entries");
-  for (std::size_t i = 0; i < es.size(); ++i)
-    l.entries.push_back(entry_from(es[i], file.string() + ": entries[" + std::to_string(i) + "]"));
+  for (std::size_t i = 0; i < es->size(); ++i)
+    l.entries.push_back(entry_from((*es)[i], file.string() + ": entries[" + std::to_string(i) + "]"));
   return l;
 }
 
