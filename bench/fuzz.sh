@@ -3,7 +3,8 @@
 #   bench/fuzz.sh TARGET [SECONDS=3600] [BUILD_DIR=build/fuzz]
 # TARGET: scan | recipe | scenario | plan | csv | ledger (fuzz/fuzz_TARGET.cpp). The seed corpus
 # (fuzz/corpus/TARGET plus the project's sample inputs) is copied to a work folder that grows as the
-# fuzzer finds new paths; a crash, a sanitizer report, a hang over 30 s or an internal error reaching the
+# fuzzer finds new paths; a crash, a sanitizer report, a hang over 30 s (FUZZ_TIMEOUT=S: wall seconds, so
+# raise it on a loaded machine, where a slow unit waits for a core) or an internal error reaching the
 # user (fuzz/fuzz_target.hpp) stops it and leaves the input in ARTIFACTS. The last lines are
 #   target = T, seconds = S, runs = N, corpus = N, findings = N, artifacts = DIR
 # A finding belongs in fuzz/corpus/TARGET/ once fixed, so the default test run replays it.
@@ -32,7 +33,7 @@ esac
 log="$work/fuzz.log"
 set +e
 ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/plantdem_fuzz_$target" "$work/corpus" \
-  -max_total_time="$secs" -timeout=30 -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 \
+  -max_total_time="$secs" -timeout="${FUZZ_TIMEOUT:-30}" -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 \
   -artifact_prefix="$work/artifacts/" > "$log" 2>&1
 set -e
 runs="$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}')"

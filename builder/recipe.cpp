@@ -201,8 +201,11 @@ CormSource read_corm_source(Section& s, const Context& c, CormSource def, bool r
     fs::path p(v);
     if (p.is_relative()) p = c.dir / p;
     p = p.lexically_normal();
-    if (!fs::exists(p))
-      s.fail(key, (key == "scan" ? "scan '" : "model '") + v + "' not found (looked for " + p.string() + ")",
+    std::error_code ec;  // a name too long for the file system is a bad path too, not a library error
+    if (!fs::exists(p, ec))
+      s.fail(key,
+             (key == "scan" ? "scan '" : "model '") + v + "' not found (looked for " + p.string() + ")" +
+                 (ec ? ": " + ec.message() : ""),
              "check the path; relative paths start at the recipe's folder");
     return p;
   };
@@ -486,7 +489,9 @@ PlantRecipe parse_table(const toml::table& root, const Context& c) {
 }
 
 toml::table parse_toml(const fs::path& file) {
-  if (!fs::exists(file)) throw InputError(file.string(), "no such file", "check the path");
+  std::error_code ec;
+  if (!fs::exists(file, ec))
+    throw InputError(file.string(), ec ? ec.message() : "no such file", "check the path");
   try {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {
@@ -714,8 +719,11 @@ LibraryPlan parse_library(const fs::path& file) {
   if (!recipe) s.fail("", "the library names no base recipe", "add recipe = \"taro-paper.toml\"");
   fs::path base = *recipe;
   if (base.is_relative()) base = (file.parent_path() / base).lexically_normal();
-  if (!fs::exists(base))
-    s.fail("recipe", "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")",
+  std::error_code ec;
+  if (!fs::exists(base, ec))
+    s.fail("recipe",
+           "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")" +
+               (ec ? ": " + ec.message() : ""),
            "check the path");
   plan.seed = seed(s, plan.seed);
   plan.threads = integer(s, "threads", 0);
