@@ -605,19 +605,22 @@ TriMesh clean_mesh(const TriMesh& raw, const CleanOptions& opt, CleanReport& rep
   PMP::orient_to_bound_a_volume(m);  // patches refilled by the repair follow their rim; recheck
   lap("self_intersections");
 
-  // Isotropic remesh (Botsch & Kobbelt 2004 split/collapse/flip/relax, vertices projected back onto
-  // the input surface), then tangential relaxation to even out the triangles without moving the
-  // surface. Three iterations settle the edge lengths; more only cost time on 200k-face scans.
+  // Isotropic remesh (Botsch & Kobbelt 2004 split/collapse/flip, vertices projected back onto the
+  // input surface), then tangential relaxation to even out the triangles without moving the surface.
+  // Three iterations settle the edge lengths; more only cost time on 200k-face scans. The remesher's
+  // own relaxation step is off: in CGAL 5.5 it reads past its edge-status map at a vertex whose faces
+  // are all degenerate (CGAL issue 7345; a damaged scan in fuzz/corpus/scan/ met it, a segfault). The
+  // relaxation is run here instead, one step per remeshing iteration, where no such map is read.
   const double extent = largest_extent(std::vector<P3>(m.points().begin(), m.points().end()));
   const double target = opt.target_edge > 0 ? opt.target_edge : extent / 60.0;
   const unsigned iterations = 3;
-  PMP::isotropic_remeshing(m.faces(), target, m, CGAL::parameters::number_of_iterations(iterations));
+  PMP::isotropic_remeshing(m.faces(), target, m,
+                           CGAL::parameters::number_of_iterations(iterations).number_of_relaxation_steps(0));
   m.collect_garbage();
   r["remesh_iterations"] = static_cast<long>(iterations);
   lap("remesh");
-  if (opt.smooth_iterations > 0) {
-    PMP::tangential_relaxation(m, CGAL::parameters::number_of_iterations(static_cast<unsigned>(opt.smooth_iterations)));
-  }
+  const unsigned relax = iterations + static_cast<unsigned>(std::max(0, opt.smooth_iterations));
+  PMP::tangential_relaxation(m, CGAL::parameters::number_of_iterations(relax));
   r["smooth_iterations"] = opt.smooth_iterations;
   lap("smooth");
 
