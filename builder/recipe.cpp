@@ -24,6 +24,7 @@
 #include <sstream>
 
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "support/toml_strict.hpp"
 
@@ -201,11 +202,11 @@ CormSource read_corm_source(Section& s, const Context& c, CormSource def, bool r
     fs::path p(v);
     if (p.is_relative()) p = c.dir / p;
     p = p.lexically_normal();
-    std::error_code ec;  // a name too long for the file system is a bad path too, not a library error
-    if (!fs::exists(p, ec))
+    std::string why;  // a name too long for the file system is a bad path too, not a library error
+    if (!exists_or_why(p, why))
       s.fail(key,
              (key == "scan" ? "scan '" : "model '") + v + "' not found (looked for " + p.string() + ")" +
-                 (ec ? ": " + ec.message() : ""),
+                 (why.empty() ? "" : ": " + why),
              "check the path; relative paths start at the recipe's folder");
     return p;
   };
@@ -489,9 +490,8 @@ PlantRecipe parse_table(const toml::table& root, const Context& c) {
 }
 
 toml::table parse_toml(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec))
-    throw InputError(file.string(), ec ? ec.message() : "no such file", "check the path");
+  std::string why;
+  if (!exists_or_why(file, why)) throw InputError(file.string(), why.empty() ? "no such file" : why, "check the path");
   try {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {
@@ -719,11 +719,11 @@ LibraryPlan parse_library(const fs::path& file) {
   if (!recipe) s.fail("", "the library names no base recipe", "add recipe = \"taro-paper.toml\"");
   fs::path base = *recipe;
   if (base.is_relative()) base = (file.parent_path() / base).lexically_normal();
-  std::error_code ec;
-  if (!fs::exists(base, ec))
+  std::string why;
+  if (!exists_or_why(base, why))
     s.fail("recipe",
            "base recipe '" + *recipe + "' not found (looked for " + base.string() + ")" +
-               (ec ? ": " + ec.message() : ""),
+               (why.empty() ? "" : ": " + why),
            "check the path");
   plan.seed = seed(s, plan.seed);
   plan.threads = integer(s, "threads", 0);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "solver/error.hpp"
+#include "solver/output_paths.hpp"
 #include "support/format.hpp"
 #include "support/toml_strict.hpp"
 
@@ -82,8 +83,8 @@ std::vector<PlanParam> table4_params(const std::vector<ParamInfo>& catalogue, co
 namespace {
 
 toml::table parse(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw InputError(file.string(), ec ? ec.message() : "no such plan file", "check the path");
+  std::string why;
+  if (!exists_or_why(file, why)) throw InputError(file.string(), why.empty() ? "no such plan file" : why, "check the path");
   try {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {
@@ -181,9 +182,9 @@ ModelKind plan_model_kind(const fs::path& file, fs::path* model) {
     return ModelKind::analytic;
   }
   const fs::path p = resolve(file, f ? *f : *r);
-  std::error_code ec;  // a name too long for the file system is a bad path too
-  if (!fs::exists(p, ec))
-    throw InputError(s.where(f ? "file" : "recipe"), "no such file " + p.string() + (ec ? ": " + ec.message() : ""),
+  std::string why;  // a name too long for the file system is a bad path too
+  if (!exists_or_why(p, why))
+    throw InputError(s.where(f ? "file" : "recipe"), "no such file " + p.string() + (why.empty() ? "" : ": " + why),
                      "check the path (relative paths are read from the plan's folder)");
   if (model) *model = p;
   return f ? ModelKind::model_file : ModelKind::recipe;
@@ -309,9 +310,9 @@ void read_measured(Reader s, const fs::path& file, Plan& plan) {
     throw InputError(s.where(""), "names no measured curves", "write files = [\"bench_0.3.csv\", ...]");
   for (const auto& f : *files) {
     const fs::path p = resolve(file, f);
-    std::error_code ec;
-    if (!fs::exists(p, ec))
-      throw InputError(s.where("files"), "no such measured file " + p.string() + (ec ? ": " + ec.message() : ""),
+    std::string why;
+    if (!exists_or_why(p, why))
+      throw InputError(s.where("files"), "no such measured file " + p.string() + (why.empty() ? "" : ": " + why),
                        "check the path (relative paths are read from the plan's folder)");
     plan.measured_files.push_back(p);
     analysis::Recording r = analysis::load_recording(p, "measured");

@@ -143,6 +143,13 @@ void check_inputs_outside(const std::vector<NamedPath>& inputs, const NamedPath&
   }
 }
 
+bool exists_or_why(const fs::path& p, std::string& why) {
+  std::error_code ec;
+  const bool found = fs::exists(p, ec);
+  why = found || !ec ? std::string() : ec.message();
+  return found;
+}
+
 int remove_stale_temporaries(const fs::path& target) {
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   const std::string prefix = "." + target.filename().string() + ".tmp";

@@ -45,6 +45,11 @@ std::vector<NamedPath> files_in(const NamedPath& folder, const std::vector<std::
 /// anew as a whole (an HTML report) would take those inputs with it.
 void check_inputs_outside(const std::vector<NamedPath>& inputs, const NamedPath& replaced);
 
+/// True when `p` exists. Otherwise false, with `why` the file system's reason when it gave one (a name
+/// too long for it, a folder on the way that cannot be read) and empty when the file is simply not there:
+/// a bad path becomes the caller's InputError, never a library exception.
+bool exists_or_why(const std::filesystem::path& p, std::string& why);
+
 /// Removes temporaries that an earlier, killed write of `target` left beside it
 /// (".NAME.tmp.PID.N" whose process no longer runs, and the older ".NAME.tmpN" form). Returns how many.
 int remove_stale_temporaries(const std::filesystem::path& target);

@@ -150,8 +150,8 @@ void run_bend(const BendArgs& a) {
   if (ext != ".h5" && ext != ".toml")
     throw InputError(a.input, "unknown file type '" + ext + "'",
                      "give a plant model (.h5, from plantdem build) or a plant recipe (.toml)");
-  std::error_code ec;
-  if (!fs::exists(in, ec)) throw InputError(a.input, ec ? ec.message() : "no such file", "check the path");
+  std::string why;
+  if (!exists_or_why(in, why)) throw InputError(a.input, why.empty() ? "no such file" : why, "check the path");
   // Neither output may be the input (or a corm file its recipe reads) or the other, and both must be
   // writable, before the test runs.
   std::vector<NamedPath> inputs = {{"INPUT", in}};

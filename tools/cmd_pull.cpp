@@ -3,6 +3,8 @@
 // per set of inputs and reused from the bed cache; several speeds run in parallel on that bed, each in
 // its own run folder (RUN_DIR itself for one speed, RUN_DIR/pull_<v>_m_s for several), which holds
 // sensors.csv, summary.json, pull.png and run.h5 + run.xdmf (particle snapshots, --snapshot-interval).
+// `--set X4=1e4` changes a model parameter for this pull only (as synth-bench's truth does); the plant
+// file is not edited, and the summary records the values used.
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "pull/protocol.hpp"
 #include "pull/pull_output.hpp"
 #include "pull/soil_bed.hpp"
+#include "pull/variant.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
 #include "solver/io/model_file.hpp"
@@ -28,6 +31,7 @@ namespace {
 
 struct Args {
   std::string plant, out, json_path, speeds = "0.3";
+  std::vector<std::string> sets;  ///< --set NAME=VALUE: model parameters changed for this pull
   SimFlags sim;
   ClampFlags clamp;
   double plate_height = 0.05;
@@ -131,7 +135,10 @@ void run(const Args& a) {
   const std::vector<NamedPath> inputs = {{"PLANT", a.plant}};
   check_outputs(inputs, {{"--json", a.json_path}}, {{"-o", a.out}});
   for (const auto& s : specs) check_not_inputs(inputs, files_in({"-o", s.run_dir}, kRunFiles));
-  const Model plant = io::read_model(a.plant);
+  pull::Variant changed;
+  for (const std::string& s : a.sets) pull::add_assignment(changed, s, "--set");
+  Model plant = io::read_model(a.plant);
+  pull::apply_variant(changed, plant, cfg, "--set");
   // Everything is checked before anything runs.
   for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
 
@@ -158,6 +165,7 @@ std::string command_line(const Args& a) {
   if (a.no_active_zone) c << " --no-active-zone";
   if (a.subcycle_bonds) c << " --subcycle-bonds";
   if (a.soil_step) c << " --soil-step";
+  for (const std::string& s : a.sets) c << " --set " << s;
   c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
     << a.snapshot_interval;
   if (a.checkpoint_interval > 0.0) c << " --checkpoint-interval " << a.checkpoint_interval;
@@ -174,6 +182,9 @@ void register_pull(CLI::App& app) {
   cmd->add_option("--speed", args->speeds, "Pull speed(s), m/s; a comma list runs in parallel on one bed")
       ->default_str("0.3");
   add_clamp_force_option(*cmd, args->clamp);
+  cmd->add_option("--set", args->sets,
+                  "Model parameter for this pull (repeat): X1..X5 / PAIR.static_friction / soil_soil.restitution=VALUE "
+                  "(SI; X5 as the paper prints it; docs/synth-bench.md lists them with their ranges)");
   add_quick_flag(*cmd, args->sim, kQuickHelp);
   cmd->add_option("-o,--output", args->out, "Run folder")->required();
   cmd->add_option("--json", args->json_path, "Write the summary as JSON to this file");

@@ -72,6 +72,10 @@ TEST(NumericOptionsCli, PullSpeedAndGapBeforeAnyBed) {
   expect_refused(p + " --speed 0.3 --gap -0.001", d, {"--gap", "-0.001", "0 or positive"});
   expect_refused(p + " --speed 0.3 --gap nan", d, {"--gap", "nan"});
   expect_refused(p + " --speed 0.3 --gap 10", d, {"--gap", "10 m", "allowed range [0,", "trough"});
+  // --set: a model parameter outside the paper's range, an unknown name, no value.
+  expect_refused(p + " --speed 0.3 --set X4=-5", d, {"--set", "X4 = -5 Pa", "[10000, 160000] Pa"});
+  expect_refused(p + " --speed 0.3 --set Q9=1", d, {"--set", "unknown model parameter 'Q9'", "X4"});
+  expect_refused(p + " --speed 0.3 --set X4", d, {"--set", "'X4' is not NAME=VALUE"});
   expect_refused("synth-bench --model " + q(d / "plant.h5") + " --quick --speed 0.3,1e6 --threads 1 --bed-cache " +
                      q(d / "beds") + " --cache " + q(d / "pulls") + " -o " + q(d / "bench"),
                  d, {"--speed", "1e6 m/s", "(0, 5] m/s"});

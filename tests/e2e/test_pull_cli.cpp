@@ -1,12 +1,15 @@
 // `plantdem pull` from the command line: bad input ends with exit code 2, a message naming the option,
-// and no run folder; a quick pull writes sensors.csv, summary.json and the plot.
+// and no run folder; a quick pull writes sensors.csv, summary.json and the plot, with a --set parameter
+// as used.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <iterator>
 #include <sstream>
+#include <string>
 
 #include "cli_runner.hpp"
 #include "pull/compact_plant.hpp"
@@ -56,8 +59,10 @@ TEST(PullCli, QuickPullWritesTheRunFolder) {
   const fs::path out = fs::path(testing::TempDir()) / "pull_cli_run";
   const fs::path json = fs::path(testing::TempDir()) / "pull_cli_run.json";
   fs::remove_all(out);
-  const CliRun r = plantdem("pull " + plant_file().string() + " --quick --speed 0.5 -o " + out.string() + " --json " +
-                         json.string() + kCache);
+  // --set changes a model parameter for this pull only: X4 (the soil bonds' strength) halved, read
+  // back from the header of sensors.csv and the summary's command.
+  const CliRun r = plantdem("pull " + plant_file().string() + " --quick --speed 0.5 --set X4=5.9e4 -o " + out.string() +
+                         " --json " + json.string() + kCache);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("left"), std::string::npos) << "no progress with time left: " << r.err;
   EXPECT_TRUE(fs::exists(out / "sensors.csv"));
@@ -68,6 +73,10 @@ TEST(PullCli, QuickPullWritesTheRunFolder) {
                           "particles", "steps"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["detached"].get<bool>());
+  EXPECT_NE(j["command"].get<std::string>().find("--set X4=5.9e4"), std::string::npos) << j["command"];
+  std::ifstream csv(out / "sensors.csv");
+  const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("# soil_bond_strength_Pa = 59000\n"), std::string::npos) << text.substr(0, 2000);
   EXPECT_EQ(j["config"], "quick");
   if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::exists(out / "pull.png"));
