@@ -12,6 +12,7 @@ add_library(plantdem_pull
   pull_run.cpp
   pull_checkpoint.cpp
   pull_output.cpp
+  speed_sweep.cpp
   model_params.cpp
   variant.cpp
   sim_job.cpp

@@ -48,6 +48,9 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s,
                      "give the simulated time between checkpoints in s, e.g. 0.1");
   if ((s.checkpoint_interval > 0.0 || s.resume) && s.run_dir.empty())
     throw InputError("--checkpoint-interval", "checkpoints need a run folder", "pass -o RUN_DIR");
+  if ((s.stop_at_rise || s.from_shared_squeeze) && (s.mode != ClampMode::fixed_force || s.run_dir.empty()))
+    throw InputError("--speed", "a shared squeeze needs a clamp force and a run folder",
+                     "pass --clamp-force and -o (plantdem pull shares the squeeze of several speeds itself)");
   if (s.resume && !std::filesystem::exists(std::filesystem::path(s.run_dir) / "checkpoint.bin"))
     throw InputError((std::filesystem::path(s.run_dir) / "checkpoint.bin").string(),
                      "is missing: nothing to resume",

@@ -88,6 +88,15 @@ struct PullSpec {
   /// s; > 0: stop with StageError right after the first checkpoint at or after this simulated time, as an
   /// interrupted run would (leaves the checkpoint and run.h5.tmp; used to test resume)
   double interrupt_at = 0.0;
+  /// With a clamp force (fixed_force): stop right after the step that starts the rise, with a checkpoint
+  /// there, instead of pulling. The approach and the squeeze do not depend on the pull speed, so one
+  /// such run serves every speed of a sweep (run_speed_sweep, pull/speed_sweep.hpp).
+  bool stop_at_rise = false;
+  /// With `resume`: the checkpoint is one that stop_at_rise wrote, at whatever speed; this run pulls at
+  /// its own speed from the rise start on.
+  bool from_shared_squeeze = false;
+  /// s of wall time the shared approach and squeeze took, counted into this run's wall_seconds.
+  double shared_wall_s = 0.0;
   /// Candidate effects switched on in this pull (besides any the plant model carries); none by default.
   std::vector<EffectSetting> effects;
 };
@@ -138,6 +147,7 @@ struct PullResult {
   double dt = 0.0, rayleigh = 0.0;  ///< s
   double bond_step = 0.0;           ///< s, critical step of the bonds (World::bond_step)
   double wall_seconds = 0.0;
+  bool stopped_at_rise = false;   ///< stop_at_rise: the run stopped at the rise start (checkpoint written)
   double surface = 0.0;           ///< m, soil surface in the trough frame
   std::vector<std::string> notes;
 };

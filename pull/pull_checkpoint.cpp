@@ -6,7 +6,10 @@
 //   (protocol_state()), the bond ledger, the world (World::save_state) and the effects' hook state.
 //   Raw little-endian values: one machine's checkpoint, as the world's own.
 // - A checkpoint of another pull (other speed, mode, step, particle count or effects) is refused naming
-//   both, not resumed into a different run.
+//   both, not resumed into a different run. The one exception is a sweep's shared squeeze
+//   (PullSpec::from_shared_squeeze): a checkpoint written at the step that starts the rise, before any
+//   state depends on the pull speed, continues at another speed; its time limit is the new speed's, and
+//   run.h5's scenario names the new speed.
 // - After loading, the plates get the kinematics of the saved phase (a velocity profile is set at a
 //   phase change, not saved), and run.h5.tmp is reopened at the saved row and snapshot counts.
 #include <algorithm>
@@ -141,9 +144,18 @@ void Pull::resume_from_checkpoint() {
   ledger_.load_state(in, where);
   w_.load_state(in);
   hooks_.load_state(in, where);
+  if (spec_.from_shared_squeeze) {
+    // Only the step that started the rise is speed-free: the plates' rise speed is set from the next
+    // step on (restore_plate_kinematics), and so is the time limit.
+    if (phase_ != Phase::pulling || res_.t_pull_start != w_.time())
+      throw InputError(where, "was not written at the start of the rise (t = " + num(w_.time()) + " s)",
+                       "share a squeeze only through plantdem pull with several speeds and --clamp-force");
+    if (spec_.max_time <= 0.0) max_time_ = rise_time_limit(res_.t_pull_start);
+  }
   restore_plate_kinematics();
   if (!spec_.run_dir.empty()) {
     out_ = std::make_unique<io::RunOutput>(io::RunOutput::resume(spec_.run_dir, channels(), rows, snaps));
+    if (spec_.from_shared_squeeze) out_->set_scenario(title());
     label_organs();
   }
   say("pull " + num(spec_.speed) + " m/s: resumed at t = " + support::format_number("%.4f", w_.time()) +
@@ -191,7 +203,7 @@ void Pull::check_checkpoint_header(std::istream& in, std::int64_t& rows, std::in
   n = id.pod<std::int64_t>();
   rows = id.pod<std::int64_t>();
   snaps = id.pod<std::int64_t>();
-  if (speed != spec_.speed || mode != static_cast<int>(spec_.mode) || dt != w_.dt() ||
+  if ((speed != spec_.speed && !spec_.from_shared_squeeze) || mode != static_cast<int>(spec_.mode) || dt != w_.dt() ||
       n != static_cast<std::int64_t>(size))
     throw InputError(where, other_pull(), other_pull_fix);
 

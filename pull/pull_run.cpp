@@ -226,17 +226,23 @@ PullResult Pull::run() {
   last_say_ = wall0_;
   while (step()) {
   }
+  if (stopped_at_rise_) {  // the shared part of a sweep: its checkpoint and run.h5.tmp are the result
+    res_.stopped_at_rise = true;
+    res_.steps = w_.step_count();
+    res_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    return std::move(res_);
+  }
   finish();
   return std::move(res_);
 }
 
+std::string Pull::title() const {
+  return "pull " + num(spec_.speed) + " m/s " + clamp_mode_name(spec_.mode) + " (" + cfg_.name + ")";
+}
+
 void Pull::start_fresh() {
   if (!spec_.run_dir.empty()) {
-    out_ = std::make_unique<io::RunOutput>(io::RunOutput::create(spec_.run_dir, channels(),
-                                                                 std::string("pull ") + num(spec_.speed) +
-                                                                     " m/s " + clamp_mode_name(spec_.mode) +
-                                                                     " (" + cfg_.name + ")",
-                                                                 w_.dt()));
+    out_ = std::make_unique<io::RunOutput>(io::RunOutput::create(spec_.run_dir, channels(), title(), w_.dt()));
     label_organs();
   }
   record_sample(false);
@@ -292,6 +298,11 @@ bool Pull::step() {
     if (!sample(t)) return false;
   }
   checkpoint_if_due(t);
+  if (spec_.stop_at_rise && phase_ != Phase::approach) {
+    save_checkpoint();
+    stopped_at_rise_ = true;
+    return false;
+  }
   return true;
 }
 
@@ -313,7 +324,8 @@ void Pull::finish() {
                          " % of the soil awake on average over the samples (wake distance " +
                          num(cfg_.zone.wake_diameters) + " soil diameters, wake speed " +
                          num(cfg_.zone.wake_speed) + " m/s)");
-  res_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  res_.wall_seconds =
+      spec_.shared_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   tally_bonds();
   weigh_hanging_load();
   check_bookkeeping();
@@ -483,7 +495,7 @@ void Pull::approach(double t, const Vec3& fl, const Vec3& fr, double f_c) {
 // phase), in fixed_force mode they hold the set force. The slip-ratio window starts afresh.
 void Pull::start_rise(double t) {
   res_.t_pull_start = t;
-  if (spec_.max_time <= 0.0) max_time_ = t + 1.0 + 3.0 * depth_ / spec_.speed + spec_.hang_time;
+  if (spec_.max_time <= 0.0) max_time_ = rise_time_limit(t);
   phase_ = spec_.mode == ClampMode::until_no_slip ? Phase::slip : Phase::pulling;
   if (spec_.mode == ClampMode::fixed_force) res_.f_c_slip_stop = spec_.clamp_force;
   set_plates(spec_.mode == ClampMode::until_no_slip ? spec_.clamp_speed : 0.0, spec_.speed);
@@ -492,6 +504,9 @@ void Pull::start_rise(double t) {
   std::fill(win_.plate.begin(), win_.plate.end(), 0.0);
   std::fill(win_.plant.begin(), win_.plant.end(), 0.0);
 }
+
+// The time limit from a rise that starts at t: 1 s, three times the depth at the pull speed, the hang.
+double Pull::rise_time_limit(double t) const { return t + 1.0 + 3.0 * depth_ / spec_.speed + spec_.hang_time; }
 
 // Clamping while rising (until_no_slip, paper 3.2): the plates close until the slip ratio over a full
 // window has fallen to 1 within the tolerance.
@@ -602,13 +617,19 @@ void Pull::snapshot_if_due(double t) {
 }
 
 // A progress line every 2 s of wall time, with the wall time left estimated from the simulated time left.
+// With a clamp force to reach, the squeeze after the plates touch lasts as long as the plant takes to
+// hold that force (1.6 s for the paper's plant): its end is not known, so the line says "squeeze" and
+// gives the time left after it as a lower bound.
 void Pull::report_progress(double t, const Sample& s, double f_l) {
   const auto now = std::chrono::steady_clock::now();
   if (!(std::chrono::duration<double>(now - last_say_).count() > 2.0)) return;
   last_say_ = now;
   const double wall = std::chrono::duration<double>(now - wall0_).count();
   double left_sim;
-  if (phase_ == Phase::approach)
+  const bool squeeze = phase_ == Phase::approach && spec_.mode == ClampMode::fixed_force && t > t_approach_;
+  if (squeeze)
+    left_sim = depth_ / spec_.speed + spec_.hang_time;
+  else if (phase_ == Phase::approach)
     left_sim = std::max(0.0, t_approach_ - t) + depth_ / spec_.speed + spec_.hang_time;
   else if (phase_ == Phase::hanging)
     left_sim = t_hang_end_ - t;
@@ -617,11 +638,14 @@ void Pull::report_progress(double t, const Sample& s, double f_l) {
   const double eta_wall = left_sim * wall / std::max(t - t_wall0_, 1e-12);
   static const char* const phase_name[] = {"approach", "slip", "pulling", "hanging"};
   say("  [" + num(spec_.speed) + " m/s] t = " + format_number("%.3f", t) + " s " +
-      phase_name[static_cast<int>(phase_)] + ": F_C " + format_number("%.1f", s.f_c) + " N, F_L " +
+      (squeeze ? "squeeze to " + format_number("%.0f", spec_.clamp_force) + " N"
+               : std::string(phase_name[static_cast<int>(phase_)])) +
+      ": F_C " + format_number("%.1f", s.f_c) + " N, F_L " +
       format_number("%.1f", f_l) + " N, eta " + format_number("%.2f", s.eta) + ", corm bottom " +
       format_number("%.0f", s.corm_bottom * 1e3) + " mm, soil bonds " + std::to_string(s.soil_bonds) + "/" +
-      std::to_string(bonds_soil_) + " (" + std::to_string(s.anchoring_bonds) + " in the bed); about " +
-      format_number("%.0f", eta_wall) + " s left");
+      std::to_string(bonds_soil_) + " (" + std::to_string(s.anchoring_bonds) + " in the bed); " +
+      (squeeze ? "at least " : "about ") + format_number("%.0f", eta_wall) + " s left" +
+      (squeeze ? " after the squeeze" : ""));
 }
 
 const std::vector<std::string>& Pull::channels() {

@@ -91,6 +91,7 @@ class Pull {
   double closing_gap() const;
   void approach(double t, const dem::Vec3& fl, const dem::Vec3& fr, double f_c);
   void start_rise(double t);
+  double rise_time_limit(double t) const;
   void clamp(double t, double f_c);
   void stop_closing(double t, double f_c);
   void start_hang(const Sample& s);
@@ -112,6 +113,8 @@ class Pull {
   void restore_plate_kinematics();
 
   void say(const std::string& s) const;
+  /// run.h5's scenario attribute: speed, clamp mode, configuration.
+  std::string title() const;
   /// run.h5's sensor series: the CSV's channels.
   static const std::vector<std::string>& channels();
 
@@ -145,6 +148,7 @@ class Pull {
   double min_gap_ = 0.0;  // m, plates closer than this have closed past the petiole
   std::unique_ptr<io::RunOutput> out_;
   bool snapshots_ = false;
+  bool stopped_at_rise_ = false;  // spec_.stop_at_rise: the rise has started and the checkpoint is written
 
   // The protocol's state (what a checkpoint holds, with res_).
   Phase phase_ = Phase::approach;

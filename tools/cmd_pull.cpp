@@ -3,6 +3,7 @@
 // per set of inputs and reused from the bed cache; several speeds run in parallel on that bed, each in
 // its own run folder (RUN_DIR itself for one speed, RUN_DIR/pull_<v>_m_s for several), which holds
 // sensors.csv, summary.json, pull.png and run.h5 + run.xdmf (particle snapshots, --snapshot-interval).
+// With --clamp-force the speeds share the approach and squeeze, which no pull speed reaches.
 // `--set X4=1e4` changes a model parameter for this pull only (as synth-bench's truth does); the plant
 // file is not edited, and the summary records the values used.
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "pull/protocol.hpp"
 #include "pull/pull_output.hpp"
 #include "pull/soil_bed.hpp"
+#include "pull/speed_sweep.hpp"
 #include "pull/variant.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/error.hpp"
@@ -73,21 +75,6 @@ std::vector<pull::PullSpec> pull_specs(const Args& a, const std::vector<double>&
   return specs;
 }
 
-/// Runs every spec on the one settled bed, `jobs` at a time with `per_run` threads each; results in
-/// spec order. The first failure is rethrown once every run has ended.
-std::vector<pull::PullResult> run_specs(const Model& plant, const pull::SettledBed& bed,
-                                        const pull::BinConfig& cfg, const std::vector<pull::PullSpec>& specs,
-                                        const std::string& where, int jobs, int per_run,
-                                        const pull::Progress& say) {
-  std::vector<pull::PullResult> results(specs.size());
-  support::run_jobs(specs.size(), jobs, [&](std::size_t k) {
-    pull::PullSpec s = specs[k];
-    s.threads = per_run;
-    results[k] = pull::run_pull(plant, bed, cfg, s, where, say);
-  });
-  return results;
-}
-
 /// Writes each run's folder, prints its line, and writes --json; throws StageError naming the speeds
 /// at which the plant stayed in the soil (after every output is written).
 void write_results(const Args& a, const std::vector<pull::PullSpec>& specs,
@@ -143,8 +130,6 @@ void run(const Args& a) {
   for (const auto& s : specs) pull::validate_pull(plant, cfg, s, a.plant);
 
   const int threads = support::resolve_threads(a.sim.threads);
-  const int jobs = std::min(static_cast<int>(specs.size()), threads);
-  const int per_run = std::max(1, threads / jobs);
   std::mutex out_mutex;
   auto say = [&](const std::string& line) {
     std::lock_guard<std::mutex> lock(out_mutex);
@@ -152,7 +137,10 @@ void run(const Args& a) {
   };
   const pull::SettledBed bed = pull::prepare_bed(plant, cfg, bed_cache_dir(a.sim), a.plant, say, threads);
   const pull::RunInfo info{a.plant, io::sha256_file(a.plant), a.command};
-  const auto results = run_specs(plant, bed, cfg, specs, a.plant, jobs, per_run, say);
+  // With a clamp force the speeds share the approach and squeeze (pull/speed_sweep.hpp), in a folder
+  // of RUN_DIR that is removed when they are done.
+  const auto results =
+      pull::run_speed_sweep(plant, bed, cfg, specs, a.plant, threads, std::filesystem::path(a.out) / ".shared-squeeze", say);
   write_results(a, specs, results, bed, cfg, info);
 }
 

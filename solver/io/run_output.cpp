@@ -267,6 +267,17 @@ void RunOutput::append_row(double time, long step, const std::vector<double>& va
   for (size_t c = 0; c < im.channels.size(); ++c) im.buf_values[c].push_back(values.at(c));
 }
 
+void RunOutput::set_scenario(const std::string& scenario) {
+  Lock lock(hdf5_mutex());
+  try {
+    H5::Group root = impl_->file.openGroup("/");
+    if (root.attrExists("scenario")) root.removeAttr("scenario");
+    put(root, "scenario", scenario);
+  } catch (const H5::Exception& e) {
+    throw StageError("run output", impl_->tmp.string() + ": writing failed: " + e.getDetailMsg());
+  }
+}
+
 void RunOutput::flush() {
   Lock lock(hdf5_mutex());
   try {

@@ -52,6 +52,8 @@ class RunOutput {
   /// names the value k and is stored once as the root dataset <name>_names. The world's particle count
   /// must equal values.size() at each snapshot (StageError otherwise).
   void set_particle_label(const std::string& name, std::vector<int> values, std::vector<std::string> names);
+  /// Replaces the scenario attribute (a run resumed under another name: a sweep's shared squeeze).
+  void set_scenario(const std::string& scenario);
   /// Writes the buffered rows and flushes the file to disk.
   void flush();
   long rows() const;       ///< sensor rows written or buffered

@@ -12,6 +12,9 @@
 //
 // The same pull interrupted after a checkpoint and resumed must give the same hash (the protocol's
 // state is saved whole). About 15 s of one core in a release build.
+//
+// A sweep of speeds with a clamp force shares the approach and squeeze (pull/speed_sweep.hpp): each
+// speed's series must hash as its own pull from the start does, on two threads against one.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -23,6 +26,7 @@
 #include "pull/compact_plant.hpp"
 #include "pull/protocol.hpp"
 #include "pull/soil_bed.hpp"
+#include "pull/speed_sweep.hpp"
 #include "solver/error.hpp"
 
 namespace {
@@ -151,6 +155,44 @@ TEST(PullHash, ResumedShortPullGivesTheSameHash) {
   s.resume = true;
   const PullResult resumed = run_pull(plant, bed, cfg, s, "small_plant");
   EXPECT_EQ(pull_hash(resumed), pull_hash(straight));
+}
+
+TEST(PullHash, SpeedsSharingTheSqueezeGiveTheHashesOfTheirOwnPulls) {
+  const Model plant = small_plant();
+  const BinConfig cfg = small_bin();
+  const SettledBed bed = settled_bed(plant, cfg);
+  PullSpec s = short_pull();
+  s.mode = ClampMode::fixed_force;
+  s.clamp_force = 20.0;
+  s.max_time = 0.0;  // each speed's time limit is its own, set again from the shared rise start
+  s.snapshot_interval = 0.0;
+  const fs::path dir = fs::path(testing::TempDir()) / "pull_hash_sweep";
+  fs::remove_all(dir);
+  std::vector<PullSpec> specs;
+  std::vector<PullResult> own;
+  for (double v : {0.3, 0.5}) {
+    s.speed = v;
+    own.push_back(run_pull(plant, bed, cfg, s, "small_plant"));
+    s.run_dir = (dir / ("pull_" + std::to_string(v))).string();
+    specs.push_back(s);
+    s.run_dir.clear();
+  }
+  ASSERT_TRUE(shares_squeeze(specs));
+  const std::vector<PullResult> swept = run_speed_sweep(plant, bed, cfg, specs, "small_plant", 2, dir / "shared");
+  ASSERT_EQ(swept.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    SCOPED_TRACE(specs[k].speed);
+    EXPECT_GT(own[k].t_pull_start, 0.0);
+    EXPECT_TRUE(own[k].detached);
+    EXPECT_EQ(swept[k].t_pull_start, own[k].t_pull_start);
+    EXPECT_EQ(swept[k].spec.speed, specs[k].speed);
+    EXPECT_EQ(pull_hash(swept[k]), pull_hash(own[k]));
+    EXPECT_TRUE(fs::exists(fs::path(specs[k].run_dir) / "run.h5"));
+    EXPECT_FALSE(fs::exists(fs::path(specs[k].run_dir) / "checkpoint.bin")) << "the sweep's own checkpoint is left";
+  }
+  // The two speeds differ from the rise on, so the hashes above are not one curve twice.
+  EXPECT_NE(pull_hash(own[0]), pull_hash(own[1]));
+  EXPECT_FALSE(fs::exists(dir / "shared"));
 }
 
 }  // namespace
