@@ -37,8 +37,9 @@ bool shares_squeeze(const std::vector<PullSpec>& specs) {
 
 std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& bed, const BinConfig& cfg,
                                         const std::vector<PullSpec>& specs, const std::string& where,
-                                        int threads, const fs::path& shared_dir, const Progress& say) {
-  if (!shares_squeeze(specs)) return run_each(plant, bed, cfg, specs, where, threads, say);
+                                        int threads, const fs::path& shared_dir, const Progress& say,
+                                        bool share) {
+  if (!share || !shares_squeeze(specs)) return run_each(plant, bed, cfg, specs, where, threads, say);
   if (say)
     say("pull: the approach and the squeeze to " + support::format_number("%.4g", specs[0].clamp_force) +
         " N do not depend on the pull speed: run once for the " + std::to_string(specs.size()) +
@@ -48,7 +49,13 @@ std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& be
   lead.run_dir = shared_dir.string();
   lead.stop_at_rise = true;
   lead.threads = threads;
-  const PullResult shared = run_pull(plant, bed, cfg, lead, where, say);
+  PullResult shared;
+  try {
+    shared = run_pull(plant, bed, cfg, lead, where, say);
+  } catch (...) {
+    fs::remove_all(shared_dir);
+    throw;
+  }
   if (!shared.stopped_at_rise) {
     fs::remove_all(shared_dir);
     if (say) say("pull: the squeeze ended before the rise; each speed runs on its own");

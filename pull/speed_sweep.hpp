@@ -23,13 +23,13 @@
 namespace plantdem::pull {
 
 /// Runs every spec (validated, each with its run folder) on the one bed with `threads` threads in all;
-/// results in spec order. With a clamp force, more than one spec and no checkpoint or resume asked
-/// for, the approach and squeeze run once in `shared_dir` (made, and removed at the end). The first
-/// failure is rethrown once every run has ended.
+/// results in spec order. With a clamp force, more than one spec, no checkpoint or resume asked for
+/// and `share`, the approach and squeeze run once in `shared_dir` (made, and removed at the end). The
+/// first failure is rethrown once every run has ended.
 std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& bed, const BinConfig& cfg,
                                         const std::vector<PullSpec>& specs, const std::string& model_where,
                                         int threads, const std::filesystem::path& shared_dir,
-                                        const Progress& progress = {});
+                                        const Progress& progress = {}, bool share = true);
 
 /// True when run_speed_sweep shares the approach and squeeze of these specs.
 bool shares_squeeze(const std::vector<PullSpec>& specs);

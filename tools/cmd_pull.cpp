@@ -48,6 +48,7 @@ struct Args {
   bool no_active_zone = false;
   bool subcycle_bonds = false;
   bool soil_step = false;
+  bool no_shared_squeeze = false;
   std::string command;
 };
 
@@ -140,7 +141,8 @@ void run(const Args& a) {
   // With a clamp force the speeds share the approach and squeeze (pull/speed_sweep.hpp), in a folder
   // of RUN_DIR that is removed when they are done.
   const auto results =
-      pull::run_speed_sweep(plant, bed, cfg, specs, a.plant, threads, std::filesystem::path(a.out) / ".shared-squeeze", say);
+      pull::run_speed_sweep(plant, bed, cfg, specs, a.plant, threads, std::filesystem::path(a.out) / ".shared-squeeze", say,
+                            !a.no_shared_squeeze);
   write_results(a, specs, results, bed, cfg, info);
 }
 
@@ -153,6 +155,7 @@ std::string command_line(const Args& a) {
   if (a.no_active_zone) c << " --no-active-zone";
   if (a.subcycle_bonds) c << " --subcycle-bonds";
   if (a.soil_step) c << " --soil-step";
+  if (a.no_shared_squeeze) c << " --no-shared-squeeze";
   for (const std::string& s : a.sets) c << " --set " << s;
   c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
     << a.snapshot_interval;
@@ -201,6 +204,9 @@ void register_pull(CLI::App& app) {
   cmd->add_flag("--soil-step", args->soil_step,
                 "Step at the share of the soil's Rayleigh step, not the plant's smallest sphere's, with bond "
                 "substeps (docs/pull.md, Time step)");
+  cmd->add_flag("--no-shared-squeeze", args->no_shared_squeeze,
+                "With --clamp-force and several speeds, run each speed's approach and squeeze itself (the same "
+                "curves, bit for bit; docs/pull.md)");
   cmd->callback([args]() {
     args->command = command_line(*args);
     run(*args);

@@ -90,3 +90,7 @@ add_dependencies(test_outputs_cli plantdem)
 # Numeric options out of range or not finite: one line naming the option, the value and the range.
 plantdem_add_test(NAME test_numeric_options_cli LABELS e2e SOURCES test_numeric_options_cli.cpp LIBS plantdem_pull plantdem_io)
 add_dependencies(test_numeric_options_cli plantdem)
+# The quick configuration against the paper's trough on the compact plant (docs/validation.md, section 2).
+plantdem_add_test(NAME test_quick_stands_for_paper LABELS e2e slow SOURCES test_quick_stands_for_paper.cpp
+  LIBS plantdem_pull plantdem_analysis TIMEOUT 3600)
+target_compile_definitions(test_quick_stands_for_paper PRIVATE PLANTDEM_TEST_BED_CACHE="${CMAKE_BINARY_DIR}/test-beds")
