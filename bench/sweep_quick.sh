@@ -50,10 +50,9 @@ same=yes
 for v in 0.1 0.2 0.3 0.4 0.5; do
   f1="$work/shared0/pull_${v}_m_s/sensors.csv"; f2="$work/separate0/pull_${v}_m_s/sensors.csv"
   [ -f "$f1" ] && [ -f "$f2" ] || { same=no; echo "missing $f1 or $f2 (see $work/*.log)"; continue; }
-  if ! cmp -s "$(grep -v '^#' "$f1" > "$work/a.csv"; echo "$work/a.csv")" \
-              "$(grep -v '^#' "$f2" > "$work/b.csv"; echo "$work/b.csv")"; then
-    same=no; echo "speed $v: the rows differ"
-  fi
+  grep -v '^#' "$f1" > "$work/a.csv"
+  grep -v '^#' "$f2" > "$work/b.csv"
+  cmp -s "$work/a.csv" "$work/b.csv" || { same=no; echo "speed $v: the rows differ"; }
 done
 python3 - "$shared" "$separate" "$same" <<'PY'
 import statistics, sys

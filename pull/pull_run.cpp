@@ -226,8 +226,7 @@ PullResult Pull::run() {
   last_say_ = wall0_;
   while (step()) {
   }
-  if (stopped_at_rise_) {  // the shared part of a sweep: its checkpoint and run.h5.tmp are the result
-    res_.stopped_at_rise = true;
+  if (res_.stopped_at_rise) {  // the shared part of a sweep: its checkpoint and run.h5.tmp are the result
     res_.steps = w_.step_count();
     res_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
     return std::move(res_);
@@ -300,7 +299,7 @@ bool Pull::step() {
   checkpoint_if_due(t);
   if (spec_.stop_at_rise && phase_ != Phase::approach) {
     save_checkpoint();
-    stopped_at_rise_ = true;
+    res_.stopped_at_rise = true;
     return false;
   }
   return true;

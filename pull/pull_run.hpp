@@ -148,7 +148,6 @@ class Pull {
   double min_gap_ = 0.0;  // m, plates closer than this have closed past the petiole
   std::unique_ptr<io::RunOutput> out_;
   bool snapshots_ = false;
-  bool stopped_at_rise_ = false;  // spec_.stop_at_rise: the rise has started and the checkpoint is written
 
   // The protocol's state (what a checkpoint holds, with res_).
   Phase phase_ = Phase::approach;

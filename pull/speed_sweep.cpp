@@ -25,6 +25,15 @@ std::vector<PullResult> run_each(const Model& plant, const SettledBed& bed, cons
   return results;
 }
 
+/// Removes the shared squeeze's folder when the sweep leaves, by whatever way.
+struct RemovedOnExit {
+  fs::path dir;
+  ~RemovedOnExit() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
 }  // namespace
 
 bool shares_squeeze(const std::vector<PullSpec>& specs) {
@@ -45,19 +54,13 @@ std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& be
         " N do not depend on the pull speed: run once for the " + std::to_string(specs.size()) +
         " speeds, then each speed from the rise on");
   fs::remove_all(shared_dir);
+  const RemovedOnExit cleanup{shared_dir};
   PullSpec lead = specs[0];
   lead.run_dir = shared_dir.string();
   lead.stop_at_rise = true;
   lead.threads = threads;
-  PullResult shared;
-  try {
-    shared = run_pull(plant, bed, cfg, lead, where, say);
-  } catch (...) {
-    fs::remove_all(shared_dir);
-    throw;
-  }
+  const PullResult shared = run_pull(plant, bed, cfg, lead, where, say);
   if (!shared.stopped_at_rise) {
-    fs::remove_all(shared_dir);
     if (say) say("pull: the squeeze ended before the rise; each speed runs on its own");
     return run_each(plant, bed, cfg, specs, where, threads, say);
   }
@@ -70,14 +73,7 @@ std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& be
     s.from_shared_squeeze = true;
     s.shared_wall_s = shared.wall_seconds;
   }
-  std::vector<PullResult> results;
-  try {
-    results = run_each(plant, bed, cfg, rest, where, threads, say);
-  } catch (...) {
-    fs::remove_all(shared_dir);
-    throw;
-  }
-  fs::remove_all(shared_dir);
+  std::vector<PullResult> results = run_each(plant, bed, cfg, rest, where, threads, say);
   for (std::size_t k = 0; k < rest.size(); ++k) {
     std::error_code ec;  // the checkpoint was this sweep's, not one the user asked for
     fs::remove(fs::path(rest[k].run_dir) / "checkpoint.bin", ec);
