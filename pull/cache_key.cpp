@@ -91,6 +91,7 @@ void cfg_text(std::ostream& o, const BinConfig& c) {
   if (c.zone.enabled) o << "zone " << exact(c.zone.wake_diameters) << ' ' << exact(c.zone.wake_speed) << '\n';
   if (c.subcycle_bonds) o << "subcycle_bonds\n";
   if (c.soil_step) o << "soil_step\n";
+  if (c.bonded_contact == dem::BondedContact::none) o << "bonded_contact none\n";
 }
 
 /// The engine build: SHA-256 of the running executable. The version string alone does not change when

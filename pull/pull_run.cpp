@@ -22,6 +22,7 @@ dem::WorldSettings world_settings(const Model& plant, const BinConfig& cfg) {
   ws.rayleigh_fraction = cfg.rayleigh_fraction;
   ws.bond_step_fraction = cfg.bond_step_fraction;
   ws.subcycle_bonds = cfg.subcycle_bonds;
+  ws.bonded_contact = cfg.bonded_contact;
   if (cfg.soil_step) {
     // The settle world's step; the bonds take substeps within their own limit.
     ws.time_step = soil_time_step(plant, cfg);
@@ -166,7 +167,7 @@ void Pull::bond_soil_to_plant() {
       const int s = *it;
       const double d = (p.x[i] - p.x[s]).norm();
       if (d >= p.rc[i] + p.rc[s]) continue;
-      w_.add_bond(i, s);
+      w_.add_bond(i, s, dem::BondStart::in_contact);  // the settled soil's contact goes on beside the bond
       const bool corm = mats_.organ_kind[plant_.plant.particles[m].organ] == OrganKind::corm;
       ledger_.add(i, s, corm ? soil_corm_ : soil_petiole_);
     }

@@ -104,6 +104,9 @@ struct BinConfig {
   /// spheres then step at a larger share of their own Rayleigh step; a pull refuses more than
   /// kMaxRayleighShare of it.
   bool soil_step = false;
+  /// The contact law between bonded particles (dem::BondedContact): beside the bond (EDEM's rule), or
+  /// off until the bond breaks.
+  dem::BondedContact bonded_contact = dem::BondedContact::parallel;
   std::vector<std::string> scaling;  ///< rules that made this configuration from the paper's
 };
 

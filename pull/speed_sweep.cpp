@@ -13,14 +13,23 @@ namespace {
 
 std::vector<PullResult> run_each(const Model& plant, const SettledBed& bed, const BinConfig& cfg,
                                  const std::vector<PullSpec>& specs, const std::string& where, int threads,
-                                 const Progress& say) {
+                                 const Progress& say, std::vector<std::exception_ptr>* errors) {
   const int jobs = std::max(1, std::min(static_cast<int>(specs.size()), threads));
   const int per_run = std::max(1, threads / jobs);
   std::vector<PullResult> results(specs.size());
+  if (errors) errors->assign(specs.size(), nullptr);
   support::run_jobs(specs.size(), jobs, [&](std::size_t k) {
     PullSpec s = specs[k];
     s.threads = per_run;
-    results[k] = run_pull(plant, bed, cfg, s, where, say);
+    if (!errors) {
+      results[k] = run_pull(plant, bed, cfg, s, where, say);
+      return;
+    }
+    try {
+      results[k] = run_pull(plant, bed, cfg, s, where, say);
+    } catch (...) {
+      (*errors)[k] = std::current_exception();
+    }
   });
   return results;
 }
@@ -47,8 +56,8 @@ bool shares_squeeze(const std::vector<PullSpec>& specs) {
 std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& bed, const BinConfig& cfg,
                                         const std::vector<PullSpec>& specs, const std::string& where,
                                         int threads, const fs::path& shared_dir, const Progress& say,
-                                        bool share) {
-  if (!share || !shares_squeeze(specs)) return run_each(plant, bed, cfg, specs, where, threads, say);
+                                        bool share, std::vector<std::exception_ptr>* errors) {
+  if (!share || !shares_squeeze(specs)) return run_each(plant, bed, cfg, specs, where, threads, say, errors);
   if (say)
     say("pull: the approach and the squeeze to " + support::format_number("%.4g", specs[0].clamp_force) +
         " N do not depend on the pull speed: run once for the " + std::to_string(specs.size()) +
@@ -62,7 +71,7 @@ std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& be
   const PullResult shared = run_pull(plant, bed, cfg, lead, where, say);
   if (!shared.stopped_at_rise) {
     if (say) say("pull: the squeeze ended before the rise; each speed runs on its own");
-    return run_each(plant, bed, cfg, specs, where, threads, say);
+    return run_each(plant, bed, cfg, specs, where, threads, say, errors);
   }
   std::vector<PullSpec> rest = specs;
   for (PullSpec& s : rest) {
@@ -73,10 +82,11 @@ std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& be
     s.from_shared_squeeze = true;
     s.shared_wall_s = shared.wall_seconds;
   }
-  std::vector<PullResult> results = run_each(plant, bed, cfg, rest, where, threads, say);
+  std::vector<PullResult> results = run_each(plant, bed, cfg, rest, where, threads, say, errors);
   for (std::size_t k = 0; k < rest.size(); ++k) {
     std::error_code ec;  // the checkpoint was this sweep's, not one the user asked for
     fs::remove(fs::path(rest[k].run_dir) / "checkpoint.bin", ec);
+    if (errors && (*errors)[k]) continue;
     results[k].spec = specs[k];
     results[k].notes.push_back("approach and squeeze shared with the other speeds of this sweep (" +
                                support::format_number("%.0f", shared.wall_seconds) +

@@ -13,6 +13,7 @@
 // - If the shared part ends before the rise (the force is never reached, the time limit), every speed
 //   runs on its own as it would have without sharing, so each gets its own result and its own report.
 // - Until no slip (paper 3.2) the plates rise while they close: nothing is shared.
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -24,12 +25,15 @@ namespace plantdem::pull {
 
 /// Runs every spec (validated, each with its run folder) on the one bed with `threads` threads in all;
 /// results in spec order. With a clamp force, more than one spec, no checkpoint or resume asked for
-/// and `share`, the approach and squeeze run once in `shared_dir` (made, and removed at the end). The
-/// first failure is rethrown once every run has ended.
+/// and `share`, the approach and squeeze run once in `shared_dir` (made, and removed at the end).
+/// Without `errors`, the first failure is rethrown once every run has ended. With it, each run that
+/// failed leaves its exception there (null for the runs that ended, whose results stand), so the speeds
+/// that ended can still be written; a failure of the shared squeeze, which every speed needs, is thrown.
 std::vector<PullResult> run_speed_sweep(const Model& plant, const SettledBed& bed, const BinConfig& cfg,
                                         const std::vector<PullSpec>& specs, const std::string& model_where,
                                         int threads, const std::filesystem::path& shared_dir,
-                                        const Progress& progress = {}, bool share = true);
+                                        const Progress& progress = {}, bool share = true,
+                                        std::vector<std::exception_ptr>* errors = nullptr);
 
 /// True when run_speed_sweep shares the approach and squeeze of these specs.
 bool shares_squeeze(const std::vector<PullSpec>& specs);

@@ -144,9 +144,10 @@ int World::add_geometry(const GeometryDef& g) {
   return static_cast<int>(geoms_.size()) - 1;
 }
 
-void World::add_bond(int i, int j) {
+void World::add_bond(int i, int j, BondStart start) {
   bond_i_.push_back(i);
   bond_j_.push_back(j);
+  start_.push_back(start);
 }
 
 void World::initialize() {
@@ -154,8 +155,10 @@ void World::initialize() {
   table_.finalize();
   // Explicit bonds: both particles must exist and their materials must have bond parameters.
   std::vector<int> bi, bj;
+  std::vector<BondStart> starts;
   bi.swap(bond_i_);
   bj.swap(bond_j_);
+  starts.swap(start_);
   partners_.assign(n, {});
   for (size_t k = 0; k < bi.size(); ++k) {
     const std::string where = "bonds[" + std::to_string(k) + "]";
@@ -231,6 +234,17 @@ void World::initialize() {
   initialized_ = true;
   mark_fast();
   rebuild_lists();
+  if (settings_.bonded_contact == BondedContact::parallel) {
+    // A pair bonded where it was placed overlapping has its contact unloaded there (it was never a
+    // contact, and the full overlap's force would throw the spheres apart at the first step).
+    for (size_t k = 0; k < bi.size(); ++k) {
+      if (starts[k] != BondStart::placed) continue;
+      const int i = std::min(bi[k], bj[k]), j = std::max(bi[k], bj[k]);
+      const double overlap = p_.r[i] + p_.r[j] - (p_.x[i] - p_.x[j]).norm();
+      const int slot = pairs_.find(i, j);
+      if (slot >= 0 && overlap > 0.0) hist_[slot].rest_overlap = static_cast<float>(overlap);
+    }
+  }
   compute_forces(0.0);  // forces of the initial state: no history increment
   if (substeps_ > 1) {
     bond_forces(0.0);
@@ -283,11 +297,14 @@ void World::rebuild_lists() {
       }
     }
   }
+  // With the contact beside the bond (BondedContact::parallel), no pair is screened out for a bond.
+  if (settings_.bonded_contact == BondedContact::none) {
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i)
-    for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k)
-      for (int j : partners_[i])
-        if (j == fresh.nbr[k]) bonded[k] = 1;
+    for (int i = 0; i < n; ++i)
+      for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k)
+        for (int j : partners_[i])
+          if (j == fresh.nbr[k]) bonded[k] = 1;
+  }
   pairs_ = std::move(fresh);
   hist_ = std::move(hist);
   bonded_ = std::move(bonded);

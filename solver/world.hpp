@@ -21,8 +21,11 @@
 // - The contact loop first screens each block of 128 listed pairs without a branch (whether a listed
 //   pair touches is close to a coin toss), then runs the contact law on the pairs that may touch
 //   (bench/README.md has the measurements).
-// - Bonds replace the contact while intact: a bonded pair feels the parallel bond only; once the bond
-//   breaks, the pair's ordinary contact law takes over (Hertz-Mindlin with bonding, paper eqs 5-8).
+// - A bond acts in addition to the pair's contact law (WorldSettings::bonded_contact, parallel by
+//   default): the contact law acts wherever the physical spheres overlap, bonded or not, and goes on
+//   unchanged when the bond breaks. A pair bonded while its spheres overlap (a built plant's
+//   neighbours) measures its contact from that overlap (ContactHistory::rest_overlap). With
+//   BondedContact::none a bonded pair feels its bond only, and the contact law starts at breakage.
 // - Safety: the step is the smaller of a fraction of the Rayleigh step of the smallest sphere and
 //   kBondStepFraction of the critical bond step (the bond network's stiffest mode against the masses and
 //   inertias of the bodies it joins, clumps as wholes; solver/timestep.hpp). A user step above the
@@ -70,6 +73,28 @@ struct ActiveZone {
   bool enabled() const { return !materials.empty(); }
 };
 
+/// What a bonded pair's contact law does while the bond holds.
+enum class BondedContact {
+  /// It acts as on any pair, in addition to the bond (EDEM's bonding model adds its bond loads to the
+  /// base contact model; Potyondy & Cundall's parallel bond acts beside the contact): two bonded spheres
+  /// pressed together resist as a contact does, and a bond formed between touching spheres leaves their
+  /// contact as it was.
+  parallel,
+  /// It is off until the bond breaks: a bonded pair feels its bond only, however far the spheres
+  /// interpenetrate, and at breakage the contact law starts at the overlap they have then.
+  none,
+};
+
+/// How a bond's two particles were brought together, for where the contact beside it starts.
+enum class BondStart {
+  /// Placed where they are (a built plant): the pair's contact is unloaded at the overlap they have at
+  /// initialize() and acts only beyond it.
+  placed,
+  /// Touching as a contact does (soil settled on a plant, bonds formed at bond_formation_time): the
+  /// pair's contact carries on as if there were no bond.
+  in_contact,
+};
+
 struct WorldSettings {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< m/s^2
   double skin = 0.0;               ///< m, Verlet skin; <= 0 picks half the smallest radius
@@ -88,6 +113,7 @@ struct WorldSettings {
   /// the smallest sphere (the step they would have alone), within each step, which the contacts set
   /// (rayleigh_fraction x the Rayleigh step, or time_step). Off: one step for everything.
   bool subcycle_bonds = false;
+  BondedContact bonded_contact = BondedContact::parallel;  ///< the contact law between bonded particles
 };
 
 struct SphereDef {
@@ -139,8 +165,8 @@ class World {
   int add_clump(const ClumpDef& c);        ///< body index
   int add_geometry(const GeometryDef& g);  ///< geometry index
   /// An explicit bond between particles i and j (validated in initialize()). Needs bond parameters
-  /// for the pair's materials.
-  void add_bond(int i, int j);
+  /// for the pair's materials. `start` says where the contact beside it starts (BondStart).
+  void add_bond(int i, int j, BondStart start = BondStart::placed);
 
   /// Threads of the parallel loops (as a worker count): 0, the default, takes as many as OpenMP
   /// reports (omp_get_max_threads(), which OMP_NUM_THREADS sets); n > 0 takes n. May be set at any
@@ -233,7 +259,7 @@ class World {
   /// Checkpoint (solver/world_state.cpp): every dynamic member, binary and versioned, so that a world
   /// built from the same set-up and initialised, then given load_state(), continues bit-identically.
   /// load_state() throws InputError for another version, another set-up or a truncated stream.
-  static constexpr std::uint32_t kStateVersion = 2;
+  static constexpr std::uint32_t kStateVersion = 3;
   void save_state(std::ostream& out) const;
   void load_state(std::istream& in);
 
@@ -386,8 +412,9 @@ class World {
   std::vector<Vec3> wforce_, wpoint_, wroll_;
   std::vector<double> e_wall_;
 
-  // Bonds.
+  // Bonds. Before initialize(), bond_i_ and bond_j_ hold the bonds added and start_ how each began.
   std::vector<int> bond_i_, bond_j_;
+  std::vector<BondStart> start_;
   std::vector<BondSection> bond_sec_;
   std::vector<BondParams> bond_par_;
   std::vector<BondLoad> bond_load_;

@@ -38,8 +38,10 @@ int World::form_bonds() {
       if (!pp.bondable) continue;
       if (std::find(partners_[i].begin(), partners_[i].end(), j) != partners_[i].end()) continue;
       append_bond(i, j, pp);
+      // Formed between touching spheres (BondStart::in_contact): beside the bond their contact goes on;
+      // without a contact beside bonds, it stops here.
       const int slot = pairs_.find(i, j);
-      if (slot >= 0) {
+      if (slot >= 0 && settings_.bonded_contact == BondedContact::none) {
         bonded_[slot] = 1;
         hist_[slot] = ContactHistory{};
       }
@@ -203,7 +205,7 @@ void World::bond_forces(double dt, bool energy_now) {
       partners_[i].erase(std::find(partners_[i].begin(), partners_[i].end(), j));
       partners_[j].erase(std::find(partners_[j].begin(), partners_[j].end(), i));
       const int slot = pairs_.find(i, j);
-      if (slot >= 0) bonded_[slot] = 0;  // the contact law takes over from the next step
+      if (slot >= 0) bonded_[slot] = 0;  // BondedContact::none: the contact law takes over from the next step
     }
   // The bonds of each particle, for the per-particle sums (built again when the bonds change).
   if (static_cast<int>(pbond_start_.size()) != n + 1 || static_cast<int>(pbond_.size()) != 2 * nb) {

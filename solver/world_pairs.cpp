@@ -101,6 +101,13 @@ constexpr int kTouchBlock = 128;
   const PairParams& pp = table_.pair(mat[i], mat[j]);
   ContactGeometry g;
   g.overlap = overlap;
+  // A contact unloaded at a rest overlap (ContactHistory::rest_overlap) acts beyond it; the rest falls to
+  // the least overlap since, and survives the law clearing the history of a pair it finds apart.
+  float rest = h.rest_overlap;
+  if (rest > 0.0f) [[unlikely]] {
+    rest = std::min(rest, static_cast<float>(std::max(overlap, 0.0)));
+    g.overlap = overlap - rest;
+  }
   // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
   const double msum = mc[i] + mc[j];
   const double q = 1.0 / (rsum * msum);
@@ -112,11 +119,13 @@ constexpr int kTouchBlock = 128;
   const Vec3 vt = vrel - g.vn * nrm;
   turn_into_plane(h.xi, nrm);
   ContactForce cf;
-  if (!contact_force(pp, g, vt, dt, h, cf)) {
+  const bool touching = contact_force(pp, g, vt, dt, h, cf);
+  h.rest_overlap = rest;
+  if (!touching) {
     active_[k] = 0;
     return false;
   }
-  if (overlap > settings_.max_overlap_fraction * std::min(ri, r[j])) bad = std::min(bad, i);
+  if (g.overlap > settings_.max_overlap_fraction * std::min(ri, r[j])) bad = std::min(bad, i);
   const Vec3 tq = -nrm.cross(cf.tangential);
   ti = ai * tq;
   tj = aj * tq;

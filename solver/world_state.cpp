@@ -115,6 +115,7 @@ template <class A, class H>
 void put(A& a, H& h) {
   put(a, h.xi);
   put(a, h.jkr_a);
+  put(a, h.rest_overlap);
   put(a, h.active);
 }
 

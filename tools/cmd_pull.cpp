@@ -49,6 +49,7 @@ struct Args {
   bool subcycle_bonds = false;
   bool soil_step = false;
   bool no_shared_squeeze = false;
+  std::string bonded_contact = "parallel";
   std::string command;
 };
 
@@ -76,14 +77,31 @@ std::vector<pull::PullSpec> pull_specs(const Args& a, const std::vector<double>&
   return specs;
 }
 
-/// Writes each run's folder, prints its line, and writes --json; throws StageError naming the speeds
-/// at which the plant stayed in the soil (after every output is written).
+/// What a failed run threw, in one line.
+std::string what_failed(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::exception& x) {
+    return x.what();
+  } catch (...) {
+    return "an unknown error";
+  }
+}
+
+/// Writes the folder of each run that ended, prints its line, and writes --json; then throws StageError
+/// naming the speeds that failed (`errors`, each with its message) and those at which the plant stayed
+/// in the soil, after every output of the runs that ended is written.
 void write_results(const Args& a, const std::vector<pull::PullSpec>& specs,
-                   const std::vector<pull::PullResult>& results, const pull::SettledBed& bed,
-                   const pull::BinConfig& cfg, const pull::RunInfo& info) {
+                   const std::vector<pull::PullResult>& results, const std::vector<std::exception_ptr>& errors,
+                   const pull::SettledBed& bed, const pull::BinConfig& cfg, const pull::RunInfo& info) {
   nlohmann::json all = nlohmann::json::array();
-  std::vector<std::string> not_out;
+  std::vector<std::string> not_out, failed;
   for (size_t k = 0; k < specs.size(); ++k) {
+    if (k < errors.size() && errors[k]) {
+      failed.push_back("at " + speed_label(specs[k].speed) + " m/s: " + what_failed(errors[k]));
+      std::cout << "pull " << speed_label(specs[k].speed) << " m/s: FAILED (below); no outputs\n";
+      continue;
+    }
     const std::filesystem::path dir = specs[k].run_dir;
     const pull::PullResult& r = results[k];
     const bool plotted = pull::write_run(dir, r, bed, cfg, info);
@@ -96,8 +114,14 @@ void write_results(const Args& a, const std::vector<pull::PullSpec>& specs,
               << r.steps << " steps in " << r.wall_seconds << " s -> " << dir.string() << "\n";
     if (!r.detached) not_out.push_back(speed_label(r.spec.speed));
   }
-  if (!a.json_path.empty())
+  if (!a.json_path.empty() && !all.empty())
     write_text_atomically(a.json_path, (specs.size() == 1 ? all[0] : nlohmann::json{{"runs", all}}).dump(2) + "\n");
+  if (!failed.empty()) {
+    std::string list;
+    for (const auto& s : failed) list += (list.empty() ? "" : "; ") + s;
+    throw StageError("pull", std::to_string(failed.size()) + " of " + std::to_string(specs.size()) +
+                                 " speeds failed (the outputs of the others are written): " + list);
+  }
   if (!not_out.empty()) {
     std::string list;
     for (const auto& s : not_out) list += (list.empty() ? "" : ", ") + s;
@@ -117,6 +141,7 @@ void run(const Args& a) {
   if (a.no_active_zone) cfg.zone.enabled = false;
   if (a.subcycle_bonds) cfg.subcycle_bonds = true;
   if (a.soil_step) cfg.soil_step = true;
+  if (a.bonded_contact == "none") cfg.bonded_contact = dem::BondedContact::none;
   const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
   // The plant is neither the summary nor a file of a run folder, and both can be written: before the
   // plant is read, and long before a bed is settled.
@@ -140,10 +165,12 @@ void run(const Args& a) {
   const pull::RunInfo info{a.plant, io::sha256_file(a.plant), a.command};
   // With a clamp force the speeds share the approach and squeeze (pull/speed_sweep.hpp), in a folder
   // of RUN_DIR that is removed when they are done.
-  const auto results =
-      pull::run_speed_sweep(plant, bed, cfg, specs, a.plant, threads, std::filesystem::path(a.out) / ".shared-squeeze", say,
-                            !a.no_shared_squeeze);
-  write_results(a, specs, results, bed, cfg, info);
+  // One speed's failure is its own error; in a sweep, the speeds that ended are written first.
+  std::vector<std::exception_ptr> errors;
+  const auto results = pull::run_speed_sweep(plant, bed, cfg, specs, a.plant, threads,
+                                             std::filesystem::path(a.out) / ".shared-squeeze", say,
+                                             !a.no_shared_squeeze, specs.size() > 1 ? &errors : nullptr);
+  write_results(a, specs, results, errors, bed, cfg, info);
 }
 
 /// The equivalent command line, for provenance.
@@ -156,6 +183,7 @@ std::string command_line(const Args& a) {
   if (a.subcycle_bonds) c << " --subcycle-bonds";
   if (a.soil_step) c << " --soil-step";
   if (a.no_shared_squeeze) c << " --no-shared-squeeze";
+  if (a.bonded_contact != "parallel") c << " --bonded-contact " << a.bonded_contact;
   for (const std::string& s : a.sets) c << " --set " << s;
   c << " --plate-height " << a.plate_height << " --seed " << a.seed << " --snapshot-interval "
     << a.snapshot_interval;
@@ -204,6 +232,11 @@ void register_pull(CLI::App& app) {
   cmd->add_flag("--soil-step", args->soil_step,
                 "Step at the share of the soil's Rayleigh step, not the plant's smallest sphere's, with bond "
                 "substeps (docs/pull.md, Time step)");
+  cmd->add_option("--bonded-contact", args->bonded_contact,
+                  "The contact law between bonded particles: parallel (beside the bond, EDEM's rule) or none "
+                  "(off until the bond breaks; docs/pull.md)")
+      ->check(CLI::IsMember({"parallel", "none"}))
+      ->default_val("parallel");
   cmd->add_flag("--no-shared-squeeze", args->no_shared_squeeze,
                 "With --clamp-force and several speeds, run each speed's approach and squeeze itself (the same "
                 "curves, bit for bit; docs/pull.md)");

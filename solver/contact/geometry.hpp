@@ -20,6 +20,10 @@ struct ContactGeometry {
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();    ///< m, tangential spring displacement (Mindlin), in the tangent plane
   double jkr_a = 0.0;        ///< m, last JKR contact radius (warm start of its inversion)
+  /// m, the overlap at which the normal force is zero (Yade's "unloaded penetration"): a pair bonded
+  /// where it was placed overlapping starts its contact there (BondStart::placed). It falls to the least
+  /// overlap since, so it is 0 once the spheres have parted. A float keeps the record at 40 bytes.
+  float rest_overlap = 0.0f;
   unsigned char active = 0;  ///< 1 while the contact holds (JKR holds it beyond touching)
 };
 

@@ -211,6 +211,11 @@ void read_simulation(Reader& top, SimulationSpec& s) {
   s.world.max_overlap_fraction = number(*sim, "max_overlap_fraction", 0.5);
   s.world.bond_formation_time = sim->number("bond_formation_time");
   s.world.track_energy = boolean(*sim, "track_energy", true);
+  const std::string bc = string(*sim, "bonded_contact", "parallel");
+  if (bc == "none")
+    s.world.bonded_contact = dem::BondedContact::none;
+  else if (bc != "parallel")
+    sim->fail("bonded_contact", "is '" + bc + "'", "write \"parallel\" (the contact acts beside a bond) or \"none\"");
   s.threads = static_cast<int>(integer(*sim, "threads", 0));
   finish(*sim);
 }

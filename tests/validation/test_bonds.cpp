@@ -5,8 +5,14 @@
 //    below the 5 % tolerance.
 //  - Breakage: a bond stretched (sheared) at constant speed breaks when its normal (shear) stress
 //    reaches the critical stress, within 1 %.
-//  - After the bond breaks, the ordinary contact law takes over: an overlapped pair then feels the
-//    Hertz force of its overlap (2 %).
+//  - The contact beside the bond (BondedContact::parallel, the default): a bonded pair pressed together
+//    feels the bond's Sn A d plus the Hertz force of its overlap, 4/3 E* sqrt(R*) d^1.5, within 2 %
+//    (the damping terms are below 0.5 % at the speed used). A pair bonded where it was placed
+//    overlapping by d0 feels no force there, and Hertz of d - d0 beyond it. A bond formed between
+//    touching spheres under a load leaves their overlap as it was (0.5 %); without the contact beside
+//    bonds, the bond alone carries the load and the overlap grows by F / (Sn A).
+//  - Without the contact beside bonds (BondedContact::none), after the bond breaks the ordinary contact
+//    law takes over: an overlapped pair then feels the Hertz force of its whole overlap (2 %).
 // Quasi-static cases settle under viscous background damping (WorldSettings::global_damping).
 #include <gtest/gtest.h>
 
@@ -26,17 +32,19 @@ struct Chain {
   int n = 0;
 };
 
-Chain make_chain(int spheres, double damping, double sigma_c = 1e12, double tau_c = 1e12) {
+Chain make_chain(int spheres, double damping, double sigma_c = 1e12, double tau_c = 1e12,
+                 BondedContact contact = BondedContact::parallel, double sn = kSn) {
   WorldSettings s;
   s.gravity = Vec3::Zero();
   s.global_damping = damping;
+  s.bonded_contact = contact;
   Chain c{World(s), spheres};
   const int m = c.world.add_material(test_material("stem", 1e7, 0.3, 1000.0));
   InteractionParams ip;
   ip.restitution = 0.5;
   ip.static_friction = 0.5;
   BondParams bp;
-  bp.normal_stiffness = kSn;
+  bp.normal_stiffness = sn;
   bp.shear_stiffness = kSt;
   bp.critical_normal_stress = sigma_c;
   bp.critical_shear_stress = tau_c;
@@ -97,9 +105,9 @@ TEST(Bonds, BreaksAtCriticalNormalStress) {
   EXPECT_EQ(c.world.particles().f[0].norm(), 0.0);  // apart: no force once broken
 }
 
-TEST(Bonds, BreaksAtCriticalShearStressThenContactTakesOver) {
+TEST(Bonds, WithoutContactBesideBondsContactTakesOverAtBreakage) {
   const double tau_c = 1e5;  // Pa
-  Chain c = make_chain(2, 0.0, 1e12, tau_c);
+  Chain c = make_chain(2, 0.0, 1e12, tau_c, BondedContact::none);
   Particles& p = c.world.particles_mutable();
   const double overlap = 2e-5;
   p.x[1] = Vec3(2.0 * kR - overlap, 0, 0);  // bonded while overlapping: the bond alone acts
@@ -125,6 +133,98 @@ TEST(Bonds, BreaksAtCriticalShearStressThenContactTakesOver) {
   const double ov = 2.0 * kR - d.norm();
   const double hertz = 4.0 / 3.0 * e_star * std::sqrt(0.5 * kR) * std::pow(ov, 1.5);
   EXPECT_NEAR(-c.world.particles().f[0].dot(d.normalized()) / hertz, 1.0, 0.02);
+}
+
+namespace {
+
+// E* of two spheres of test_material("stem", 1e7, 0.3, ...) and the Hertz force of an overlap, N.
+double hertz_force(double overlap) {
+  const double e_star = 1.0 / (2.0 * (1.0 - 0.09) / 1e7);
+  return 4.0 / 3.0 * e_star * std::sqrt(0.5 * kR) * std::pow(overlap, 1.5);
+}
+
+// Two bonded spheres, the first placed `rest` into the second, pressed a further `press` together at
+// 1e-4 m/s; returns the compressive force on the first, N. A bond of Sn = 1e8 N/m^3 carries Sn A d, of
+// the order of the Hertz force at these overlaps, so either term missing shows.
+double pressed(BondedContact contact, double rest, double press) {
+  constexpr double kSoft = 1e8;
+  Chain c = make_chain(2, 0.0, 1e12, 1e12, contact, kSoft);
+  Particles& p = c.world.particles_mutable();
+  p.x[1] = Vec3(2.0 * kR - rest, 0, 0);
+  p.motion[1] = Motion::prescribed;
+  const double speed = 1e-4;
+  p.v[1] = Vec3(-speed, 0, 0);
+  c.world.initialize();
+  EXPECT_LT(std::abs(c.world.particles().f[0].x()), 1e-3 * hertz_force(std::max(rest, 1e-6)))
+      << "a pair bonded where it was placed is unloaded there";
+  c.world.run_until(press / speed);
+  const double d = 2.0 * kR - rest - c.world.particles().x[1].x();  // the press made, m
+  EXPECT_NEAR(d / press, 1.0, 0.01);
+  return -c.world.particles().f[0].x();
+}
+
+}  // namespace
+
+TEST(Bonds, ContactActsBesideTheBond) {
+  const double press = 1e-5, area = M_PI * kR * kR;
+  const double f = pressed(BondedContact::parallel, 0.0, press);
+  const double expected = 1e8 * area * press + hertz_force(press);
+  EXPECT_NEAR(f / expected, 1.0, 0.02) << "force " << f << " N, bond + Hertz " << expected << " N";
+  const double bond_only = pressed(BondedContact::none, 0.0, press);
+  EXPECT_NEAR(bond_only / (1e8 * area * press), 1.0, 0.02) << "without the contact, the bond alone";
+}
+
+TEST(Bonds, APairBondedOverlappingActsBeyondItsOverlap) {
+  const double rest = 2e-5, press = 1e-5, area = M_PI * kR * kR;
+  const double f = pressed(BondedContact::parallel, rest, press);
+  const double expected = 1e8 * area * press + hertz_force(press);
+  EXPECT_NEAR(f / expected, 1.0, 0.02) << "force " << f << " N, bond + Hertz of the press " << expected
+                                       << " N; Hertz of the whole overlap would be "
+                                       << hertz_force(rest + press) << " N";
+}
+
+// Sphere 1 pressed on the clamped sphere 0 by a constant force settles at its Hertz overlap; a bond then
+// forms between them (contact radii 1.1 r).
+double overlap_after_bond(BondedContact contact) {
+  WorldSettings s;
+  s.gravity = Vec3::Zero();
+  s.global_damping = 300.0;
+  s.bond_formation_time = 0.05;
+  s.bonded_contact = contact;
+  World w(s);
+  const int m = w.add_material(test_material("stem", 1e7, 0.3, 1000.0));
+  InteractionParams ip;
+  ip.restitution = 0.5;
+  BondParams bp;
+  bp.normal_stiffness = bp.shear_stiffness = 1e8;
+  bp.critical_normal_stress = bp.critical_shear_stress = 1e12;
+  ip.bond = bp;
+  w.interactions().set(m, m, ip);
+  for (int k = 0; k < 2; ++k) {
+    SphereDef d = sphere(m, kR, Vec3(2.0 * kR * k, 0, 0));
+    d.contact_radius = 1.1 * kR;
+    if (k == 0) d.motion = Motion::prescribed;
+    d.external_force = k == 1 ? Vec3(-5e-3, 0, 0) : Vec3::Zero();
+    w.add_sphere(d);
+  }
+  w.initialize();
+  w.run_until(0.049);
+  const double before = 2.0 * kR - w.particles().x[1].x();
+  EXPECT_EQ(w.bond_counts().intact, 0);
+  w.run_until(0.1);
+  EXPECT_EQ(w.bond_counts().intact, 1);
+  EXPECT_LT(w.particles().v[1].norm() * 0.01, before) << "not settled";
+  return (2.0 * kR - w.particles().x[1].x()) / before;
+}
+
+TEST(Bonds, ABondFormedOnAContactLeavesItAsItWas) {
+  // Hertz at 5e-3 N: d = (3 F / (4 E* sqrt(R*)))^(2/3), 9.8e-6 m. Without the contact the bond, unloaded
+  // where it formed, alone carries F: a further F / (Sn A) = 1.3e-5 m (its radius is the contact
+  // radius, 1.1 r).
+  EXPECT_NEAR(overlap_after_bond(BondedContact::parallel), 1.0, 0.005);
+  const double d_hertz = std::pow(3.0 * 5e-3 / (4.0 * (1.0 / (2.0 * 0.91 / 1e7)) * std::sqrt(0.5 * kR)), 2.0 / 3.0);
+  const double d_bond = 5e-3 / (1e8 * M_PI * 1.21 * kR * kR);
+  EXPECT_NEAR(overlap_after_bond(BondedContact::none), 1.0 + d_bond / d_hertz, 0.01 * (1.0 + d_bond / d_hertz));
 }
 
 TEST(Bonds, FormWhereContactRadiiOverlap) {

@@ -135,7 +135,7 @@ TEST(PullHash, ShortPullGivesTheRecordedBedAndSensorHashes) {
   EXPECT_GT(r.t_slip_stop, r.t_pull_start);
   EXPECT_TRUE(r.detached);
   EXPECT_EQ(bed_hash(bed), "9f27d7829ac1497f");
-  EXPECT_EQ(pull_hash(r), "772072cea1e15078");
+  EXPECT_EQ(pull_hash(r), "55dcfe8ab994b9ee");
 }
 
 TEST(PullHash, ResumedShortPullGivesTheSameHash) {
@@ -157,15 +157,21 @@ TEST(PullHash, ResumedShortPullGivesTheSameHash) {
   EXPECT_EQ(pull_hash(resumed), pull_hash(straight));
 }
 
-TEST(PullHash, SpeedsSharingTheSqueezeGiveTheHashesOfTheirOwnPulls) {
-  const Model plant = small_plant();
-  const BinConfig cfg = small_bin();
-  const SettledBed bed = settled_bed(plant, cfg);
+// The short pull with a 20 N clamp, as a sweep's speeds are pulled.
+PullSpec sweep_pull() {
   PullSpec s = short_pull();
   s.mode = ClampMode::fixed_force;
   s.clamp_force = 20.0;
   s.max_time = 0.0;  // each speed's time limit is its own, set again from the shared rise start
   s.snapshot_interval = 0.0;
+  return s;
+}
+
+TEST(PullHash, SpeedsSharingTheSqueezeGiveTheHashesOfTheirOwnPulls) {
+  const Model plant = small_plant();
+  const BinConfig cfg = small_bin();
+  const SettledBed bed = settled_bed(plant, cfg);
+  PullSpec s = sweep_pull();
   const fs::path dir = fs::path(testing::TempDir()) / "pull_hash_sweep";
   fs::remove_all(dir);
   std::vector<PullSpec> specs;
@@ -193,6 +199,37 @@ TEST(PullHash, SpeedsSharingTheSqueezeGiveTheHashesOfTheirOwnPulls) {
   // The two speeds differ from the rise on, so the hashes above are not one curve twice.
   EXPECT_NE(pull_hash(own[0]), pull_hash(own[1]));
   EXPECT_FALSE(fs::exists(dir / "shared"));
+}
+
+// A speed that fails after the shared squeeze (here one that cannot be pulled, found when it starts)
+// leaves the other speeds' results standing when the caller collects the failures; without, the
+// failure is rethrown once every run has ended.
+TEST(PullHash, ASweptSpeedThatFailsLeavesTheOthersResults) {
+  const Model plant = small_plant();
+  const BinConfig cfg = small_bin();
+  const SettledBed bed = settled_bed(plant, cfg);
+  PullSpec s = sweep_pull();
+  const fs::path dir = fs::path(testing::TempDir()) / "pull_hash_sweep_fails";
+  fs::remove_all(dir);
+  std::vector<PullSpec> specs;
+  for (double v : {0.3, -0.3}) {
+    s.speed = v;
+    s.run_dir = (dir / ("pull_" + std::to_string(v))).string();
+    specs.push_back(s);
+  }
+  ASSERT_TRUE(shares_squeeze(specs));
+  std::vector<std::exception_ptr> errors;
+  const std::vector<PullResult> swept =
+      run_speed_sweep(plant, bed, cfg, specs, "small_plant", 2, dir / "shared", {}, true, &errors);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_FALSE(errors[0]);
+  ASSERT_TRUE(errors[1]);
+  EXPECT_THROW(std::rethrow_exception(errors[1]), support::InputError);
+  EXPECT_TRUE(swept[0].detached);
+  EXPECT_EQ(swept[0].spec.speed, 0.3);
+  EXPECT_TRUE(fs::exists(fs::path(specs[0].run_dir) / "run.h5"));
+  EXPECT_FALSE(fs::exists(dir / "shared"));
+  EXPECT_THROW(run_speed_sweep(plant, bed, cfg, specs, "small_plant", 2, dir / "shared"), support::InputError);
 }
 
 }  // namespace

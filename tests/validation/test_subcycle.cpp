@@ -72,6 +72,7 @@ TEST(Subcycle, StiffBondOscillatesAtTheVerletFrequencyOfItsSubstep) {
   WorldSettings s;
   s.gravity = Vec3::Zero();
   s.subcycle_bonds = true;
+  s.bonded_contact = BondedContact::none;  // the bond alone: pressed together, the spheres' contact would add to it
   World w(s);
   const int m = add_stem(w);
   const double u = 1e-3;  // m/s, each sphere's initial speed along the bond
