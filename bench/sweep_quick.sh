@@ -11,15 +11,11 @@
 #   same_rows = yes|no (every speed's sensors.csv rows, the header's notes aside)
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
-BUILD=${1:-build/release}
 THREADS=${2:-2}
 PAIRS=${3:-2}
-exe="$BUILD/tools/plantdem"
-[ -x "$exe" ] || { echo "no $exe: build first (cmake --build $BUILD)" >&2; exit 2; }
-work="$BUILD/bench-sweep"
-rm -rf "$work"
-mkdir -p "$work"
-"$exe" build "$here/../models/taro-quick.toml" -o "$work/quick.h5" >/dev/null 2>&1
+BUILD=${1:-build/release}
+FOLDER=bench-sweep
+. "$here/quick_plant.sh"
 speeds=0.1,0.2,0.3,0.4,0.5
 run() {  # $1: folder, then extra options; prints the wall seconds
   d=$1; shift
