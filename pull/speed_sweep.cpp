@@ -17,20 +17,15 @@ std::vector<PullResult> run_each(const Model& plant, const SettledBed& bed, cons
   const int jobs = std::max(1, std::min(static_cast<int>(specs.size()), threads));
   const int per_run = std::max(1, threads / jobs);
   std::vector<PullResult> results(specs.size());
-  if (errors) errors->assign(specs.size(), nullptr);
-  support::run_jobs(specs.size(), jobs, [&](std::size_t k) {
+  const auto job = [&](std::size_t k) {
     PullSpec s = specs[k];
     s.threads = per_run;
-    if (!errors) {
-      results[k] = run_pull(plant, bed, cfg, s, where, say);
-      return;
-    }
-    try {
-      results[k] = run_pull(plant, bed, cfg, s, where, say);
-    } catch (...) {
-      (*errors)[k] = std::current_exception();
-    }
-  });
+    results[k] = run_pull(plant, bed, cfg, s, where, say);
+  };
+  if (errors)
+    *errors = support::run_jobs_keeping_errors(specs.size(), jobs, job);
+  else
+    support::run_jobs(specs.size(), jobs, job);
   return results;
 }
 

@@ -12,7 +12,8 @@ int resolve_threads(int requested) {
   return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-void run_jobs(std::size_t n, int workers, const std::function<void(std::size_t)>& job) {
+std::vector<std::exception_ptr> run_jobs_keeping_errors(std::size_t n, int workers,
+                                                        const std::function<void(std::size_t)>& job) {
   std::mutex mutex;
   std::size_t next = 0;
   std::vector<std::exception_ptr> errors(n);
@@ -36,7 +37,11 @@ void run_jobs(std::size_t n, int workers, const std::function<void(std::size_t)>
       }
     });
   for (auto& t : pool) t.join();
-  for (auto& e : errors)
+  return errors;
+}
+
+void run_jobs(std::size_t n, int workers, const std::function<void(std::size_t)>& job) {
+  for (auto& e : run_jobs_keeping_errors(n, workers, job))
     if (e) std::rethrow_exception(e);
 }
 
