@@ -128,6 +128,12 @@ pull::Variant Candidate::at(double amplitude) const {
   return v;
 }
 
+bool draws_at_random(const pull::Variant& v) {
+  for (const auto& e : v.effects)
+    if (effects::find_effect(e.name).random_draws) return true;
+  return false;
+}
+
 pull::Variant combine(const pull::Variant& a, const pull::Variant& b) {
   pull::Variant v = a;
   for (const auto& e : b.effects)

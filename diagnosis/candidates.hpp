@@ -78,6 +78,11 @@ struct Candidate {
   pull::Variant at(double amplitude) const;
 };
 
+/// True when `v` switches on an effect that draws random numbers of its own (EffectEntry::random_draws):
+/// its pulls differ from bed to bed by more than the soil, so diagnose reads such a candidate as the mean
+/// of its pulls on every bed of the model's spread.
+bool draws_at_random(const pull::Variant& v);
+
 /// `a` with what `b` adds to the same base: `b`'s effects that `a` lacks, and `b`'s parameter values.
 /// Two candidates' variants combined, to confirm a pair.
 pull::Variant combine(const pull::Variant& a, const pull::Variant& b);

@@ -49,26 +49,74 @@ std::pair<double, double> band_excess(const std::vector<AlignedCurve>& curves, c
 /// within the floor when its RMSE is within floor_ratio of the floor and no band of its spectrum holds more
 /// than band_ratio times the floor's power there.
 struct Fit {
-  std::vector<AlignedCurve> curves;
+  std::vector<AlignedCurve> curves;  ///< whitened by the base's floor (what the RSS ranks on)
   Stacked st;
   double rss = 0.0, ratio = 0.0;
   double band_ratio = 0.0, band_hz = 0.0;
+  double floor_N = 0.0;              ///< N, pooled floor of one pull of the model fitted: sqrt(mean floor^2)
+  int realisations = 1;              ///< pulls behind the run (several: their mean, judged on their spread)
   bool within(const ConfirmOptions& o) const { return ratio <= o.floor_ratio && band_ratio <= o.band_ratio; }
 };
 
-Fit fit_runs(const std::vector<analysis::Recording>& measured, const std::vector<analysis::Recording>& runs,
-             const Diagnosis& d, const DiagnoseOptions& opt) {
+double pooled_floor(const std::vector<AlignedCurve>& curves) {
+  double ff = 0.0;
+  std::size_t n = 0;
+  for (const auto& c : curves)
+    for (const auto& ch : c.channels)
+      for (std::size_t i = 0; i < ch.t.size(); ++i, ++n) ff += ch.weight(i) * ch.weight(i);
+  return n ? std::sqrt(ff / static_cast<double>(n)) : 0.0;
+}
+
+/// `s` with every spread multiplied by `f` (band powers by f^2).
+ModelSpread scaled(ModelSpread s, double f) {
+  for (auto& c : s.conditions)
+    for (auto& ch : c.channels) {
+      ch.overall *= f;
+      for (auto& p : ch.phases) p.spread *= f;
+    }
+  for (auto& p : s.f_l_bands.power) p *= f * f;
+  return s;
+}
+
+/// What one variant's pulls gave at every condition: one run, or for a variant with random draws of its
+/// own the mean of its pulls on every bed of the model's spread, with their spread.
+struct VariantRuns {
+  std::vector<analysis::Recording> runs;  ///< per condition; empty: a pull failed
+  ModelSpread own;                        ///< seeds empty: one pull, judged on the base's spread
+};
+
+/// Fits `v`'s runs. One pull is ranked and judged against the base's floor. The mean of N pulls on N beds
+/// is ranked against the base's floor too (so the RSS of every candidate compares), but judged against
+/// its own spread: a bench is one more realisation, and measured - (mean of N) has the variance of one
+/// realisation times (1 + 1/N), where the spread (the RMS difference of two) holds it twice.
+Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns& v, const Diagnosis& d,
+             const DiagnoseOptions& opt) {
   Fit f;
-  f.curves = align_all(measured, runs, d.conditions, d.spread, opt.compare);
+  f.curves = align_all(measured, v.runs, d.conditions, d.spread, opt.compare);
   f.st = stack(f.curves, {}, opt.nuisance);
   f.rss = dot(f.st.residual, f.st.residual);
   f.ratio = std::sqrt(f.st.chi2_per_sample());
   std::tie(f.band_ratio, f.band_hz) = band_excess(f.curves, d.spread, opt.nuisance);
+  f.floor_N = d.confirmation.floor_N;  // one pull: the base's floor (0 while the base itself is fitted)
+  if (v.own.seeds.size() < 2) return f;
+  const auto n = static_cast<double>(v.own.seeds.size());
+  const ModelSpread judged = scaled(v.own, std::sqrt((1.0 + 1.0 / n) / 2.0));
+  const auto own_curves = align_all(measured, v.runs, d.conditions, judged, opt.compare);
+  const Stacked own = stack(own_curves, {}, opt.nuisance);
+  f.ratio = std::sqrt(own.chi2_per_sample());
+  std::tie(f.band_ratio, f.band_hz) = band_excess(own_curves, judged, opt.nuisance);
+  f.floor_N = pooled_floor(align_all(measured, v.runs, d.conditions, v.own, opt.compare));
+  f.realisations = static_cast<int>(v.own.seeds.size());
   return f;
 }
 
+Fit fit_runs(const std::vector<analysis::Recording>& measured, const std::vector<analysis::Recording>& runs,
+             const Diagnosis& d, const DiagnoseOptions& opt) {
+  return fit_runs(measured, VariantRuns{runs, {}}, d, opt);
+}
+
 ConfirmedRun confirmed_run(double amplitude, double value, const Fit& f, const ConfirmOptions& o) {
-  return {amplitude, value, f.ratio, f.rss, f.band_ratio, f.band_hz, f.within(o)};
+  return {amplitude, value, f.ratio, f.rss, f.band_ratio, f.band_hz, f.within(o), f.floor_N, f.realisations};
 }
 
 /// `run` plus what `probe` changes from `base`, on run's times: a second candidate's scaled signature
@@ -84,13 +132,31 @@ analysis::Recording plus_change(const analysis::Recording& run, const analysis::
   return r;
 }
 
-/// Runs `variants` at every condition in one batch: out[k][c]. A variant whose pull fails (a plate that
-/// cannot grip the petiole at a candidate's friction, say) is no explanation of the bench: its entry is
-/// left empty and the failure goes to `failures`, and the others still run.
-std::vector<std::vector<analysis::Recording>> run_batch(const std::vector<pull::Variant>& variants,
-                                                        const Diagnosis& d, const analysis::CurveModel& sim,
-                                                        std::size_t& count, std::vector<std::string>& failures) {
+/// Runs `variants` at every condition in one batch. A variant with random draws of its own is pulled on
+/// every bed of the model's spread (d.spread.seeds, its own bed first) and its runs are their mean, with
+/// their spread. A variant whose pull fails (a plate that cannot grip the petiole at a candidate's
+/// friction, say) is no explanation of the bench: its runs are left empty and the failure goes to
+/// `failures`, and the others still run.
+std::vector<VariantRuns> run_batch(const std::vector<pull::Variant>& variants, const Diagnosis& d,
+                                   const analysis::CurveModel& sim, const DiagnoseOptions& opt, std::size_t& count,
+                                   std::vector<std::string>& failures) {
   const std::size_t nc = d.conditions.size();
+  // Every pull asked for: `members[k]` are variant k's (one, or one per bed of the spread).
+  std::vector<pull::Variant> pulls;
+  std::vector<std::vector<std::size_t>> members(variants.size());
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    if (d.spread.seeds.size() >= 2 && draws_at_random(variants[k])) {
+      for (const auto seed : d.spread.seeds) {
+        pull::Variant v = variants[k];
+        v.bed_seed = seed;
+        members[k].push_back(pulls.size());
+        pulls.push_back(std::move(v));
+      }
+    } else {
+      members[k].push_back(pulls.size());
+      pulls.push_back(variants[k]);
+    }
+  }
   auto jobs_of = [&](const pull::Variant& v) {
     std::vector<analysis::CurveJob> req;
     for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
@@ -102,26 +168,44 @@ std::vector<std::vector<analysis::Recording>> run_batch(const std::vector<pull::
                                        std::to_string(want) + " requests");
     return runs;
   };
-  std::vector<std::vector<analysis::Recording>> out(variants.size());
+  std::vector<std::vector<analysis::Recording>> got(pulls.size());
+  std::vector<std::string> why(pulls.size());
   std::vector<analysis::CurveJob> req;
-  for (const auto& v : variants)
+  for (const auto& v : pulls)
     for (auto& j : jobs_of(v)) req.push_back(std::move(j));
   count += req.size();
-  if (req.empty()) return out;
-  try {
-    const auto runs = checked(sim.run(req), req.size());
-    for (std::size_t k = 0; k < variants.size(); ++k)
-      out[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * k),
-                    runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)));
-  } catch (const StageError&) {
-    // One variant at a time (the ones that finished are in the pull cache), so one failure costs only its own.
-    for (std::size_t k = 0; k < variants.size(); ++k) {
-      try {
-        out[k] = checked(sim.run(jobs_of(variants[k])), nc);
-      } catch (const StageError& e) {
-        failures.push_back(pull::variant_key(variants[k]) + ": " + e.what());
+  if (!req.empty()) {
+    try {
+      const auto runs = checked(sim.run(req), req.size());
+      for (std::size_t k = 0; k < pulls.size(); ++k)
+        got[k].assign(runs.begin() + static_cast<std::ptrdiff_t>(nc * k),
+                      runs.begin() + static_cast<std::ptrdiff_t>(nc * (k + 1)));
+    } catch (const StageError&) {
+      // One pull at a time (the ones that finished are in the pull cache), so one failure costs only its own.
+      for (std::size_t k = 0; k < pulls.size(); ++k) {
+        try {
+          got[k] = checked(sim.run(jobs_of(pulls[k])), nc);
+        } catch (const StageError& e) {
+          why[k] = e.what();
+        }
       }
     }
+  }
+  std::vector<VariantRuns> out(variants.size());
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    const auto failed = std::find_if(members[k].begin(), members[k].end(), [&](std::size_t m) { return got[m].empty(); });
+    if (failed != members[k].end()) {
+      failures.push_back(pull::variant_key(pulls[*failed]) + ": " + why[*failed]);
+      continue;
+    }
+    if (members[k].size() == 1) {
+      out[k].runs = std::move(got[members[k].front()]);
+      continue;
+    }
+    std::vector<std::vector<analysis::Recording>> real;
+    for (const auto m : members[k]) real.push_back(got[m]);
+    out[k].own = model_spread(real, d.spread.seeds, d.conditions, opt.compare);
+    out[k].runs = mean_of_realisations(real);
   }
   return out;
 }
@@ -195,16 +279,16 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
       who.push_back(&t);
     }
     if (vs.empty()) break;
-    auto runs = run_batch(vs, d, sim, d.confirmation.simulations, d.confirmation.failures);
+    auto runs = run_batch(vs, d, sim, opt, d.confirmation.simulations, d.confirmation.failures);
     for (std::size_t i = 0; i < who.size(); ++i) {
       Track& t = *who[i];
-      if (runs[i].empty()) {  // its pull failed: the track ends with the runs it has
+      if (runs[i].runs.empty()) {  // its pull failed: the track ends with the runs it has
         t.done = true;
         continue;
       }
-      t.pulled.push_back(std::move(runs[i]));
+      Fit f = fit_runs(measured, runs[i], d, opt);
+      t.pulled.push_back(std::move(runs[i].runs));
       t.known.emplace_back(t.next, &t.pulled.back());
-      Fit f = fit_runs(measured, t.pulled.back(), d, opt);
       const ConfirmedRun r = confirmed_run(t.next, d.candidates[t.k].value_at(t.next), f, opt.confirm);
       t.out.runs.push_back(r);
       t.fits.push_back(std::move(f));
@@ -234,6 +318,9 @@ std::string ratio_text(double ratio) { return format_number("%.2f", ratio) + " x
 /// The RMSE against the floor, and the band that breaks the floor where one does.
 std::string fit_text(const ConfirmedRun& r, const ConfirmOptions& o) {
   std::string s = ratio_text(r.rms_ratio);
+  if (r.realisations > 1)
+    s += " (the mean of " + std::to_string(r.realisations) + " pulls on as many beds, against their own spread: " +
+         format_number("%.2f", r.floor_N) + " N for one pull)";
   if (r.band_ratio > o.band_ratio)
     s += " with " + format_number("%.0f", r.band_ratio) + " x the floor's power at " + format_number("%.0f", r.band_hz) +
          "-" + format_number("%.0f", r.band_hz + BandSpectrum::kWidth) + " Hz";
@@ -284,10 +371,10 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
   for (int round = 0; round < std::max(opt.confirm.rounds, 1) && !pairs.empty(); ++round) {
     std::vector<pull::Variant> vs;
     for (const auto& p : pairs) vs.push_back(combine(ca.at(p.ua), d.candidates[p.k].at(p.ub)));
-    const auto runs = run_batch(vs, d, sim, d.confirmation.simulations, d.confirmation.failures);
+    const auto runs = run_batch(vs, d, sim, opt, d.confirmation.simulations, d.confirmation.failures);
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       Pair& p = pairs[i];
-      if (runs[i].empty()) continue;  // its pull failed: the pair keeps its best run so far
+      if (runs[i].runs.empty()) continue;  // its pull failed: the pair keeps its best run so far
       p.fit = fit_runs(measured, runs[i], d, opt);
       p.pulled = true;
       if (!best[i].pulled || p.fit.rss < best[i].fit.rss) best[i] = p;
@@ -355,6 +442,7 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
   cf.floor_N = std::sqrt(ff / dn), cf.noise_N = std::sqrt(nn / dn), cf.base_rms_N = std::sqrt(rr / dn);
   cf.base_rms_ratio = base_fit.ratio;
   cf.base_band_ratio = base_fit.band_ratio, cf.base_band_hz = base_fit.band_hz;
+  cf.verdict_floor_N = cf.floor_N;
   const ConfirmedRun base_run = confirmed_run(0.0, 0.0, base_fit, opt.confirm);
   auto& ex = d.explanation;
   const std::string floor_words = "a floor of " + format_number("%.2f", cf.floor_N) + " N (noise " +
@@ -375,6 +463,7 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
     ex.reason = v->out.name + estimate_text(v->out) + ", pulled, leaves " + fit_text(v->out.best_run(), opt.confirm) +
                 " (the model as it is: " + fit_text(base_run, opt.confirm) + "; " + floor_words + ")";
     cf.verdict_stands_on = v->out.name + estimate_text(v->out);
+    cf.verdict_floor_N = v->out.best_run().floor_N;
     return v->fits[v->out.best].curves;
   }
   if (tracks.empty()) {
@@ -400,6 +489,7 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
     ex.reason = p.first + " and " + p.second + ", pulled together, leave " + fit_text(p.first_run, opt.confirm) +
                 " (" + p.first + " alone: " + fit_text(first.out.best_run(), opt.confirm) + "; " + floor_words + ")";
     cf.verdict_stands_on = ex.verdict;
+    cf.verdict_floor_N = p.first_run.floor_N;
     std::vector<AlignedCurve> out = pair_fits[best_pair].curves;
     std::stable_sort(cf.pairs.begin(), cf.pairs.end(),
                      [](const ConfirmedPair& a, const ConfirmedPair& b) { return a.first_run.rss < b.first_run.rss; });
@@ -415,11 +505,13 @@ std::vector<AlignedCurve> confirm(Diagnosis& d, const std::vector<analysis::Reco
     ex.reason = "no candidate, alone or in pairs, brings the model within the floor: the best, " + cf.best_partial +
                 ", leaves " + fit_text(p.first_run, opt.confirm);
     out = pair_fits[best_pair].curves;
+    cf.verdict_floor_N = p.first_run.floor_N;
   } else {
     cf.best_partial = first.out.name;
     ex.reason = "no candidate, alone or in pairs, brings the model within the floor: the best, " + first.out.name +
                 estimate_text(first.out) + ", leaves " + fit_text(first.out.best_run(), opt.confirm);
     out = first.fits[first.out.best].curves;
+    cf.verdict_floor_N = first.out.best_run().floor_N;
   }
   ex.reason += " (the model as it is: " + fit_text(base_run, opt.confirm) + "; " + floor_words + ")";
   cf.verdict_stands_on = cf.best_partial;

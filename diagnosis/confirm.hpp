@@ -51,11 +51,17 @@ struct ConfirmOptions {
 struct ConfirmedRun {
   double amplitude = 0.0;        ///< of the probe's signature (the candidate's coordinates)
   double estimate = 0.0;         ///< Candidate::estimate(amplitude)
-  double rms_ratio = 0.0;        ///< RMSE / floor: sqrt(chi^2 per degree of freedom)
-  double rss = 0.0;              ///< floor-whitened RSS
+  /// RMSE / floor: sqrt(chi^2 per degree of freedom). The mean of several pulls (`realisations` > 1)
+  /// against its own spread, scaled to what a bench leaves against a mean of that many.
+  double rms_ratio = 0.0;
+  double rss = 0.0;              ///< RSS whitened by the base's floor: comparable between candidates
   double band_ratio = 0.0;       ///< largest band power of the F_L residual over the floor's there
   double band_hz = 0.0;          ///< that band's lower edge, Hz
   bool within_floor = false;     ///< rms_ratio <= floor_ratio and band_ratio <= band_ratio
+  /// N, the floor one pull of this model leaves on another bed (noise and spread; pooled): the base's,
+  /// or for a candidate with random draws of its own the noise and its own spread over the beds.
+  double floor_N = 0.0;
+  int realisations = 1;          ///< pulls behind the run: one, or one per bed of the model's spread
 };
 
 struct ConfirmedCandidate {
@@ -79,6 +85,9 @@ struct ConfirmedPair {
 
 struct Confirmation {
   double floor_N = 0.0;          ///< pooled floor over every sample: sqrt(mean floor^2), N
+  /// N, the floor of the model the verdict stands on (ConfirmedRun::floor_N; floor_N for the model as it
+  /// is): what one pull of it leaves on another bed, the bar add-effect's RMSE is held to.
+  double verdict_floor_N = 0.0;
   double noise_N = 0.0;          ///< pooled measurement noise: sqrt(mean noise^2), N
   double base_rms_ratio = 0.0;   ///< RMSE / floor of the model as it is
   double base_rms_N = 0.0;       ///< RMSE of the model as it is, N

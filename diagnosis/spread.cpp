@@ -75,6 +75,21 @@ struct Accumulator {
 
 }  // namespace
 
+std::vector<analysis::Recording> mean_of_realisations(const std::vector<std::vector<analysis::Recording>>& runs) {
+  if (runs.empty()) return {};
+  std::vector<analysis::Recording> out = runs.front();
+  for (std::size_t c = 0; c < out.size(); ++c)
+    for (auto& [q, y] : out[c].channels) {
+      std::vector<double> sum(y.size(), 0.0);
+      for (const auto& r : runs) {
+        const auto yr = c < r.size() && r[c].has(q) ? analysis::resample(r[c].series(q), out[c].t) : y;
+        for (std::size_t i = 0; i < y.size(); ++i) sum[i] += yr[i];
+      }
+      for (std::size_t i = 0; i < y.size(); ++i) y[i] = sum[i] / static_cast<double>(runs.size());
+    }
+  return out;
+}
+
 ModelSpread model_spread(const std::vector<std::vector<analysis::Recording>>& runs,
                          const std::vector<std::uint64_t>& seeds,
                          const std::vector<analysis::PullCondition>& conditions,

@@ -69,6 +69,11 @@ struct ModelSpread {
   double at(std::size_t ci, const std::string& quantity, double t) const;
 };
 
+/// The mean of realisations `runs[k][c]` (k: bed, c: condition), per condition on the first
+/// realisation's times (a realisation that ends sooner holds its last value there): the expected curve of
+/// a model whose pulls differ from bed to bed by draws of its own.
+std::vector<analysis::Recording> mean_of_realisations(const std::vector<std::vector<analysis::Recording>>& runs);
+
 /// The spread from `runs[k][c]`: realisation k (seed `seeds[k]`) at condition c. Fewer than two
 /// realisations give a spread of 0. `opt` is the loop's alignment (loop_compare_options()).
 ModelSpread model_spread(const std::vector<std::vector<analysis::Recording>>& runs,

@@ -25,6 +25,10 @@ struct EffectEntry {
   std::string_view summary;    ///< one line: what physics it adds
   std::string_view reference;  ///< the paper(s) behind the kernel's formula
   std::span<const EffectParam> params;
+  /// Its kernel draws random numbers of its own (from the bed's seed: a root bundle's breaking strains),
+  /// so two pulls on two beds differ by more than their soil does. diagnose pulls such a candidate on every
+  /// bed of the model's spread and judges the mean of those pulls against their own spread.
+  bool random_draws = false;
 };
 
 /// The default of parameter `name`; used to give the typed parameter structs their defaults from the

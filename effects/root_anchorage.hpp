@@ -42,6 +42,7 @@ inline constexpr EffectEntry kRootAnchorage = {
     "Daniels (1945), Proc. R. Soc. A 183:405 (fibre bundle, equal load sharing); Pradhan, Hansen & "
     "Chakrabarti (2010), Rev. Mod. Phys. 82:499; root data: Meijer et al. (2024), Plant and Soil",
     kRootAnchorageParams,
+    true,
 };
 
 struct RootAnchorageParams {

@@ -71,7 +71,8 @@ json residual_json(const diagnosis::ResidualDescription& d) {
 
 json run_json(const diagnosis::ConfirmedRun& r) {
   return {{"amplitude", r.amplitude}, {"estimate", r.estimate}, {"rms_over_floor", r.rms_ratio}, {"rss", r.rss},
-          {"band_over_floor", r.band_ratio}, {"band_Hz", r.band_hz}, {"within_floor", r.within_floor}};
+          {"band_over_floor", r.band_ratio}, {"band_Hz", r.band_hz}, {"within_floor", r.within_floor},
+          {"floor_N", r.floor_N}, {"realisations", r.realisations}};
 }
 
 json spread_json(const diagnosis::ModelSpread& s) {
@@ -149,6 +150,7 @@ json diagnosis_json(const diagnosis::Diagnosis& d, const Args& a, double wall) {
           {"best_partial", d.confirmation.best_partial},
           {"screening_verdict", d.screening_verdict},
           {"floor_N", d.confirmation.floor_N},
+          {"verdict_floor_N", d.confirmation.verdict_floor_N},
           {"noise_N", d.confirmation.noise_N},
           {"base_rms_N", d.confirmation.base_rms_N},
           {"base_rms_over_floor", d.confirmation.base_rms_ratio},

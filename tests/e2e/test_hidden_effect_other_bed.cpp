@@ -53,7 +53,9 @@ TEST_P(FarFromTheProbe, IsNamedEstimatedAndAdded) {
 
   // add-effect from the diagnosis' estimate: within 1.2 x the floor, the truth within 25 %.
   const json a = s.add_effect(c.tag, c.effect, measured, " --start " + c.param + "=" + std::to_string(est));
-  const double floor = d.at("floor_N");
+  // The floor of the model the verdict stands on: the base's, or for an effect with random draws of its
+  // own (root fibres' breaking strains) the noise and that model's own spread over the beds.
+  const double floor = d.at("verdict_floor_N");
   EXPECT_LE(a.at("rmse_after").get<double>(), 1.2 * floor)
       << "before " << a.at("rmse_before") << " N, floor " << floor << " N";
   const double got = a.at("effect_params").at(c.param);
@@ -99,7 +101,7 @@ TEST(OtherBed, TwoEffectsAtOnceAreBothNamedAndAdded) {
               (names[0] == "viscous_drag" && names[1] == "root_anchorage"))
       << d.at("verdict");
   const json a = s.add_effect("pair", "root_anchorage,viscous_drag", measured);
-  EXPECT_LE(a.at("rmse_after").get<double>(), 1.2 * d.at("floor_N").get<double>());
+  EXPECT_LE(a.at("rmse_after").get<double>(), 1.2 * d.at("verdict_floor_N").get<double>());
   EXPECT_NEAR(a.at("effect_params").at("root_anchorage").at("fibres").get<double>() / 40.0, 1.0, 0.25);
   EXPECT_NEAR(a.at("effect_params").at("viscous_drag").at("coefficient").get<double>() / 80.0, 1.0, 0.25);
 }

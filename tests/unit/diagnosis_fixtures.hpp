@@ -53,8 +53,11 @@ inline double bed_term(std::uint64_t seed, double u) {
   return b1 * std::exp(-std::pow((u - 0.03) / 0.01, 2)) + b2 * std::exp(-std::pow((u - 0.07) / 0.015, 2));
 }
 
-/// The closed form; `beds`: with the bed's realisation term (bed_term) of v.bed_seed.
-inline analysis::Recording fake_run(const pull::Variant& v, const analysis::PullCondition& c, bool beds = false) {
+/// The closed form; `beds`: with the bed's realisation term (bed_term) of v.bed_seed; `fibre_draws`: the
+/// roots as a bundle of fibres, each carrying 10 N x its strain until its own Weibull breaking strain
+/// drawn from the bed's seed (as the engine draws them), whose mean over draws is the smooth form.
+inline analysis::Recording fake_run(const pull::Variant& v, const analysis::PullCondition& c, bool beds = false,
+                                    bool fibre_draws = false) {
   const auto vals = fake_values();
   auto param = [&](const char* n) { return v.params.count(n) ? v.params.at(n) : vals.at(n); };
   const double x1 = param("X1") / 8.15e9, x3 = param("X3") / 6.65e6;
@@ -85,7 +88,14 @@ inline analysis::Recording fake_run(const pull::Variant& v, const analysis::Pull
     if (drag) f += c_drag * c.pull_speed * on / (1 + std::exp((u - 0.12) / 0.005));
     if (roots) {
       const double x = u / len;
-      f += n_fib * 10.0 * x * std::exp(-std::pow(x / scale, shape));
+      if (fibre_draws) {
+        std::mt19937_64 rng(v.bed_seed == 0 ? 1 : v.bed_seed);
+        std::weibull_distribution<double> strain(shape, scale);
+        for (int i = 0; i < static_cast<int>(std::lround(n_fib)); ++i)
+          if (x < strain(rng)) f += 10.0 * x;
+      } else {
+        f += n_fib * 10.0 * x * std::exp(-std::pow(x / scale, shape));
+      }
     }
     if (cap) f += 100.0 * sat * on * std::exp(-u / 0.01);
     if (fric) f -= (0.6135 - mu_k) * 20.0 * on;
@@ -107,30 +117,34 @@ inline analysis::Recording fake_run(const pull::Variant& v, const analysis::Pull
 /// The closed form as the loop's curve model; counts the simulations in `calls` where given.
 class FakeSimulator : public analysis::CurveModel {
  public:
-  explicit FakeSimulator(int* calls, bool beds = false) : calls_(calls), beds_(beds) {}
+  explicit FakeSimulator(int* calls, bool beds = false, bool fibre_draws = false)
+      : calls_(calls), beds_(beds), fibre_draws_(fibre_draws) {}
   std::vector<analysis::Recording> run(const std::vector<Job>& req) const override {
     std::vector<analysis::Recording> out;
     for (const auto& q : req)
-      out.push_back(fake_run(pull::Variant{q.effects, q.params, q.bed_seed}, q.condition, beds_));
+      out.push_back(fake_run(pull::Variant{q.effects, q.params, q.bed_seed}, q.condition, beds_, fibre_draws_));
     if (calls_) *calls_ += static_cast<int>(req.size());
     return out;
   }
 
  private:
   int* calls_;
-  bool beds_;
+  bool beds_, fibre_draws_;
 };
 
 inline FakeSimulator fake_simulator(int* calls = nullptr) { return FakeSimulator(calls); }
 /// The closed form with a bed term: every bed realisation pulls a little differently (bed_term).
 inline FakeSimulator fake_simulator_with_beds(int* calls = nullptr) { return FakeSimulator(calls, true); }
+/// The closed form with the bed term and the roots' strains drawn from the bed (fake_run's fibre_draws).
+inline FakeSimulator fake_simulator_with_fibre_draws(int* calls = nullptr) { return FakeSimulator(calls, true, true); }
 
 /// A bench curve of the truth: 1 kHz, time shift, zero offset and Gaussian noise (seeded).
 inline analysis::Recording bench_curve(const pull::Variant& truth, double speed, double noise, unsigned seed,
-                                       double shift = 0.0123, double offset = 0.7, bool beds = false) {
+                                       double shift = 0.0123, double offset = 0.7, bool beds = false,
+                                       bool fibre_draws = false) {
   analysis::PullCondition c;
   c.pull_speed = speed;
-  const auto sim = fake_run(truth, c, beds);
+  const auto sim = fake_run(truth, c, beds, fibre_draws);
   analysis::Recording m;
   m.source = "bench_" + std::to_string(speed) + "_" + std::to_string(seed) + ".csv";
   m.condition = c;

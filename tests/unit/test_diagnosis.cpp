@@ -89,8 +89,9 @@ TEST(Diagnosis, HiddenDragRanksFirstWithItsCoefficient) {
   // hundreds of samples) against 0.3 N noise leaves more than 95 % explained and c within 3 %.
   EXPECT_GT(e.explained_fraction, 0.95);
   EXPECT_NEAR(e.estimate, 20.0, 0.6);
-  // base, the base on 3 more beds (its spread) and 8 candidates at 3 speeds, one batch
-  EXPECT_EQ(d.simulations, 3u * 12u);
+  // base, the base on 3 more beds (its spread), 8 candidates and the root fibres' probe (random draws of
+  // their own) on the 3 more beds, at 3 speeds, one batch
+  EXPECT_EQ(d.simulations, 3u * 15u);
   // The joint fit runs in the winner's alignment: its first step is the winner, explaining what the
   // ranking says it explains (to 2 %: the nuisance and the shift are shared).
   ASSERT_FALSE(d.explanation.selection.empty());
@@ -368,6 +369,32 @@ TEST(DiagnosisOnAnotherBed, TwoEffectsAreNamedTogether) {
   auto names = d.confirmation.verdict_effects;
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"root_anchorage", "viscous_drag"})) << d.explanation.reason;
+}
+
+TEST(DiagnosisOnAnotherBed, AnEffectWithDrawsOfItsOwnIsJudgedOnItsOwnSpread) {
+  // 30 root fibres, each breaking at its own Weibull strain drawn from the bed: the bench's bed 11 breaks
+  // them in another order than any bed of the model. The candidate is read as the mean of its pulls on
+  // the spread's four beds and judged against their own spread: the roots are named and counted. (The
+  // base's alignment reads this bench as no roots at all: the candidate starts from its probe.)
+  pull::Variant truth;
+  truth.bed_seed = 11;
+  truth.effects.push_back({"root_anchorage", {{"fibres", 30.0}}});
+  std::vector<analysis::Recording> m;
+  unsigned seed = 55;
+  for (double s : {0.1, 0.3, 0.5}) m.push_back(testing::bench_curve(truth, s, kNoise, seed++, 0.0123, 0.7, true, true));
+  const DiagnoseOptions opt;
+  const auto d = diagnose(m, {}, all_candidates(), testing::fake_simulator_with_fibre_draws(), opt);
+  EXPECT_EQ(d.explanation.verdict, "root_anchorage") << d.explanation.reason;
+  const ConfirmedCandidate* roots = nullptr;
+  for (const auto& c : d.confirmation.candidates)
+    if (c.name == "root_anchorage") roots = &c;
+  ASSERT_NE(roots, nullptr) << d.explanation.reason;
+  EXPECT_EQ(roots->best_run().realisations, 4);  // the model's bed and the three of its spread
+  // Within 25 % of the truth: the mean of four draws of the strain scale is not the bench's draw.
+  EXPECT_NEAR(roots->best_run().estimate / 30.0, 1.0, 0.25);
+  // The floor the verdict stands on holds the fibres' own spread (each break drops 1-2 N, at another rise
+  // on every bed): 1.9 times the soil's floor here, asserted above 1.5 times.
+  EXPECT_GT(d.confirmation.verdict_floor_N, 1.5 * d.confirmation.floor_N);
 }
 
 TEST(DiagnosisOnAnotherBed, AResidualOutsideTheLibraryIsUnexplained) {
