@@ -67,28 +67,18 @@ double pooled_floor(const std::vector<AlignedCurve>& curves) {
   return n ? std::sqrt(ff / static_cast<double>(n)) : 0.0;
 }
 
-/// `s` with every spread multiplied by `f` (band powers by f^2).
-ModelSpread scaled(ModelSpread s, double f) {
-  for (auto& c : s.conditions)
-    for (auto& ch : c.channels) {
-      ch.overall *= f;
-      for (auto& p : ch.phases) p.spread *= f;
-    }
-  for (auto& p : s.f_l_bands.power) p *= f * f;
-  return s;
-}
-
 /// What one variant's pulls gave at every condition: one run, or for a variant with random draws of its
-/// own the mean of its pulls on every bed of the model's spread, with their spread.
+/// own the base plus its expected change over every bed of the model's spread (with_expected_change),
+/// with the spread of its pulls there.
 struct VariantRuns {
   std::vector<analysis::Recording> runs;  ///< per condition; empty: a pull failed
   ModelSpread own;                        ///< seeds empty: one pull, judged on the base's spread
 };
 
-/// Fits `v`'s runs. One pull is ranked and judged against the base's floor. The mean of N pulls on N beds
-/// is ranked against the base's floor too (so the RSS of every candidate compares), but judged against
-/// its own spread: a bench is one more realisation, and measured - (mean of N) has the variance of one
-/// realisation times (1 + 1/N), where the spread (the RMS difference of two) holds it twice.
+/// Fits `v`'s runs. One pull is ranked and judged against the base's floor. A run read from N pulls is
+/// ranked against the base's floor too (its soil is one realisation, like every other run's, so the RSS
+/// of every candidate compares) and judged against the base's spread plus what its own draws add, as a
+/// mean of N holds them (judged_spread).
 Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns& v, const Diagnosis& d,
              const DiagnoseOptions& opt) {
   Fit f;
@@ -99,8 +89,7 @@ Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns
   std::tie(f.band_ratio, f.band_hz) = band_excess(f.curves, d.spread, opt.nuisance);
   f.floor_N = d.confirmation.floor_N;  // one pull: the base's floor (0 while the base itself is fitted)
   if (v.own.seeds.size() < 2) return f;
-  const auto n = static_cast<double>(v.own.seeds.size());
-  const ModelSpread judged = scaled(v.own, std::sqrt((1.0 + 1.0 / n) / 2.0));
+  const ModelSpread judged = judged_spread(d.spread, v.own, v.own.seeds.size());
   const auto own_curves = align_all(measured, v.runs, d.conditions, judged, opt.compare);
   const Stacked own = stack(own_curves, {}, opt.nuisance);
   f.ratio = std::sqrt(own.chi2_per_sample());
@@ -133,11 +122,13 @@ analysis::Recording plus_change(const analysis::Recording& run, const analysis::
 }
 
 /// Runs `variants` at every condition in one batch. A variant with random draws of its own is pulled on
-/// every bed of the model's spread (d.spread.seeds, its own bed first) and its runs are their mean, with
-/// their spread. A variant whose pull fails (a plate that cannot grip the petiole at a candidate's
+/// every bed of the model's spread (d.spread.seeds, its own bed first); its runs are the base's plus its
+/// expected change there, and its spread theirs; one failed pull among them fails the variant. A variant
+/// whose pull fails (a plate that cannot grip the petiole at a candidate's
 /// friction, say) is no explanation of the bench: its runs are left empty and the failure goes to
 /// `failures`, and the others still run.
 std::vector<VariantRuns> run_batch(const std::vector<pull::Variant>& variants, const Diagnosis& d,
+                                   const std::vector<analysis::Recording>& base_runs,
                                    const analysis::CurveModel& sim, const DiagnoseOptions& opt, std::size_t& count,
                                    std::vector<std::string>& failures) {
   const std::size_t nc = d.conditions.size();
@@ -205,7 +196,7 @@ std::vector<VariantRuns> run_batch(const std::vector<pull::Variant>& variants, c
     std::vector<std::vector<analysis::Recording>> real;
     for (const auto m : members[k]) real.push_back(got[m]);
     out[k].own = model_spread(real, d.spread.seeds, d.conditions, opt.compare);
-    out[k].runs = mean_of_realisations(real);
+    out[k].runs = with_expected_change(base_runs, mean_of_realisations(real, opt.compare), d.base_mean);
   }
   return out;
 }
@@ -279,7 +270,7 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
       who.push_back(&t);
     }
     if (vs.empty()) break;
-    auto runs = run_batch(vs, d, sim, opt, d.confirmation.simulations, d.confirmation.failures);
+    auto runs = run_batch(vs, d, base_runs, sim, opt, d.confirmation.simulations, d.confirmation.failures);
     for (std::size_t i = 0; i < who.size(); ++i) {
       Track& t = *who[i];
       if (runs[i].runs.empty()) {  // its pull failed: the track ends with the runs it has
@@ -371,7 +362,7 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
   for (int round = 0; round < std::max(opt.confirm.rounds, 1) && !pairs.empty(); ++round) {
     std::vector<pull::Variant> vs;
     for (const auto& p : pairs) vs.push_back(combine(ca.at(p.ua), d.candidates[p.k].at(p.ub)));
-    const auto runs = run_batch(vs, d, sim, opt, d.confirmation.simulations, d.confirmation.failures);
+    const auto runs = run_batch(vs, d, base_runs, sim, opt, d.confirmation.simulations, d.confirmation.failures);
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       Pair& p = pairs[i];
       if (runs[i].runs.empty()) continue;  // its pull failed: the pair keeps its best run so far

@@ -472,10 +472,12 @@ std::vector<Stacked> own_alignments(const std::vector<analysis::Recording>& meas
     const double ss = dot(sk, sk);
     const auto [a_lo, a_hi] = candidates[k].amplitude_range();
     double a = std::clamp(ss > 0 ? dot(sk, st.residual) / ss : 0.0, a_lo, a_hi);
-    // An effect the base's alignment reads as nothing may be there all the same: a large one (30 N of
-    // roots that break late) moves the shift that aligns the bench with the base, and in that alignment
-    // its signature can even point the other way. Such a candidate starts from its probe.
-    if (a == 0.0 && a_lo <= 1.0 && 1.0 <= a_hi) a = 1.0;
+    // A candidate with random draws of its own that the base's alignment reads as nothing may be there all
+    // the same: 30 N of roots breaking in another order move the shift that aligns the bench with the
+    // base, and in that alignment its mean signature can point the other way. It starts from its probe.
+    // (Only such a candidate: for the others, a realignment fitted to the probe would pull the residual
+    // towards a signature the bench does not hold.)
+    if (a == 0.0 && a_lo <= 1.0 && 1.0 <= a_hi && draws_at_random(candidates[k].variant)) a = 1.0;
     for (int it = 0; it < opt.realign_iterations && a != 0.0; ++it) {
       std::vector<AlignedCurve> cur;
       for (std::size_t i = 0; i < measured.size(); ++i) {
@@ -516,8 +518,9 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
   }
   for (const auto& cand : candidates)
     for (const auto& c : d.conditions) req.push_back(curve_job(cand.variant, c));
-  // A candidate with random draws of its own is read as the mean of its pulls on every bed of the spread
-  // (confirm.hpp): its probe too, so that its signature is its expected change, not one bed's draw.
+  // A candidate with random draws of its own is read as the base plus its expected change (the mean of its
+  // pulls on every bed of the spread less the base's mean there; run_batch in confirm.cpp): its probe too,
+  // so that its signature is not one bed's draw.
   std::vector<std::size_t> drawn;
   if (!opt.spread_seeds.empty())
     for (std::size_t k = 0; k < candidates.size(); ++k)
@@ -539,6 +542,7 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
   std::vector<std::uint64_t> seeds = {base.bed_seed};
   seeds.insert(seeds.end(), opt.spread_seeds.begin(), opt.spread_seeds.end());
   d.spread = model_spread(realisations, seeds, d.conditions, opt.compare);
+  d.base_mean = mean_of_realisations(realisations, opt.compare);
   d.curves = align_all(measured, base_runs, d.conditions, d.spread, opt.compare);
   auto sims = by_variant(runs, nc * (1 + opt.spread_seeds.size()), candidates.size(), nc);
   std::size_t next = nc * (1 + opt.spread_seeds.size() + candidates.size());
@@ -546,7 +550,7 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
     auto real = by_variant(runs, next, opt.spread_seeds.size(), nc);
     next += nc * opt.spread_seeds.size();
     real.insert(real.begin(), sims[k]);
-    sims[k] = mean_of_realisations(real);
+    sims[k] = with_expected_change(base_runs, mean_of_realisations(real, opt.compare), d.base_mean);
   }
   const Stacked st = stack(d.curves, sims, opt.nuisance);
 

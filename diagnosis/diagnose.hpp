@@ -172,6 +172,9 @@ struct Diagnosis {
   Explanation explanation;
   std::string screening_verdict;
   ModelSpread spread;
+  /// The base's realisations on the spread's beds averaged (aligned with its own bed), per condition: the
+  /// reference of a candidate read as the mean of its realisations (with_expected_change).
+  std::vector<analysis::Recording> base_mean;
   Confirmation confirmation;
   ResidualDescription residual;         ///< measured - the model as it is
   /// What is left after the run the verdict stands on (the confirmed candidate or pair; for

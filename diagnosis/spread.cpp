@@ -1,6 +1,7 @@
 // The model's spread over bed realisations (see spread.hpp for the rationale).
 #include "diagnosis/spread.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -75,18 +76,61 @@ struct Accumulator {
 
 }  // namespace
 
-std::vector<analysis::Recording> mean_of_realisations(const std::vector<std::vector<analysis::Recording>>& runs) {
+std::vector<analysis::Recording> mean_of_realisations(const std::vector<std::vector<analysis::Recording>>& runs,
+                                                      const analysis::CompareOptions& opt) {
   if (runs.empty()) return {};
   std::vector<analysis::Recording> out = runs.front();
-  for (std::size_t c = 0; c < out.size(); ++c)
-    for (auto& [q, y] : out[c].channels) {
-      std::vector<double> sum(y.size(), 0.0);
-      for (const auto& r : runs) {
-        const auto yr = c < r.size() && r[c].has(q) ? analysis::resample(r[c].series(q), out[c].t) : y;
-        for (std::size_t i = 0; i < y.size(); ++i) sum[i] += yr[i];
+  for (std::size_t c = 0; c < out.size(); ++c) {
+    std::map<std::string, std::vector<double>> sum;
+    for (const auto& [q, y] : out[c].channels) sum[q] = y;
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+      const analysis::Recording& r = runs[k].at(c);
+      // Realisation k read as a bench against the first: its time = first's time + shift.
+      const double shift = analysis::compare_curve(r, out[c], opt).shift;
+      std::vector<double> tk = out[c].t;
+      for (auto& t : tk) t += shift;
+      for (auto& [q, y] : sum) {
+        const auto yk = r.has(q) ? analysis::resample(r.series(q), tk) : out[c].channels.at(q);
+        for (std::size_t i = 0; i < y.size(); ++i) y[i] += yk[i];
       }
-      for (std::size_t i = 0; i < y.size(); ++i) y[i] = sum[i] / static_cast<double>(runs.size());
     }
+    for (auto& [q, y] : out[c].channels)
+      for (std::size_t i = 0; i < y.size(); ++i) y[i] = sum.at(q)[i] / static_cast<double>(runs.size());
+  }
+  return out;
+}
+
+std::vector<analysis::Recording> with_expected_change(const std::vector<analysis::Recording>& own,
+                                                      const std::vector<analysis::Recording>& mean,
+                                                      const std::vector<analysis::Recording>& base_mean) {
+  std::vector<analysis::Recording> out = own;
+  for (std::size_t c = 0; c < out.size() && c < mean.size() && c < base_mean.size(); ++c)
+    for (auto& [q, y] : out[c].channels) {
+      if (!mean[c].has(q) || !base_mean[c].has(q)) continue;
+      const auto m = analysis::resample(mean[c].series(q), out[c].t);
+      const auto b = analysis::resample(base_mean[c].series(q), out[c].t);
+      for (std::size_t i = 0; i < y.size(); ++i) y[i] += m[i] - b[i];
+    }
+  return out;
+}
+
+ModelSpread judged_spread(const ModelSpread& base, const ModelSpread& variant, std::size_t n) {
+  const double f2 = (1.0 + 1.0 / static_cast<double>(std::max<std::size_t>(n, 1))) / 2.0;
+  auto combine = [&](double b, double v) { return std::sqrt(b * b + std::max(0.0, v * v - b * b) * f2); };
+  ModelSpread out = variant;
+  for (std::size_t ci = 0; ci < out.conditions.size(); ++ci)
+    for (auto& ch : out.conditions[ci].channels) {
+      const ChannelSpread* b = ci < base.conditions.size() ? base.conditions[ci].channel(ch.quantity) : nullptr;
+      if (!b) continue;
+      ch.overall = combine(b->overall, ch.overall);
+      for (std::size_t pi = 0; pi < ch.phases.size() && pi < b->phases.size(); ++pi)
+        ch.phases[pi].spread = combine(b->phases[pi].spread, ch.phases[pi].spread);
+    }
+  auto& bands = out.f_l_bands.power;
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    const double pb = i < base.f_l_bands.power.size() ? base.f_l_bands.power[i] : 0.0;
+    bands[i] = pb + std::max(0.0, bands[i] - pb) * f2;
+  }
   return out;
 }
 

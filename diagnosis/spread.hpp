@@ -69,10 +69,27 @@ struct ModelSpread {
   double at(std::size_t ci, const std::string& quantity, double t) const;
 };
 
-/// The mean of realisations `runs[k][c]` (k: bed, c: condition), per condition on the first
-/// realisation's times (a realisation that ends sooner holds its last value there): the expected curve of
-/// a model whose pulls differ from bed to bed by draws of its own.
-std::vector<analysis::Recording> mean_of_realisations(const std::vector<std::vector<analysis::Recording>>& runs);
+/// The mean of realisations `runs[k][c]` (k: bed, c: condition), per condition on the first realisation's
+/// times, every other one first aligned with it as a bench curve is aligned with the model (one time shift
+/// from F_L; `opt` is the loop's alignment), so a breakout that starts a little later on one bed is not
+/// smeared; a realisation that ends sooner holds its last value.
+std::vector<analysis::Recording> mean_of_realisations(const std::vector<std::vector<analysis::Recording>>& runs,
+                                                      const analysis::CompareOptions& opt);
+
+/// A run that stands for a variant read as the mean of its realisations: `own` (the base on its own bed)
+/// plus the variant's expected change, mean - base_mean, both means over the same beds, on own's times.
+/// Its soil is one realisation, like every other run the loop compares, and only the variant's own
+/// draws are averaged.
+std::vector<analysis::Recording> with_expected_change(const std::vector<analysis::Recording>& own,
+                                                      const std::vector<analysis::Recording>& mean,
+                                                      const std::vector<analysis::Recording>& base_mean);
+
+/// The spread such a run is judged against: per condition, channel and phase (and 5 Hz band) the base's
+/// plus what the variant's realisations add to it, as a mean of n holds it: sqrt(b^2 + max(0, v^2 - b^2)
+/// (1 + 1/n) / 2). The bench is one more realisation of the variant's draws, so measured - mean has
+/// (1 + 1/n) times the variance of one draw where the spread, an RMS difference of two, holds it twice.
+/// Phases and windows are the variant's.
+ModelSpread judged_spread(const ModelSpread& base, const ModelSpread& variant, std::size_t n);
 
 /// The spread from `runs[k][c]`: realisation k (seed `seeds[k]`) at condition c. Fewer than two
 /// realisations give a spread of 0. `opt` is the loop's alignment (loop_compare_options()).

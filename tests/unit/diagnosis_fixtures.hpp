@@ -55,7 +55,8 @@ inline double bed_term(std::uint64_t seed, double u) {
 
 /// The closed form; `beds`: with the bed's realisation term (bed_term) of v.bed_seed; `fibre_draws`: the
 /// roots as a bundle of fibres, each carrying 10 N x its strain until its own Weibull breaking strain
-/// drawn from the bed's seed (as the engine draws them), whose mean over draws is the smooth form.
+/// drawn from the bed's seed (the engine too draws each fibre's strain from the bed's seed), whose mean
+/// over draws is the smooth form.
 inline analysis::Recording fake_run(const pull::Variant& v, const analysis::PullCondition& c, bool beds = false,
                                     bool fibre_draws = false) {
   const auto vals = fake_values();
@@ -89,10 +90,12 @@ inline analysis::Recording fake_run(const pull::Variant& v, const analysis::Pull
     if (roots) {
       const double x = u / len;
       if (fibre_draws) {
+        // Weibull by its inverse CDF from the generator's raw bits: the same draws on every standard library.
         std::mt19937_64 rng(v.bed_seed == 0 ? 1 : v.bed_seed);
-        std::weibull_distribution<double> strain(shape, scale);
-        for (int i = 0; i < static_cast<int>(std::lround(n_fib)); ++i)
-          if (x < strain(rng)) f += 10.0 * x;
+        for (int i = 0; i < static_cast<int>(std::lround(n_fib)); ++i) {
+          const double p = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+          if (x < scale * std::pow(-std::log1p(-p), 1.0 / shape)) f += 10.0 * x;
+        }
       } else {
         f += n_fib * 10.0 * x * std::exp(-std::pow(x / scale, shape));
       }
