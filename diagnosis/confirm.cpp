@@ -49,7 +49,7 @@ std::pair<double, double> band_excess(const std::vector<AlignedCurve>& curves, c
 /// within the floor when its RMSE is within floor_ratio of the floor and no band of its spectrum holds more
 /// than band_ratio times the floor's power there.
 struct Fit {
-  std::vector<AlignedCurve> curves;  ///< whitened by the base's floor (what the RSS ranks on)
+  std::vector<AlignedCurve> curves;  ///< whitened by the base's floor
   Stacked st;
   double rss = 0.0, ratio = 0.0;
   double band_ratio = 0.0, band_hz = 0.0;
@@ -76,9 +76,11 @@ struct VariantRuns {
 };
 
 /// Fits `v`'s runs. One pull is ranked and judged against the base's floor. A run read from N pulls is
-/// ranked against the base's floor too (its soil is one realisation, like every other run's, so the RSS
-/// of every candidate compares) and judged against the base's spread plus what its own draws add, as a
-/// mean of N holds them (judged_spread).
+/// ranked and judged against the base's spread plus what its own draws add, as a mean of N holds them
+/// (judged_spread): its soil is one realisation like every other run's, but the bench's draws are not its
+/// mean's, and a base-floor RSS would rank the right candidate below any deterministic one (40 roots
+/// leave a hundred newtons of draws against a 5 N floor). `curves` stay whitened by the base's floor:
+/// the secant steps on them.
 Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns& v, const Diagnosis& d,
              const DiagnoseOptions& opt) {
   Fit f;
@@ -92,6 +94,7 @@ Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns
   const ModelSpread judged = judged_spread(d.spread, v.own, v.own.seeds.size());
   const auto own_curves = align_all(measured, v.runs, d.conditions, judged, opt.compare);
   const Stacked own = stack(own_curves, {}, opt.nuisance);
+  f.rss = dot(own.residual, own.residual);  // the same samples as the base floor's fit, other weights
   f.ratio = std::sqrt(own.chi2_per_sample());
   std::tie(f.band_ratio, f.band_hz) = band_excess(own_curves, judged, opt.nuisance);
   f.floor_N = pooled_floor(align_all(measured, v.runs, d.conditions, v.own, opt.compare));
