@@ -358,9 +358,15 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
   };
   std::vector<Pair> pairs;
   for (const auto& s : seconds) pairs.push_back({s.k, first.out.best_run().amplitude, s.amplitude, {}});
-  // Rounds: each pair pulled at its amplitudes, then the second's amplitude refitted by a secant step on
-  // real runs (the chord from the first alone, the second at 0, to the pair's run, fitted to what the pair
-  // leaves) and pulled again; the first stays at its own confirmed strength. The best run kept.
+  // Rounds: each pair pulled at its amplitudes, then both amplitudes refitted together on real runs and
+  // pulled again; the best run kept. Two effects that interact (roots that hold the plant while drag
+  // grows with speed) are not untangled by refitting the second alone: with the first held at what it
+  // confirmed alone, where it had to stand in for both, the second runs to its range's end. The step is
+  // a secant in each amplitude: the first's chord from the base to its own run (scaled to the amplitude
+  // it is pulled at), the second's from the first alone to the pair, both fitted to what the pair's run
+  // leaves by least squares. A first candidate without a strength (its probe only) stays as it is.
+  const double ua0 = first.out.best_run().amplitude;
+  const bool first_moves = !ca.estimate_param.empty() && ua0 != 0.0;
   std::vector<Pair> best = pairs;
   for (int round = 0; round < std::max(opt.confirm.rounds, 1) && !pairs.empty(); ++round) {
     std::vector<pull::Variant> vs;
@@ -372,12 +378,24 @@ void confirm_pairs(Diagnosis& d, const Track& first, const std::vector<analysis:
       p.fit = fit_runs(measured, runs[i], d, opt);
       p.pulled = true;
       if (!best[i].pulled || p.fit.rss < best[i].fit.rss) best[i] = p;
-      const Stacked st = stack(p.fit.curves, {runs_a}, opt.nuisance);
-      const auto& g = st.signatures.front();  // the first alone - the pair
-      const double gg = dot(g, g);
-      if (!(gg > 0)) continue;
+      const Stacked st = stack(p.fit.curves, {runs_a, base_runs}, opt.nuisance);
+      const auto& s_a = st.signatures[0];  // the first alone (at ua0) - the pair
+      const auto& s_0 = st.signatures[1];  // the base - the pair
+      const double lambda = first_moves ? p.ua / ua0 : 1.0;
+      std::vector<double> g_a(s_a.size()), g_b(s_a.size());
+      for (std::size_t j = 0; j < s_a.size(); ++j) {
+        g_a[j] = lambda * (s_a[j] - s_0[j]);            // what the first adds at p.ua
+        g_b[j] = -(s_0[j] + lambda * (s_a[j] - s_0[j]));  // the pair - the first alone at p.ua
+      }
+      const double aa = dot(g_a, g_a), bb = dot(g_b, g_b), ab = dot(g_a, g_b);
+      const double ar = dot(g_a, st.residual), br = dot(g_b, st.residual);
+      double alpha = 0.0, beta = bb > 0 ? br / bb : 0.0;
+      const double det = aa * bb - ab * ab;
+      if (first_moves && det > 1e-9 * aa * bb) alpha = (ar * bb - br * ab) / det, beta = (br * aa - ar * ab) / det;
+      const auto [alo, ahi] = ca.amplitude_range();
       const auto [blo, bhi] = d.candidates[p.k].amplitude_range();
-      p.ub = std::clamp(p.ub - p.ub * dot(g, st.residual) / gg, blo, bhi);
+      p.ua = std::clamp(p.ua * (1.0 + alpha), alo, ahi);
+      p.ub = std::clamp(p.ub * (1.0 + beta), blo, bhi);
     }
   }
   for (auto& p : best) {

@@ -369,6 +369,19 @@ TEST(DiagnosisOnAnotherBed, TwoEffectsAreNamedTogether) {
   auto names = d.confirmation.verdict_effects;
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"root_anchorage", "viscous_drag"})) << d.explanation.reason;
+  // Both strengths refitted together: the drag confirmed alone stood in for part of the roots (62 N s/m);
+  // in the pair it comes back towards the truth, and the closed form is additive, so the joint secant
+  // step leaves both within 5 %.
+  ASSERT_FALSE(d.confirmation.pairs.empty());
+  const auto& p = d.confirmation.pairs.front();
+  ASSERT_EQ(p.first, "viscous_drag");
+  ASSERT_EQ(p.second, "root_anchorage");
+  double alone = 0.0;
+  for (const auto& c : d.confirmation.candidates)
+    if (c.name == "viscous_drag") alone = c.best_run().estimate;
+  EXPECT_LT(std::abs(p.first_run.estimate - 60.0), std::abs(alone - 60.0));
+  EXPECT_NEAR(p.first_run.estimate / 60.0, 1.0, 0.05);
+  EXPECT_NEAR(p.second_run.estimate / 30.0, 1.0, 0.05);
 }
 
 TEST(DiagnosisOnAnotherBed, AnEffectWithDrawsOfItsOwnIsJudgedOnItsOwnSpread) {
