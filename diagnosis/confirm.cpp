@@ -76,11 +76,13 @@ struct VariantRuns {
 };
 
 /// Fits `v`'s runs. One pull is ranked and judged against the base's floor. A run read from N pulls is
-/// ranked and judged against the base's spread plus what its own draws add, as a mean of N holds them
+/// judged against the base's spread plus what its own draws add, as a mean of N holds them
 /// (judged_spread): its soil is one realisation like every other run's, but the bench's draws are not its
-/// mean's, and a base-floor RSS would rank the right candidate below any deterministic one (40 roots
-/// leave a hundred newtons of draws against a 5 N floor). `curves` stay whitened by the base's floor:
-/// the secant steps on them.
+/// mean's. It is ranked by its deviance against those floors (chi^2 + 2 sum ln(floor / base floor)),
+/// which compares with the others' RSS: against the base's floor alone 40 roots' draws (a hundred
+/// newtons against 5 N) would rank the right candidate below any without draws, and against its own
+/// floor alone a candidate would gain by being less predictable. `curves` stay whitened by the base's
+/// floor: the secant steps on them.
 Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns& v, const Diagnosis& d,
              const DiagnoseOptions& opt) {
   Fit f;
@@ -94,7 +96,17 @@ Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns
   const ModelSpread judged = judged_spread(d.spread, v.own, v.own.seeds.size());
   const auto own_curves = align_all(measured, v.runs, d.conditions, judged, opt.compare);
   const Stacked own = stack(own_curves, {}, opt.nuisance);
-  f.rss = dot(own.residual, own.residual);  // the same samples as the base floor's fit, other weights
+  // The deviance of a Gaussian with these floors, against the base's floors: chi^2 + 2 sum ln(floor /
+  // base floor) over the same samples. A larger floor lowers chi^2 and pays for it here, so a candidate
+  // with draws of its own does not win merely by being less predictable.
+  double log_ratio = 0.0;
+  for (std::size_t c = 0; c < own_curves.size() && c < f.curves.size(); ++c)
+    for (std::size_t k = 0; k < own_curves[c].channels.size() && k < f.curves[c].channels.size(); ++k) {
+      const auto& a = own_curves[c].channels[k];
+      const auto& b = f.curves[c].channels[k];
+      for (std::size_t i = 0; i < a.t.size() && i < b.t.size(); ++i) log_ratio += std::log(a.weight(i) / b.weight(i));
+    }
+  f.rss = dot(own.residual, own.residual) + 2.0 * log_ratio;
   f.ratio = std::sqrt(own.chi2_per_sample());
   std::tie(f.band_ratio, f.band_hz) = band_excess(own_curves, judged, opt.nuisance);
   f.floor_N = pooled_floor(align_all(measured, v.runs, d.conditions, v.own, opt.compare));

@@ -54,7 +54,9 @@ struct ConfirmedRun {
   /// RMSE / floor: sqrt(chi^2 per degree of freedom). The mean of several pulls (`realisations` > 1)
   /// against its own spread, scaled to what a bench leaves against a mean of that many.
   double rms_ratio = 0.0;
-  double rss = 0.0;              ///< RSS whitened by the floor rms_ratio is taken against
+  /// RSS whitened by the base's floor; for a run read from several pulls its deviance against its own
+  /// floors, chi^2 + 2 sum ln(floor / base floor): comparable between candidates either way.
+  double rss = 0.0;
   double band_ratio = 0.0;       ///< largest band power of the F_L residual over the floor's there
   double band_hz = 0.0;          ///< that band's lower edge, Hz
   bool within_floor = false;     ///< rms_ratio <= floor_ratio and band_ratio <= band_ratio
