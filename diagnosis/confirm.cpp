@@ -277,8 +277,12 @@ std::vector<Track> confirm_candidates(Diagnosis& d, const std::vector<analysis::
         const Candidate& c = d.candidates[t.k];
         if (c.estimate_param.empty()) { t.done = true; continue; }
         t.next = secant_step(t, c, opt);
-        bool seen = false;  // a point already pulled (or the base, or the probe) is not pulled again
-        for (const auto& [a, _] : t.known) seen = seen || std::abs(a - t.next) <= 0.02 * std::max(std::abs(a), 0.05);
+        // A point already pulled (or the base, or the probe) is not pulled again; for a count, the same
+        // whole number is the same point whatever the amplitude.
+        bool seen = false;
+        for (const auto& [a, _] : t.known)
+          seen = seen || std::abs(a - t.next) <= 0.02 * std::max(std::abs(a), 0.05) ||
+                 (c.whole && a != 0.0 && c.value_at(a) == c.value_at(t.next));
         if (seen) { t.done = true; continue; }
       }
       vs.push_back(d.candidates[t.k].at(t.next));
