@@ -93,23 +93,29 @@ Fit fit_runs(const std::vector<analysis::Recording>& measured, const VariantRuns
   std::tie(f.band_ratio, f.band_hz) = band_excess(f.curves, d.spread, opt.nuisance);
   f.floor_N = d.confirmation.floor_N;  // one pull: the base's floor (0 while the base itself is fitted)
   if (v.own.seeds.size() < 2) return f;
+  // The alignment does not depend on the floors: the same curves, floored anew.
+  auto floored = [&](const ModelSpread& spread) {
+    std::vector<AlignedCurve> cs = f.curves;
+    for (auto& c : cs) set_floors(c, spread);
+    return cs;
+  };
   const ModelSpread judged = judged_spread(d.spread, v.own, v.own.seeds.size());
-  const auto own_curves = align_all(measured, v.runs, d.conditions, judged, opt.compare);
+  const auto own_curves = floored(judged);
   const Stacked own = stack(own_curves, {}, opt.nuisance);
   // The deviance of a Gaussian with these floors, against the base's floors: chi^2 + 2 sum ln(floor /
   // base floor) over the same samples. A larger floor lowers chi^2 and pays for it here, so a candidate
   // with draws of its own does not win merely by being less predictable.
   double log_ratio = 0.0;
-  for (std::size_t c = 0; c < own_curves.size() && c < f.curves.size(); ++c)
-    for (std::size_t k = 0; k < own_curves[c].channels.size() && k < f.curves[c].channels.size(); ++k) {
+  for (std::size_t c = 0; c < own_curves.size(); ++c)
+    for (std::size_t k = 0; k < own_curves[c].channels.size(); ++k) {
       const auto& a = own_curves[c].channels[k];
       const auto& b = f.curves[c].channels[k];
-      for (std::size_t i = 0; i < a.t.size() && i < b.t.size(); ++i) log_ratio += std::log(a.weight(i) / b.weight(i));
+      for (std::size_t i = 0; i < a.t.size(); ++i) log_ratio += std::log(a.weight(i) / b.weight(i));
     }
   f.rss = dot(own.residual, own.residual) + 2.0 * log_ratio;
   f.ratio = std::sqrt(own.chi2_per_sample());
   std::tie(f.band_ratio, f.band_hz) = band_excess(own_curves, judged, opt.nuisance);
-  f.floor_N = pooled_floor(align_all(measured, v.runs, d.conditions, v.own, opt.compare));
+  f.floor_N = pooled_floor(floored(v.own));
   f.realisations = static_cast<int>(v.own.seeds.size());
   return f;
 }
