@@ -403,7 +403,7 @@ TEST(DiagnosisOnAnotherBed, AnEffectWithDrawsOfItsOwnIsJudgedOnItsOwnSpread) {
     if (c.name == "root_anchorage") roots = &c;
   ASSERT_NE(roots, nullptr) << d.explanation.reason;
   EXPECT_EQ(roots->best_run().realisations, 4);  // the model's bed and the three of its spread
-  // Within 25 % of the truth: the mean of four draws of the strain scale is not the bench's draw.
+  // Within 25 % of the truth (32 here): the mean of four beds' fibre draws is not the bench's draw.
   EXPECT_NEAR(roots->best_run().estimate / 30.0, 1.0, 0.25);
   // The floor the verdict stands on holds the fibres' own spread (each break drops 1-2 N, at another rise
   // on every bed): 1.9 times the soil's floor here, asserted above 1.5 times.
