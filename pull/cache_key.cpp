@@ -91,6 +91,7 @@ void cfg_text(std::ostream& o, const BinConfig& c) {
   if (c.zone.enabled) o << "zone " << exact(c.zone.wake_diameters) << ' ' << exact(c.zone.wake_speed) << '\n';
   if (c.subcycle_bonds) o << "subcycle_bonds\n";
   if (c.soil_step) o << "soil_step\n";
+  if (c.pull_rayleigh_fraction > 0.0) o << "pull_rayleigh_fraction " << exact(c.pull_rayleigh_fraction) << '\n';
   if (c.bonded_contact == dem::BondedContact::none) o << "bonded_contact none\n";
 }
 

@@ -72,6 +72,17 @@ void validate_pull(const Model& plant, const BinConfig& cfg, const PullSpec& s,
                      "e.g. --gap 0.005 (5 mm on each side)");
   check_plant_model(plant, model_where);
   check_plant_fits(plant, cfg, model_where);
+  if (cfg.pull_rayleigh_fraction != 0.0) {
+    if (!(cfg.pull_rayleigh_fraction > 0.0 && cfg.pull_rayleigh_fraction <= kMaxRayleighShare))
+      throw InputError("--rayleigh-fraction",
+                       "is " + num(cfg.pull_rayleigh_fraction) + "; allowed range (0, " + num(kMaxRayleighShare) +
+                           "] (a share of the smallest sphere's Rayleigh step)",
+                       "e.g. --rayleigh-fraction 0.08, or leave it out for the configuration's " +
+                           num(cfg.rayleigh_fraction));
+    if (cfg.soil_step)
+      throw InputError("--rayleigh-fraction", "cannot be given with --soil-step (which sets the step from the soil)",
+                       "choose one of the two");
+  }
   if (cfg.soil_step) {
     const double dt = soil_time_step(plant, cfg);
     const auto [t, k] = plant_rayleigh_step(plant);

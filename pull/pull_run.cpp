@@ -19,7 +19,7 @@ std::string num(double v) { return format_number("%.4g", v); }
 
 dem::WorldSettings world_settings(const Model& plant, const BinConfig& cfg) {
   dem::WorldSettings ws;
-  ws.rayleigh_fraction = cfg.rayleigh_fraction;
+  ws.rayleigh_fraction = cfg.pull_rayleigh_fraction > 0.0 ? cfg.pull_rayleigh_fraction : cfg.rayleigh_fraction;
   ws.bond_step_fraction = cfg.bond_step_fraction;
   ws.subcycle_bonds = cfg.subcycle_bonds;
   ws.bonded_contact = cfg.bonded_contact;
@@ -315,6 +315,11 @@ void Pull::finish() {
   if (cfg_.soil_step)
     res_.notes.push_back("step from the soil: " + num(w_.dt()) + " s, " +
                          num(100.0 * w_.dt() / w_.rayleigh_step()) + " % of the smallest sphere's Rayleigh step");
+  if (cfg_.pull_rayleigh_fraction > 0.0)
+    res_.notes.push_back("step " + num(w_.dt()) + " s: " + num(100.0 * w_.dt() / w_.rayleigh_step()) +
+                         " % of the smallest sphere's Rayleigh step (asked: at most " +
+                         num(100.0 * cfg_.pull_rayleigh_fraction) + " %; " + num(w_.dt() / w_.bond_step()) +
+                         " of the critical bond step)");
   if (w_.substeps() > 1)
     res_.notes.push_back("bond substeps: " + std::to_string(w_.substeps()) + " per step of " + num(w_.dt()) + " s");
   res_.notes.push_back("neighbour lists built " + std::to_string(w_.rebuild_count()) + " times (skin " +

@@ -92,6 +92,10 @@ struct BinConfig {
   SoilSpec soil;
   SettleSpec settle;
   double rayleigh_fraction = 0.046;  ///< time step / Rayleigh step of the smallest sphere (paper: 4.6 %)
+  /// The pull's own share of the smallest sphere's Rayleigh step when > 0 (the bed still settles at
+  /// rayleigh_fraction, so its key and its grains do not change); 0: rayleigh_fraction. The step stays
+  /// within bond_step_fraction of the critical bond step; at most kMaxRayleighShare.
+  double pull_rayleigh_fraction = 0.0;
   /// Pull time step / critical step of the bond network, at most (solver/timestep.hpp).
   double bond_step_fraction = dem::kBondStepFraction;
   ZoneSpec zone;                     ///< sleeping soil in the pull (off: every sphere integrated)

@@ -48,6 +48,7 @@ struct Args {
   bool no_active_zone = false;
   bool subcycle_bonds = false;
   bool soil_step = false;
+  double rayleigh_fraction = 0.0;
   bool no_shared_squeeze = false;
   std::string bonded_contact = "parallel";
   std::string command;
@@ -141,6 +142,7 @@ void run(const Args& a) {
   if (a.no_active_zone) cfg.zone.enabled = false;
   if (a.subcycle_bonds) cfg.subcycle_bonds = true;
   if (a.soil_step) cfg.soil_step = true;
+  cfg.pull_rayleigh_fraction = a.rayleigh_fraction;
   if (a.bonded_contact == "none") cfg.bonded_contact = dem::BondedContact::none;
   const std::vector<pull::PullSpec> specs = pull_specs(a, speeds);
   // The plant is neither the summary nor a file of a run folder, and both can be written: before the
@@ -182,6 +184,7 @@ std::string command_line(const Args& a) {
   if (a.no_active_zone) c << " --no-active-zone";
   if (a.subcycle_bonds) c << " --subcycle-bonds";
   if (a.soil_step) c << " --soil-step";
+  if (a.rayleigh_fraction != 0.0) c << " --rayleigh-fraction " << a.rayleigh_fraction;
   if (a.no_shared_squeeze) c << " --no-shared-squeeze";
   if (a.bonded_contact != "parallel") c << " --bonded-contact " << a.bonded_contact;
   for (const std::string& s : a.sets) c << " --set " << s;
@@ -232,6 +235,10 @@ void register_pull(CLI::App& app) {
   cmd->add_flag("--soil-step", args->soil_step,
                 "Step at the share of the soil's Rayleigh step, not the plant's smallest sphere's, with bond "
                 "substeps (docs/pull.md, Time step)");
+  cmd->add_option("--rayleigh-fraction", args->rayleigh_fraction,
+                  "The pull's step as a share of the smallest sphere's Rayleigh step, at most 0.2 and within "
+                  "the bonds' limit (default: the configuration's, paper 0.046, quick 0.10; the bed settles at "
+                  "the configuration's; docs/pull.md, Time step)");
   cmd->add_option("--bonded-contact", args->bonded_contact,
                   "The contact law between bonded particles: parallel (beside the bond, EDEM's rule) or none "
                   "(off until the bond breaks; docs/pull.md)")

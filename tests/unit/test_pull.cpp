@@ -122,6 +122,25 @@ TEST(ValidatePull, RefusesASoilStepTooLongForThePlantsSpheres) {
   EXPECT_NO_THROW(validate_pull(m, q, s, "plant.h5"));
 }
 
+// The pull's own share of the Rayleigh step: refused outside (0, kMaxRayleighShare] and beside
+// --soil-step (two rules for one step), before anything runs; it leaves the bed's key alone, since the
+// bed settles at the configuration's share whatever the pull's.
+TEST(ValidatePull, RefusesAPullRayleighShareOutOfRange) {
+  const Model m = compact_plant();
+  const PullSpec s;
+  BinConfig q = paper_bin();
+  const std::string bed = bed_key(m, q);
+  for (const double bad : {-0.05, 0.25, std::nan("")}) {
+    q.pull_rayleigh_fraction = bad;
+    expect_input_error([&] { validate_pull(m, q, s, "plant.h5"); }, "--rayleigh-fraction", "allowed range");
+  }
+  q.pull_rayleigh_fraction = 0.08;
+  EXPECT_NO_THROW(validate_pull(m, q, s, "plant.h5"));
+  EXPECT_EQ(bed_key(m, q), bed);
+  q.soil_step = true;
+  expect_input_error([&] { validate_pull(m, q, s, "plant.h5"); }, "--rayleigh-fraction", "--soil-step");
+}
+
 TEST(BedKey, ChangesWithWhatShapesTheBedOnly) {
   const Model m = compact_plant();
   const BinConfig q = quick_bin();
