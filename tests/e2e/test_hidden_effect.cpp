@@ -7,6 +7,8 @@
 // once, each case adds only its truth pulls and its calibration.
 // The truth here is pulled on the model's own bed, grain for grain, with strengths near the probes: the
 // easy case. test_hidden_effect_other_bed.cpp holds the bench that is not the model.
+// Drag 30 and X3 = 8.5e6 fail, as known limits (docs/diagnose.md): the floor holds the model's spread over
+// beds, and on its own grains each of them moves the curves by less (0.84 and 0.47 of the floor).
 #include "hidden_effect_fixture.hpp"
 
 namespace {
