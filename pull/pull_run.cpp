@@ -316,10 +316,10 @@ void Pull::finish() {
     res_.notes.push_back("step from the soil: " + num(w_.dt()) + " s, " +
                          num(100.0 * w_.dt() / w_.rayleigh_step()) + " % of the smallest sphere's Rayleigh step");
   if (cfg_.pull_rayleigh_fraction > 0.0)
-    res_.notes.push_back("step " + num(w_.dt()) + " s: " + num(100.0 * w_.dt() / w_.rayleigh_step()) +
-                         " % of the smallest sphere's Rayleigh step (asked: at most " +
-                         num(100.0 * cfg_.pull_rayleigh_fraction) + " %; " + num(w_.dt() / w_.bond_step()) +
-                         " of the critical bond step)");
+    res_.notes.push_back("the pull's Rayleigh share: step " + num(w_.dt()) + " s, " +
+                         num(100.0 * w_.dt() / w_.rayleigh_step()) + " % of the smallest sphere's Rayleigh step (" +
+                         num(100.0 * cfg_.pull_rayleigh_fraction) + " % asked), " +
+                         num(w_.dt() / w_.bond_step()) + " of the critical bond step");
   if (w_.substeps() > 1)
     res_.notes.push_back("bond substeps: " + std::to_string(w_.substeps()) + " per step of " + num(w_.dt()) + " s");
   res_.notes.push_back("neighbour lists built " + std::to_string(w_.rebuild_count()) + " times (skin " +

@@ -4,10 +4,11 @@
 //  - the active zone (off there by default, switched on) at 0.3 m/s until no slip and at 0.5 m/s with a
 //    fixed clamp force;
 //  - bond substeps at 0.3 m/s until no slip;
-//  - the soil's step (BinConfig::soil_step) at 0.3 m/s until no slip.
+//  - the soil's step (BinConfig::soil_step) at 0.3 m/s until no slip;
+//  - the pull's own Rayleigh share (BinConfig::pull_rayleigh_fraction), the step at the bonds' limit.
 // In the paper's trough the same comparison over whole pulls is a table in bench/README.md ("Levers"):
 // a pull there without the levers takes hours.
-// Label slow: twelve quick pulls on two beds, about six minutes of one core.
+// Label slow: fifteen quick pulls on two beds, about eight minutes of one core.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -106,6 +107,20 @@ PullSpec quick_until_no_slip() {
   return s;
 }
 
+// A lever on the step in the quick trough at the paper's 4.6 % share of the Rayleigh step (the paper's
+// trough's rule): the pulls of `pulls` with `lever` applied to the second configuration, checked within the
+// spread of two beds; the lever must make the step at least `longer` times the share's.
+Runs step_lever_pulls(void (*lever)(BinConfig&), const char* note, double longer) {
+  BinConfig papers_share = quick_bin();
+  papers_share.rayleigh_fraction = 0.046;
+  BinConfig with = papers_share;
+  lever(with);
+  const Runs r = pulls(quick_until_no_slip(), papers_share, with, note);
+  expect_within_spread(r, note);
+  EXPECT_GT(r.on1.dt, longer * r.off1.dt) << "the lever must lengthen the step for the case to test it";
+  return r;
+}
+
 }  // namespace
 
 // Bond substeps: the pull stepped at the soil's step, its bonds and the plates' contacts on the plant in
@@ -129,16 +144,24 @@ TEST(LeversPull, BondSubstepsAgreeWithFinerSingleStepsWithinTheSpreadOfTwoBeds) 
 // within 2 % (the mean over the last quarter of the hang, where the plant swings a little): read at
 // the end of each step, the plates' fast contacts gave twice it.
 TEST(LeversPull, SoilStepAgreesWithThePlantsStepWithinTheSpreadOfTwoBeds) {
-  BinConfig plant_step = quick_bin();
-  plant_step.rayleigh_fraction = 0.046;
-  BinConfig soil_step = plant_step;
-  soil_step.soil_step = true;
-  const Runs r = pulls(quick_until_no_slip(), plant_step, soil_step, "step from the soil");
-  expect_within_spread(r, "soil step");
-  EXPECT_GT(r.on1.dt, 2.5 * r.off1.dt) << "the lever must lengthen the step for the case to test it";
+  const Runs r = step_lever_pulls([](BinConfig& c) { c.soil_step = true; }, "step from the soil", 2.5);
   for (const PullResult* p : {&r.off1, &r.on1})
     EXPECT_NEAR(p->f_l_hang / p->hanging_weight, 1.0, 0.02)
         << "F_L in the hang " << p->f_l_hang << " N, hanging weight " << p->hanging_weight << " N";
+}
+
+// The pull's own Rayleigh share (BinConfig::pull_rayleigh_fraction): in the paper's plant the step is
+// 4.6 % of a petiole sphere's Rayleigh step, 0.62 of what the bonds allow; a larger share steps at the
+// bonds' 0.8 of their critical step instead (the quick configuration's rule). The quick trough at the
+// paper's 4.6 % stands for that: the compact plant's step goes from 4.6 % of its smallest sphere's
+// Rayleigh step to the bonds' limit (8.3 %, 1.8 times longer), on the same bed, within the spread of two
+// beds at 4.6 %. It fails, and the lever stays off (bench/README.md, "Levers"): the F_L peak moves by
+// 7.7 N and F_C by 7.0 N where the two beds differ by 0.7 and 1.9 N (F_L 1.5 against 4.3 N RMS). The
+// bonds' 0.8 of their critical step is not converged for the peak and the clamp force.
+TEST(LeversPull, BondLimitedStepAgreesWithThePapersShareWithinTheSpreadOfTwoBeds) {
+  const Runs r =
+      step_lever_pulls([](BinConfig& c) { c.pull_rayleigh_fraction = kMaxRayleighShare; }, "the pull's Rayleigh share", 1.5);
+  EXPECT_NEAR(r.on1.dt, 0.8 * r.on1.bond_step, 1e-3 * r.on1.dt) << "the bonds' limit sets the step";
 }
 
 TEST(ActiveZonePull, UntilNoSlipAgreesWithinTheSpreadOfTwoBeds) {
