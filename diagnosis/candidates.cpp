@@ -134,6 +134,12 @@ bool draws_at_random(const pull::Variant& v) {
   return false;
 }
 
+std::vector<pull::Variant> on_beds(const pull::Variant& v, const std::vector<std::uint64_t>& seeds) {
+  std::vector<pull::Variant> out(seeds.size(), v);
+  for (std::size_t k = 0; k < seeds.size(); ++k) out[k].bed_seed = seeds[k];
+  return out;
+}
+
 pull::Variant combine(const pull::Variant& a, const pull::Variant& b) {
   pull::Variant v = a;
   for (const auto& e : b.effects)

@@ -17,6 +17,7 @@
 //   size goes as the inverse of its strength (a load cell's lag, tau = 1 / (2 pi f_c)).
 // - A model parameter is probed at its value times 1.25 (times 0.8 where that leaves its range); its
 //   amplitude may have either sign (a parameter can be off either way), an effect's only a >= 0.
+#include <cstdint>
 #include <map>
 #include <string>
 #include <utility>
@@ -82,6 +83,9 @@ struct Candidate {
 /// its pulls differ from bed to bed by more than the soil, so diagnose reads such a candidate as the mean
 /// of its pulls on every bed of the model's spread.
 bool draws_at_random(const pull::Variant& v);
+
+/// `v` once per bed seed of `seeds`, in that order: the same model pulled on each bed.
+std::vector<pull::Variant> on_beds(const pull::Variant& v, const std::vector<std::uint64_t>& seeds);
 
 /// `a` with what `b` adds to the same base: `b`'s effects that `a` lacks, and `b`'s parameter values.
 /// Two candidates' variants combined, to confirm a pair.

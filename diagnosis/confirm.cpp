@@ -158,9 +158,7 @@ std::vector<VariantRuns> run_batch(const std::vector<pull::Variant>& variants, c
   std::vector<std::vector<std::size_t>> members(variants.size());
   for (std::size_t k = 0; k < variants.size(); ++k) {
     if (d.spread.seeds.size() >= 2 && draws_at_random(variants[k])) {
-      for (const auto seed : d.spread.seeds) {
-        pull::Variant v = variants[k];
-        v.bed_seed = seed;
+      for (auto& v : on_beds(variants[k], d.spread.seeds)) {
         members[k].push_back(pulls.size());
         pulls.push_back(std::move(v));
       }

@@ -511,11 +511,8 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
   // One batch: the base, the base on every other bed (its spread), every candidate at its probe.
   std::vector<analysis::CurveJob> req;
   for (const auto& c : d.conditions) req.push_back(curve_job(base, c));
-  for (const auto seed : opt.spread_seeds) {
-    pull::Variant v = base;
-    v.bed_seed = seed;
+  for (const auto& v : on_beds(base, opt.spread_seeds))
     for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
-  }
   for (const auto& cand : candidates)
     for (const auto& c : d.conditions) req.push_back(curve_job(cand.variant, c));
   // A candidate with random draws of its own is read as the base plus its expected change (the mean of its
@@ -526,11 +523,8 @@ Diagnosis diagnose(const std::vector<analysis::Recording>& measured, const pull:
     for (std::size_t k = 0; k < candidates.size(); ++k)
       if (draws_at_random(candidates[k].variant)) {
         drawn.push_back(k);
-        for (const auto seed : opt.spread_seeds) {
-          pull::Variant v = candidates[k].variant;
-          v.bed_seed = seed;
+        for (const auto& v : on_beds(candidates[k].variant, opt.spread_seeds))
           for (const auto& c : d.conditions) req.push_back(curve_job(v, c));
-        }
       }
   d.simulations = req.size();
   const auto runs = sim.run(req);
