@@ -151,7 +151,8 @@ TEST(LeversPull, SoilStepAgreesWithThePlantsStepWithinTheSpreadOfTwoBeds) {
 }
 
 // The pull's own Rayleigh share (BinConfig::pull_rayleigh_fraction): in the paper's plant the step is
-// 4.6 % of a petiole sphere's Rayleigh step, 0.62 of what the bonds allow; a larger share steps at the
+// 4.6 % of a petiole sphere's Rayleigh step, 2.25e-6 s: 0.59 of what the bonds allow (0.8 x 4.75e-6 s,
+// measured in the paper's trough; bench/README.md, "Levers"); a larger share steps at the
 // bonds' 0.8 of their critical step instead (the quick configuration's rule). The quick trough at the
 // paper's 4.6 % stands for that: the compact plant's step goes from 4.6 % of its smallest sphere's
 // Rayleigh step to the bonds' limit (8.3 %, 1.8 times longer), on the same bed, within the spread of two
