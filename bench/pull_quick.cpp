@@ -9,9 +9,14 @@
 // speed V m/s; --zone off integrates every soil sphere. --subcycle on|off: bond substeps
 // (BinConfig::subcycle_bonds). --soil-step on|off: the soil's Rayleigh step sets the step
 // (BinConfig::soil_step). Defaults: the configuration's.
-// Usage: plantdem_pull_quick [--paper] [--max-time T] [--cache DIR] [--out DIR] [--effect E]...
-//                           [--bond-step-fraction F] [--zone D,V] [--subcycle on|off]
-//                           [--soil-step on|off] [--rayleigh-fraction F] [SPEED...]
+// --model FILE.h5 pulls a built plant (`plantdem build`) instead of the compact one, e.g. the paper's plant
+// in the paper's trough with --paper; --clamp-force F holds F (paper 3.3) instead of closing until no slip;
+// --seed K is the bed's seed (default 1, as `plantdem pull`); --gap G the plates' start clearance, m. With --max-time these time a window of a
+// pull whose bed is cached, to compare two builds on the same work.
+// Usage: plantdem_pull_quick [--paper] [--model FILE.h5] [--clamp-force F] [--seed K] [--gap G] [--max-time T]
+//                           [--cache DIR] [--out DIR] [--effect E]... [--bond-step-fraction F]
+//                           [--zone D,V] [--subcycle on|off] [--soil-step on|off]
+//                           [--rayleigh-fraction F] [SPEED...]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -27,6 +32,7 @@
 #include "pull/protocol.hpp"
 #include "pull/pull_output.hpp"
 #include "pull/soil_bed.hpp"
+#include "solver/io/model_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace plantdem::pull;
@@ -40,11 +46,19 @@ int main(int argc, char** argv) {
   int subcycle = -1;               // --subcycle on|off; -1: the configuration's
   int soil_step = -1;              // --soil-step on|off; -1: the configuration's
   double rayleigh_fraction = 0.0;  // --rayleigh-fraction F; 0: the configuration's
+  std::string model_file;          // --model FILE.h5; empty: the compact plant
+  double clamp_force = 0.0;        // --clamp-force F; 0: until no slip
+  long seed = 1;                   // --seed K
+  double gap = 0.0;                // --gap G; 0: the configuration's
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--paper") paper = true;
     else if (a == "--max-time" && k + 1 < argc) max_time = std::atof(argv[++k]);
     else if (a == "--cache" && k + 1 < argc) cache = argv[++k];
+    else if (a == "--model" && k + 1 < argc) model_file = argv[++k];
+    else if (a == "--clamp-force" && k + 1 < argc) clamp_force = std::atof(argv[++k]);
+    else if (a == "--seed" && k + 1 < argc) seed = std::atol(argv[++k]);
+    else if (a == "--gap" && k + 1 < argc) gap = std::atof(argv[++k]);
     else if (a == "--bond-step-fraction" && k + 1 < argc) bond_fraction = std::atof(argv[++k]);
     else if (a == "--out" && k + 1 < argc) run = argv[++k];
     else if (a == "--rayleigh-fraction" && k + 1 < argc) rayleigh_fraction = std::atof(argv[++k]);
@@ -71,8 +85,10 @@ int main(int argc, char** argv) {
     else speeds.push_back(std::atof(argv[k]));
   }
   if (speeds.empty()) speeds.push_back(0.3);
-  const plantdem::Model plant = compact_plant();
+  const plantdem::Model plant = model_file.empty() ? compact_plant() : plantdem::io::read_model(model_file);
+  const std::string name = model_file.empty() ? std::string("compact_plant") : model_file;
   BinConfig cfg = paper ? paper_bin() : quick_bin();
+  cfg.soil.seed = static_cast<std::uint64_t>(seed);
   if (bond_fraction > 0.0) cfg.bond_step_fraction = bond_fraction;
   if (zone_set) cfg.zone = *zone_set;
   if (subcycle >= 0) cfg.subcycle_bonds = subcycle == 1;
@@ -80,7 +96,7 @@ int main(int argc, char** argv) {
   if (rayleigh_fraction > 0.0) cfg.rayleigh_fraction = rayleigh_fraction;
   auto say = [](const std::string& s) { std::cerr << s << "\n"; };
   const auto t0 = std::chrono::steady_clock::now();
-  const SettledBed bed = prepare_bed(plant, cfg, cache, "compact_plant", say, 0);  // threads: OMP_NUM_THREADS
+  const SettledBed bed = prepare_bed(plant, cfg, cache, name, say, 0);  // threads: OMP_NUM_THREADS
   const double settle_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("| config | speed m/s | particles | steps | simulated s | wall s | particle-steps/s | wall for 3 s simulated | F_L peak N | F_C N | out |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
@@ -89,10 +105,15 @@ int main(int argc, char** argv) {
     spec.speed = v;
     if (!paper) apply_quick(spec);
     spec.max_time = max_time;
+    if (gap > 0.0) spec.plates.gap = gap;
+    if (clamp_force > 0.0) {
+      spec.mode = ClampMode::fixed_force;
+      spec.clamp_force = clamp_force;
+    }
     spec.effects = effects;
     spec.threads = 0;  // OMP_NUM_THREADS
-    const PullResult r = run_pull(plant, bed, cfg, spec, "compact_plant", say);
-    write_run(run + "/" + cfg.name + "_v" + std::to_string(v), r, bed, cfg, {"compact_plant", "", "plantdem_pull_quick"});
+    const PullResult r = run_pull(plant, bed, cfg, spec, name, say);
+    write_run(run + "/" + cfg.name + "_v" + std::to_string(v), r, bed, cfg, {name, "", "plantdem_pull_quick"});
     const double sim = r.samples.back().t;
     std::printf("| %s | %.2f | %d | %ld | %.3f | %.1f | %.3g | %.0f s | %.1f | %.1f | %s |\n", cfg.name.c_str(), v,
                 r.particles_start, r.steps, sim, r.wall_seconds,
