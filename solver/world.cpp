@@ -406,10 +406,11 @@ void World::check_blow_up() {
 
 void World::kick(double h) {
   const int n = p_.size();
-  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
+  const int m = visited_count();  // a sleeping sphere is not integrated (world_zone.cpp)
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    if (p_.body[i] >= 0 || p_.motion[i] != Motion::free || (asleep && asleep[i])) continue;
+  for (int q = 0; q < m; ++q) {
+    const int i = visited(q);
+    if (p_.body[i] >= 0 || p_.motion[i] != Motion::free) continue;
     p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
     p_.w[i] += (h * p_.inv_i[i]) * p_.t[i];
   }
@@ -450,10 +451,12 @@ void World::update_members(bool positions) {
 void World::drift() {
   const int n = p_.size();
   const double dt = dt_;
-  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
+  const int m = visited_count();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i)
-    if (p_.body[i] < 0 && !(asleep && asleep[i])) p_.x[i] += dt * p_.v[i];
+  for (int q = 0; q < m; ++q) {
+    const int i = visited(q);
+    if (p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+  }
   const int nb = b_.size();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
   for (int b = 0; b < nb; ++b) drift_body(b_, b, dt);
@@ -494,9 +497,14 @@ void World::finish_step() {
   if (settings_.bond_formation_time && !bonds_formed_ && time_ + dt_ >= *settings_.bond_formation_time) form_bonds();
   // Verlet criterion: rebuild when a sphere or a geometry has moved more than half the skin.
   const int n = p_.size();
+  // A sleeping sphere has not moved since the build that put it to sleep.
   double max2 = 0.0;
+  const int m = visited_count();
 #pragma omp parallel for schedule(static) num_threads(threads()) reduction(max : max2) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) max2 = std::max(max2, (p_.x[i] - x_build_[i]).squaredNorm());
+  for (int q = 0; q < m; ++q) {
+    const int i = visited(q);
+    max2 = std::max(max2, (p_.x[i] - x_build_[i]).squaredNorm());
+  }
   double gmax = 0.0;
   for (const Geometry& g : geoms_) gmax = std::max(gmax, g.moved.norm());
   const double half = 0.5 * skin_;
@@ -609,7 +617,7 @@ size_t World::memory_bytes() const {
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +
-       bytes(bond_broken_) + bytes(bf_) + bytes(bti_) + bytes(btj_) + bytes(e_bond_) + bytes(pbond_start_) +
+       bytes(bond_broken_) + bytes(bf_) + bytes(bti_) + bytes(btj_) + bytes(e_bond_) + bytes(bond_share_) + bytes(pbond_start_) +
        bytes(pbond_);
   // Triangle meshes, each once however many geometries share it.
   std::vector<const TriangleMesh*> meshes;

@@ -267,6 +267,11 @@ class World {
   void rebuild_lists();
   /// The active zone (world_zone.cpp): which sleepy spheres sleep until the next list build.
   void update_zone();
+  void index_awake();  // awake_ from asleep_
+  /// The particles the per-particle loops visit: all of them without an active zone, else the awake
+  /// ones; q-th of them.
+  int visited_count() const { return asleep_.empty() ? p_.size() : static_cast<int>(awake_.size()); }
+  int visited(int q) const { return asleep_.empty() ? q : awake_[static_cast<size_t>(q)]; }
   /// Throws InputError for a zone with a negative or non-finite distance or speed, or an unknown material.
   void check_zone(const ActiveZone& zone) const;
   /// @param dt history increment (tangential springs, bonds), s: the step, or 0 for the initial state
@@ -388,6 +393,12 @@ class World {
   std::vector<unsigned char> asleep_;
   std::vector<unsigned char> sleepy_;  // per particle: may sleep (material, free, not in a clump)
   std::vector<int> live_, lstart_;
+  // The awake particles, ascending (derived from asleep_ in index_awake), which the per-particle loops
+  // (kick, drift, the totals, the list check) visit instead of all; in split_rows, the rows with a live
+  // pair (live_rows_, whose sums are cleared each pass) and the sleeping spheres at an end of a live pair
+  // (border_, whose scattered sums are). A sleeping sphere is visited by none of them: its force, torque
+  // and sums are cleared once, when the split is made, and nothing writes them until it wakes.
+  std::vector<int> awake_, live_rows_, border_;
   // Subcycled: the pairs of two fast particles (ascending; derived in split_rows), which the substeps
   // evaluate, and their loads per particle and energy.
   std::vector<int> ff_pairs_;
@@ -421,6 +432,7 @@ class World {
   std::vector<unsigned char> bond_broken_;
   std::vector<Vec3> bf_, bti_, btj_;
   std::vector<double> e_bond_;
+  std::vector<double> bond_share_;  // r_i / (r_i + r_j) of each bond (bond_forces)
   std::vector<int> pbond_start_, pbond_;  // bonds of each particle
   std::vector<std::vector<int>> partners_;
   bool bonds_formed_ = false;

@@ -173,14 +173,20 @@ void World::bond_forces(double dt, bool energy_now) {
     btj_.assign(nb, Vec3::Zero());
     e_bond_.assign(nb, 0.0);
   }
+  // Particle i's share r_i / (r_i + r_j) of the bond's length, from i's centre to the contact point:
+  // fixed with the radii, so divided once, not per step.
+  if (bond_share_.size() != static_cast<size_t>(nb)) {
+    bond_share_.resize(nb);
+    for (int b = 0; b < nb; ++b) bond_share_[b] = r[bond_i_[b]] / (r[bond_i_[b]] + r[bond_j_[b]]);
+  }
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nb > kParallelMin)
   for (int b = 0; b < nb; ++b) {
     if (bond_broken_[b]) continue;
     const int i = bond_i_[b], j = bond_j_[b];
     const Vec3 d = x[i] - x[j];
     const double len = d.norm();
-    const Vec3 nrm = d / len;
-    const double ai = len * r[i] / (r[i] + r[j]), aj = len - ai;
+    const Vec3 nrm = d * (1.0 / len);
+    const double ai = len * bond_share_[b], aj = len - ai;
     const Vec3 vrel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(nrm);
     BondLoad& l = bond_load_[b];
     parallel_bond_increment(bond_par_[b], bond_sec_[b], nrm, vrel, w[i] - w[j], dt, l);

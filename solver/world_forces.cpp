@@ -106,15 +106,15 @@ void World::compute_forces(double dt) {
 int World::particle_totals(double dt) {
   const int n = p_.size();
   const double damp = settings_.global_damping;
-  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
   const int subcycled = substeps_ > 1 ? 1 : 0;  // the bond loads are kept apart (fast_totals)
   int bad = INT_MAX;
+  // A sleeping sphere has no force (it is not integrated, world_zone.cpp): cleared in split_rows, and
+  // of its sums only those its awake neighbours scattered into it are cleared here.
+  for (const int i : border_) acc_f_[i] = acc_t_[i] = Vec3::Zero();
+  const int m = visited_count();
 #pragma omp parallel for schedule(static) num_threads(threads()) reduction(min : bad) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    if (asleep && asleep[i]) {  // no force: not integrated (world_zone.cpp)
-      acc_f_[i] = acc_t_[i] = p_.f[i] = p_.t[i] = Vec3::Zero();
-      continue;
-    }
+  for (int q = 0; q < m; ++q) {
+    const int i = visited(q);
     Vec3 f, t;
     pair_sides(i, f, t);
     // Subcycled, a bonded particle's bonds and walls are its fast loads (fast_totals).

@@ -12,6 +12,11 @@
 
 namespace plantdem::dem {
 
+// The contact law on a touching pair, in screens of a listed pair: a rough weight (a screen is a
+// distance test, the law a few dozen floating-point operations and a history update). The split changes
+// the balance of the threads only, never a bit of the result.
+constexpr long kTouchCost = 10;
+
 void World::split_rows(int threads) {
   const int n = p_.size();
   split_threads_ = threads;
@@ -47,15 +52,49 @@ void World::split_rows(int threads) {
     live_.clear();
     lstart_.clear();
   }
+  // The rows the contact loop sums into, and the sleeping ends of live pairs (world.hpp, awake_). Every
+  // row starts cleared here, and so does a sleeping sphere's force: the passes then clear only these.
+  live_rows_.clear();
+  border_.clear();
+  if (zone) {
+    std::vector<unsigned char> border(static_cast<size_t>(n), 0);
+    for (int i = 0; i < n; ++i) {
+      const int a = lstart_[static_cast<size_t>(i)], b = lstart_[static_cast<size_t>(i) + 1];
+      if (a < b) live_rows_.push_back(i);
+      if (asleep_.empty()) continue;
+      for (int m = a; m < b; ++m) {
+        const int k = live_[static_cast<size_t>(m)];
+        if (asleep_[static_cast<size_t>(pairs_.nbr[k])]) border[static_cast<size_t>(pairs_.nbr[k])] = 1;
+      }
+    }
+    for (int i = 0; i < n; ++i)
+      if (border[static_cast<size_t>(i)]) border_.push_back(i);
+  }
+  f_row_.assign(n, Vec3::Zero());
+  t_row_.assign(n, Vec3::Zero());
+  e_row_.assign(n, 0.0);
+  for (int i = 0; i < static_cast<int>(asleep_.size()); ++i)
+    if (asleep_[static_cast<size_t>(i)]) p_.f[i] = p_.t[i] = Vec3::Zero();
   const std::vector<int>& offsets = zone ? lstart_ : pairs_.start;
   split_.assign(threads + 1, n);
   split_[0] = 0;
-  // Chunk c starts at the first row whose pairs begin at or after c / threads of all pairs.
-  const long total = offsets.empty() ? 0 : offsets.back();
-  for (int c = 1; c < threads; ++c) {
-    const long target = total * c / threads;
-    split_[c] = static_cast<int>(std::lower_bound(offsets.begin(), offsets.end() - 1, target) - offsets.begin());
-    split_[c] = std::max(split_[c], split_[c - 1]);
+  // Chunk c starts at the first row whose work begins at or after c / threads of all the work: a pair
+  // costs its screen, and a pair in contact at the build (active_) the contact law as well, about
+  // kTouchCost screens. Rows are far from alike: the plant's bonded spheres all touch, a loose bed's
+  // spheres mostly do not, so counting pairs alone left one thread waiting for the other.
+  if (threads > 1) {
+    std::vector<long> cost(static_cast<size_t>(n) + 1, 0);
+    for (int i = 0; i < n; ++i) {
+      long c = 0;
+      for (int m = offsets[i]; m < offsets[i + 1]; ++m)
+        c += 1 + kTouchCost * active_[static_cast<size_t>(zone ? live_[static_cast<size_t>(m)] : m)];
+      cost[static_cast<size_t>(i) + 1] = cost[static_cast<size_t>(i)] + c;
+    }
+    for (int c = 1; c < threads; ++c) {
+      const long target = cost.back() * c / threads;
+      split_[c] = static_cast<int>(std::lower_bound(cost.begin(), cost.end() - 1, target) - cost.begin());
+      split_[c] = std::max(split_[c], split_[c - 1]);
+    }
   }
   mixed_.assign(n, 0);
   std::vector<int> chunk(n, -1);
@@ -177,9 +216,18 @@ int World::pair_forces(double dt) {
     const unsigned char* const bonded = bonded_.data();
     const int* const owner = owner_.data();
     const int* const nbr = pairs_.nbr.data();
-    for (int i = split_[c]; i < split_[c + 1]; ++i) {
+    // The chunk's rows, cleared for its sums: with a zone only those with a live pair are ever summed
+    // into (the others stay cleared from split_rows).
+    const auto clear_row = [this](int i) {
       f_row_[i] = t_row_[i] = Vec3::Zero();
       e_row_[i] = 0.0;
+    };
+    if (zone) {
+      const auto r0 = std::lower_bound(live_rows_.begin(), live_rows_.end(), split_[c]);
+      const auto r1 = std::lower_bound(r0, live_rows_.end(), split_[c + 1]);
+      for (auto it = r0; it != r1; ++it) clear_row(*it);
+    } else {
+      for (int i = split_[c]; i < split_[c + 1]; ++i) clear_row(i);
     }
     for (int kb = k0; kb < k1; kb += kTouchBlock) {
       const int ke = std::min(k1, kb + kTouchBlock);

@@ -125,6 +125,7 @@ void put(A& a, S& s) {
   put(a, s.radius);
   put(a, s.area);
   put(a, s.polar);
+  if constexpr (!std::is_const_v<S>) derive_section(s);  // read: the same bits as bond_section gave
 }
 
 template <class A, class P>
@@ -384,6 +385,8 @@ void World::load_state(std::istream& in) {
   ar.field = "checksum";
   ar.checksum();
   next.split_threads_ = 0;  // the work split follows the loaded pair list
+  next.bond_share_.clear();  // derived from the loaded bonds on the next force pass
+  next.index_awake();
   next.bad_particle_ = -1;
   *this = std::move(next);
 }

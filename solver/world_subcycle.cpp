@@ -105,10 +105,12 @@ void World::drift_fast(double dt) {
 void World::drift_slow() {
   const int n = p_.size();
   const double dt = dt_;
-  const unsigned char* const asleep = asleep_.empty() ? nullptr : asleep_.data();
+  const int m = visited_count();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i)
-    if (!fast_[static_cast<size_t>(i)] && p_.body[i] < 0 && !(asleep && asleep[i])) p_.x[i] += dt * p_.v[i];
+  for (int q = 0; q < m; ++q) {
+    const int i = visited(q);
+    if (!fast_[static_cast<size_t>(i)] && p_.body[i] < 0) p_.x[i] += dt * p_.v[i];
+  }
   for (int b = 0; b < b_.size(); ++b)
     if (!fast_body_[static_cast<size_t>(b)]) drift_body(b_, b, dt);
   update_members(true);

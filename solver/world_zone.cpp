@@ -43,6 +43,7 @@ void World::update_zone() {
   const int n = p_.size();
   if (!z.enabled()) {
     asleep_.clear();
+    awake_.clear();
     return;
   }
   if (static_cast<int>(sleepy_.size()) != n) {
@@ -89,6 +90,13 @@ void World::update_zone() {
     const size_t u = static_cast<size_t>(i);
     if (sleepy_[u]) asleep_[u] = static_cast<unsigned char>(!fast[u] && !near_source(i));
   }
+  index_awake();
+}
+
+void World::index_awake() {
+  awake_.clear();
+  for (int i = 0; i < static_cast<int>(asleep_.size()); ++i)
+    if (!asleep_[static_cast<size_t>(i)]) awake_.push_back(i);
 }
 
 int World::asleep_count() const {

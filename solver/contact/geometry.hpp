@@ -29,12 +29,18 @@ struct ContactHistory {
 
 /// Turns a tangential history vector into the plane normal to n, keeping its length (the contact
 /// frame rotates between steps; Luding 2008, "Cohesive, frictional powders", sec. 2.2.3).
+/// The length is restored by sqrt(1 + q), q = (v.n)^2 / |v - (v.n) n|^2 (the two lengths squared differ
+/// by (v.n)^2). Between two steps the frame turns by well under a milliradian, so q is below 1e-6; below
+/// 1e-5 the series 1 + q/2 - q^2/8 is exact to within q^3 / 16 < 1e-16, the rounding of a double: no
+/// square root for every contact and bond in every step. A larger q takes the square root.
 inline void turn_into_plane(Vec3& v, const Vec3& n) {
-  const double len2 = v.squaredNorm();
-  if (len2 == 0.0) return;
-  v -= v.dot(n) * n;
+  const double c = v.dot(n);
+  if (c == 0.0) return;
+  v -= c * n;
   const double now2 = v.squaredNorm();
-  if (now2 > 0.0) v *= std::sqrt(len2 / now2);
+  if (!(now2 > 0.0)) return;
+  const double q = c * c / now2;
+  v *= q < 1e-5 ? 1.0 + q * (0.5 - 0.125 * q) : std::sqrt(1.0 + q);
 }
 
 }  // namespace plantdem::dem

@@ -19,10 +19,22 @@ struct BondSection {
   double radius = 0.0;  ///< R_B, m
   double area = 0.0;    ///< A = pi R_B^2, m^2
   double polar = 0.0;   ///< J = pi R_B^4 / 2, m^4
+  // Derived from the three above (bond_section), so that the breakage test of every bond in every step
+  // needs no division: 1 / A, 1/m^2, and R_B / J, 1/m^3.
+  double inv_area = 0.0;
+  double arm = 0.0;
 };
 
+/// The derived members of s from its radius, area and polar moment.
+inline void derive_section(BondSection& s) {
+  s.inv_area = 1.0 / s.area;
+  s.arm = s.radius / s.polar;
+}
+
 inline BondSection bond_section(double radius) {
-  return {radius, M_PI * radius * radius, 0.5 * M_PI * radius * radius * radius * radius};
+  BondSection s{radius, M_PI * radius * radius, 0.5 * M_PI * radius * radius * radius * radius};
+  derive_section(s);
+  return s;
 }
 
 /// Load carried by one bond, on body i; moments about the bond centre.
@@ -57,8 +69,17 @@ inline double bond_normal_stress(const BondSection& s, const BondLoad& l) {
 inline double bond_shear_stress(const BondSection& s, const BondLoad& l) {
   return l.ft.norm() / s.area + std::abs(l.mn) * s.radius / s.polar;
 }
+/// Whether either stress exceeds its strength: the same test as the two stresses above, written without
+/// a division or a square root (it runs for every bond in every step). sigma > sigma_max reads
+/// 2 |Tt| R_B / J > sigma_max + Fn / A =: c, true when c < 0 and otherwise compared squared; tau likewise.
+/// Both sides are non-negative where they are squared, so the comparison is the same but for the
+/// rounding of a load within an ulp or so of its strength.
 inline bool bond_breaks(const BondParams& p, const BondSection& s, const BondLoad& l) {
-  return bond_normal_stress(s, l) > p.critical_normal_stress || bond_shear_stress(s, l) > p.critical_shear_stress;
+  const double c_n = p.critical_normal_stress + l.fn * s.inv_area;
+  const double bend = 2.0 * s.arm;
+  if (c_n < 0.0 || bend * bend * l.mt.squaredNorm() > c_n * c_n) return true;
+  const double c_t = p.critical_shear_stress - std::abs(l.mn) * s.arm;
+  return c_t < 0.0 || s.inv_area * s.inv_area * l.ft.squaredNorm() > c_t * c_t;
 }
 /// Elastic energy stored in the bond, J.
 inline double bond_energy(const BondParams& p, const BondSection& s, const BondLoad& l) {

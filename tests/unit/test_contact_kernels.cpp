@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
 
 #include "solver/contact/hertz_mindlin.hpp"
 #include "solver/contact/jkr.hpp"
@@ -144,6 +147,58 @@ TEST(ParallelBond, IncrementsAndStresses) {
   turn_into_plane(v, Vec3::UnitX());
   EXPECT_NEAR(v.x(), 0.0, 1e-15);
   EXPECT_NEAR(v.norm(), std::sqrt(2.0), 1e-15);
+  // A frame turned by a small angle (the series branch, q = tan^2) and by a larger one (the square
+  // root): the length is kept to the rounding of a double (4 ulp of the length), and nothing is left
+  // along the new normal.
+  for (const double angle : {1e-6, 1e-4, 3e-3, 0.01, 0.3}) {
+    Vec3 u(0.0, 2.0e-3, -1.5e-3);  // in the plane normal to x
+    const Vec3 m(std::cos(angle), std::sin(angle) * 0.6, std::sin(angle) * 0.8);
+    turn_into_plane(u, m);
+    EXPECT_NEAR(u.norm() / 2.5e-3, 1.0, 4.0 * std::numeric_limits<double>::epsilon()) << "angle " << angle;
+    EXPECT_NEAR(u.dot(m) / 2.5e-3, 0.0, 4.0 * std::numeric_limits<double>::epsilon()) << "angle " << angle;
+  }
+}
+
+// The breakage test without division or square root must say what the two stresses say: for loads
+// spread over the whole range (far inside, near and beyond the strengths, in tension and compression),
+// the same answer, except within a relative 1e-12 of a strength, where rounding may tip either way.
+TEST(ParallelBond, BreakageTestAgreesWithTheStresses) {
+  // The paper's X3 and X4 for the normal stiffness and strength; the shear ones smaller.
+  const BondParams bp{.normal_stiffness = 6.65e6,
+                      .shear_stiffness = 3.3e6,
+                      .critical_normal_stress = 1.18e5,
+                      .critical_shear_stress = 0.9e5,
+                      .radius = std::nullopt};
+  const BondSection s = bond_section(2.5e-3);
+  std::uint64_t state = 12345;
+  const auto uniform = [&state] {  // splitmix64 to [-1, 1)
+    state += 0x9e3779b97f4a7c15ULL;
+    std::uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return 2.0 * static_cast<double>(z >> 11) / 9007199254740992.0 - 1.0;
+  };
+  int breaks = 0, holds = 0;
+  for (int k = 0; k < 200000; ++k) {
+    BondLoad l;
+    // Each term up to about its strength alone (the tangential ones up to 1.1x along a diagonal), so
+    // that about as many loads break the bond as hold.
+    l.fn = bp.critical_normal_stress * s.area * uniform();
+    l.mt = Vec3(uniform(), uniform(), 0.0) * (bp.critical_normal_stress / (2.0 * s.arm) * 0.8);
+    l.ft = Vec3(uniform(), 0.0, uniform()) * (bp.critical_shear_stress * s.area * 0.8);
+    l.mn = 0.5 * bp.critical_shear_stress / s.arm * uniform();
+    const double sigma = bond_normal_stress(s, l), tau = bond_shear_stress(s, l);
+    const bool near = std::abs(sigma / bp.critical_normal_stress - 1.0) < 1e-12 ||
+                      std::abs(tau / bp.critical_shear_stress - 1.0) < 1e-12;
+    if (near) continue;
+    const bool expected = sigma > bp.critical_normal_stress || tau > bp.critical_shear_stress;
+    ASSERT_EQ(bond_breaks(bp, s, l), expected) << "sigma " << sigma << " tau " << tau;
+    (expected ? breaks : holds) += 1;
+  }
+  // Both outcomes are well represented, so the test can fail either way.
+  EXPECT_GT(breaks, 20000);
+  EXPECT_GT(holds, 20000);
 }
 
 TEST(RigidBody, FreeRotationKeepsSpatialMomentumAndEnergy) {

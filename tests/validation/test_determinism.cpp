@@ -16,7 +16,7 @@ using namespace plantdem::dem::testing;
 namespace {
 
 // run()'s state hash after 800 steps (1567 contacts); the same in release and debug builds.
-constexpr std::uint64_t kRecordedHash = 0x27840b17b42217a5ull;
+constexpr std::uint64_t kRecordedHash = 0x518615db0faff0ebull;
 
 std::uint64_t run(int threads) {
   World w;

@@ -134,8 +134,8 @@ TEST(PullHash, ShortPullGivesTheRecordedBedAndSensorHashes) {
   EXPECT_GT(r.t_pull_start, 0.0);
   EXPECT_GT(r.t_slip_stop, r.t_pull_start);
   EXPECT_TRUE(r.detached);
-  EXPECT_EQ(bed_hash(bed), "9f27d7829ac1497f");
-  EXPECT_EQ(pull_hash(r), "55dcfe8ab994b9ee");
+  EXPECT_EQ(bed_hash(bed), "f2f0779cef6a243e");
+  EXPECT_EQ(pull_hash(r), "3bfad08e8d444d02");
 }
 
 TEST(PullHash, ResumedShortPullGivesTheSameHash) {
