@@ -12,11 +12,6 @@
 
 namespace plantdem::dem {
 
-// The contact law on a touching pair, in screens of a listed pair: a rough weight (a screen is a
-// distance test, the law a few dozen floating-point operations and a history update). The split changes
-// the balance of the threads only, never a bit of the result.
-constexpr long kTouchCost = 10;
-
 void World::split_rows(int threads) {
   const int n = p_.size();
   split_threads_ = threads;
@@ -78,23 +73,14 @@ void World::split_rows(int threads) {
   const std::vector<int>& offsets = zone ? lstart_ : pairs_.start;
   split_.assign(threads + 1, n);
   split_[0] = 0;
-  // Chunk c starts at the first row whose work begins at or after c / threads of all the work: a pair
-  // costs its screen, and a pair in contact at the build (active_) the contact law as well, about
-  // kTouchCost screens. Rows are far from alike: the plant's bonded spheres all touch, a loose bed's
-  // spheres mostly do not, so counting pairs alone left one thread waiting for the other.
-  if (threads > 1) {
-    std::vector<long> cost(static_cast<size_t>(n) + 1, 0);
-    for (int i = 0; i < n; ++i) {
-      long c = 0;
-      for (int m = offsets[i]; m < offsets[i + 1]; ++m)
-        c += 1 + kTouchCost * active_[static_cast<size_t>(zone ? live_[static_cast<size_t>(m)] : m)];
-      cost[static_cast<size_t>(i) + 1] = cost[static_cast<size_t>(i)] + c;
-    }
-    for (int c = 1; c < threads; ++c) {
-      const long target = cost.back() * c / threads;
-      split_[c] = static_cast<int>(std::lower_bound(cost.begin(), cost.end() - 1, target) - cost.begin());
-      split_[c] = std::max(split_[c], split_[c - 1]);
-    }
+  // Chunk c starts at the first row whose pairs begin at or after c / threads of all pairs. (Weighing
+  // the pairs in contact ten times, or each row by the time its chunk took, balanced the threads' time
+  // in this loop in the paper's pull but left the step's wall time as it was: bench/README.md.)
+  const long total = offsets.empty() ? 0 : offsets.back();
+  for (int c = 1; c < threads; ++c) {
+    const long target = total * c / threads;
+    split_[c] = static_cast<int>(std::lower_bound(offsets.begin(), offsets.end() - 1, target) - offsets.begin());
+    split_[c] = std::max(split_[c], split_[c - 1]);
   }
   mixed_.assign(n, 0);
   std::vector<int> chunk(n, -1);
