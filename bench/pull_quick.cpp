@@ -9,10 +9,11 @@
 // speed V m/s; --zone off integrates every soil sphere. --subcycle on|off: bond substeps
 // (BinConfig::subcycle_bonds). --soil-step on|off: the soil's Rayleigh step sets the step
 // (BinConfig::soil_step). Defaults: the configuration's.
-// --model FILE.h5 pulls a built plant (`plantdem build`) instead of the compact one, e.g. the paper's plant
-// in the paper's trough with --paper; --clamp-force F holds F (paper 3.3) instead of closing until no slip;
-// --seed K is the bed's seed (default 1, as `plantdem pull`); --gap G the plates' start clearance, m. With --max-time these time a window of a
-// pull whose bed is cached, to compare two builds on the same work.
+// --model FILE.h5 pulls a built plant (`plantdem build`) instead of the compact one, e.g. the paper's
+// plant in the paper's trough with --paper; --clamp-force F holds F (paper 3.3) instead of closing until
+// no slip; --seed K is the bed's seed (default 1, as `plantdem pull`); --gap G the plates' start
+// clearance, m. With --max-time these time a window of a pull whose bed is cached, to compare two builds
+// on the same work.
 // Usage: plantdem_pull_quick [--paper] [--model FILE.h5] [--clamp-force F] [--seed K] [--gap G] [--max-time T]
 //                           [--cache DIR] [--out DIR] [--effect E]... [--bond-step-fraction F]
 //                           [--zone D,V] [--subcycle on|off] [--soil-step on|off]

@@ -314,10 +314,7 @@ void World::rebuild_lists() {
   active_ = std::vector<unsigned char>(pairs_.size());
   for (int k = 0; k < pairs_.size(); ++k) active_[k] = hist_[k].active;
   slot_ = std::vector<PairSlot>(pairs_.size());
-  split_threads_ = 0;
-  e_row_.assign(n, 0.0);
-  f_row_.assign(n, Vec3::Zero());
-  t_row_.assign(n, Vec3::Zero());
+  split_threads_ = 0;  // and the new split clears the rows' sums (split_rows)
 
   // Wall candidates: geometries within the margin of each sphere (plus their travel until the next build).
   std::vector<int> wstart(n + 1, 0);
@@ -612,8 +609,8 @@ size_t World::memory_bytes() const {
   s += bytes(pairs_.start) + bytes(pairs_.nbr) + bytes(pairs_.tstart) + bytes(pairs_.tpair);
   s += bytes(hist_) + bytes(active_) + bytes(bonded_) + bytes(slot_) + bytes(f_row_) + bytes(t_row_) +
        bytes(e_row_) + bytes(x_build_) + bytes(split_) + bytes(mixed_) + bytes(acc_f_) + bytes(acc_t_) +
-       bytes(owner_) + bytes(asleep_) + bytes(sleepy_) + bytes(live_) + bytes(lstart_) +
-       bytes(ff_pairs_) + bytes(ffc_f_) + bytes(ffc_t_);
+       bytes(owner_) + bytes(asleep_) + bytes(sleepy_) + bytes(live_) + bytes(lstart_) + bytes(awake_) +
+       bytes(live_rows_) + bytes(border_) + bytes(ff_pairs_) + bytes(ffc_f_) + bytes(ffc_t_);
   s += bytes(wstart_) + bytes(wgeom_) + bytes(whist_) + bytes(wactive_) + bytes(wforce_) + bytes(wpoint_) +
        bytes(wroll_) + bytes(e_wall_);
   s += bytes(bond_i_) + bytes(bond_j_) + bytes(bond_sec_) + bytes(bond_par_) + bytes(bond_load_) +
